@@ -1,0 +1,1 @@
+//! PDDL and PDDLStream front end, grounding, heuristic search and top-k plans.

@@ -1,0 +1,5 @@
+//! Scene and robot model: URDF, kinematics, collision, relations, rendering.
+
+pub mod geometry;
+
+pub use geometry::{Aabb, Point, Pose, Rgba, Shape, Vec3};

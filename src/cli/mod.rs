@@ -1,0 +1,37 @@
+//! Command-line surface: one module per sub-command group.
+
+mod pddl;
+mod scene;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Exit code for bad input (unreadable or malformed files, unknown names).
+pub const EXIT_BAD_INPUT: u8 = 2;
+
+/// VLM-guided task and motion planning for long-horizon household goals.
+#[derive(Debug, Parser)]
+#[command(name = "vlm-tamp", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Kitchen scenes: list them, show one's relations and labelled image.
+    #[command(subcommand)]
+    Scene(scene::SceneCommand),
+    /// The PDDL task planner on its own: solve or validate PDDL files.
+    #[command(subcommand)]
+    Pddl(pddl::PddlCommand),
+}
+
+/// Runs the parsed command line.
+pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    match cli.command {
+        Command::Scene(cmd) => scene::run(cmd),
+        Command::Pddl(cmd) => pddl::run(cmd),
+    }
+}
