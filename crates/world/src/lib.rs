@@ -11,3 +11,7 @@ pub mod urdf;
 pub use error::{Error, Location, Result};
 pub use geometry::{Aabb, Point, Pose, Rgba, Shape, Vec3};
 pub use model::{Joint, JointId, JointKind, Link, LinkId, LinkShape, Model};
+pub mod robot;
+mod tomlfile;
+
+pub use robot::{Arm, Robot};
