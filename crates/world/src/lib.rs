@@ -15,3 +15,6 @@ pub mod robot;
 mod tomlfile;
 
 pub use robot::{Arm, Robot};
+pub mod scene;
+
+pub use scene::{Held, JointSemantic, Object, Roles, Scene, WorldState};

@@ -1,0 +1,53 @@
+<?xml version="1.0"?>
+<robot name="sink">
+  <link name="body">
+    <visual><origin xyz="-0.015 0 0.34" rpy="0 0 0"/><geometry><box size="0.62 1 0.68"/></geometry><material name="body_color"><color rgba="0.62 0.45 0.28 1"/></material></visual>
+    <collision><origin xyz="-0.015 0 0.34" rpy="0 0 0"/><geometry><box size="0.62 1 0.68"/></geometry></collision>
+  </link>
+  <link name="basin_bottom">
+    <visual><origin xyz="0 0 0.69" rpy="0 0 0"/><geometry><box size="0.4 0.5 0.02"/></geometry><material name="basin_bottom_color"><color rgba="0.72 0.74 0.76 1"/></material></visual>
+    <collision><origin xyz="0 0 0.69" rpy="0 0 0"/><geometry><box size="0.4 0.5 0.02"/></geometry></collision>
+  </link>
+  <joint name="basin_bottom_joint" type="fixed">
+    <parent link="body"/><child link="basin_bottom"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+  </joint>
+  <link name="counter">
+    <visual><origin xyz="0.2625 0 0.79" rpy="0 0 0"/><geometry><box size="0.125 1 0.22"/></geometry><material name="counter_color"><color rgba="0.35 0.33 0.32 1"/></material></visual>
+    <collision><origin xyz="0.2625 0 0.79" rpy="0 0 0"/><geometry><box size="0.125 1 0.22"/></geometry></collision>
+    <visual><origin xyz="-0.2625 0 0.79" rpy="0 0 0"/><geometry><box size="0.125 1 0.22"/></geometry><material name="counter_color"><color rgba="0.35 0.33 0.32 1"/></material></visual>
+    <collision><origin xyz="-0.2625 0 0.79" rpy="0 0 0"/><geometry><box size="0.125 1 0.22"/></geometry></collision>
+    <visual><origin xyz="0 -0.375 0.79" rpy="0 0 0"/><geometry><box size="0.4 0.25 0.22"/></geometry><material name="counter_color"><color rgba="0.35 0.33 0.32 1"/></material></visual>
+    <collision><origin xyz="0 -0.375 0.79" rpy="0 0 0"/><geometry><box size="0.4 0.25 0.22"/></geometry></collision>
+    <visual><origin xyz="0 0.375 0.79" rpy="0 0 0"/><geometry><box size="0.4 0.25 0.22"/></geometry><material name="counter_color"><color rgba="0.35 0.33 0.32 1"/></material></visual>
+    <collision><origin xyz="0 0.375 0.79" rpy="0 0 0"/><geometry><box size="0.4 0.25 0.22"/></geometry></collision>
+  </link>
+  <joint name="counter_joint" type="fixed">
+    <parent link="body"/><child link="counter"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+  </joint>
+  <link name="faucet">
+    <visual><origin xyz="-0.27 0 1.06" rpy="0 0 0"/><geometry><cylinder radius="0.022" length="0.32"/></geometry><material name="faucet_color"><color rgba="0.72 0.74 0.76 1"/></material></visual>
+    <collision><origin xyz="-0.27 0 1.06" rpy="0 0 0"/><geometry><cylinder radius="0.022" length="0.32"/></geometry></collision>
+    <visual><origin xyz="-0.185 0 1.21" rpy="0 0 0"/><geometry><box size="0.17 0.036 0.04"/></geometry><material name="faucet_color"><color rgba="0.72 0.74 0.76 1"/></material></visual>
+    <collision><origin xyz="-0.185 0 1.21" rpy="0 0 0"/><geometry><box size="0.17 0.036 0.04"/></geometry></collision>
+    <visual><origin xyz="-0.11 0 1.18" rpy="0 0 0"/><geometry><cylinder radius="0.016" length="0.04"/></geometry><material name="faucet_color"><color rgba="0.72 0.74 0.76 1"/></material></visual>
+    <collision><origin xyz="-0.11 0 1.18" rpy="0 0 0"/><geometry><cylinder radius="0.016" length="0.04"/></geometry></collision>
+  </link>
+  <joint name="faucet_joint" type="fixed">
+    <parent link="body"/><child link="faucet"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+  </joint>
+  <link name="faucet_handle">
+    <visual><origin xyz="0 0 0.025" rpy="0 0 0"/><geometry><cylinder radius="0.02" length="0.05"/></geometry><material name="faucet_handle_color"><color rgba="0.72 0.74 0.76 1"/></material></visual>
+    <collision><origin xyz="0 0 0.025" rpy="0 0 0"/><geometry><cylinder radius="0.02" length="0.05"/></geometry></collision>
+    <visual><origin xyz="0.055 0 0.0425" rpy="0 0 0"/><geometry><box size="0.11 0.018 0.015"/></geometry><material name="faucet_handle_color"><color rgba="0.72 0.74 0.76 1"/></material></visual>
+    <collision><origin xyz="0.055 0 0.0425" rpy="0 0 0"/><geometry><box size="0.11 0.018 0.015"/></geometry></collision>
+  </link>
+  <joint name="faucet_handle_joint" type="revolute">
+    <parent link="body"/><child link="faucet_handle"/>
+    <origin xyz="-0.27 0.13 0.9" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="0" upper="1.57" effort="10" velocity="1"/>
+  </joint>
+</robot>
