@@ -6,6 +6,7 @@
 pub mod error;
 pub mod geometry;
 pub mod model;
+pub mod render;
 pub mod urdf;
 
 pub use error::{Error, Location, Result};
