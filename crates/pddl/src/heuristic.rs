@@ -1,0 +1,385 @@
+//! Delete-relaxation heuristics: h_max, h_add and h_FF (with preferred operators), computed by
+//! a generalised Dijkstra over unary operators as in Fast Downward.
+//!
+//! Negative conditions on fluents are kept as "not p" propositions (made true by deletes), so
+//! negative preconditions inform the heuristic; conditions on negated derived atoms are dropped,
+//! which keeps every estimate a relaxation (h_max stays admissible and consistent).
+
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+use crate::ground::GroundTask;
+use crate::state::test;
+
+/// Which estimate to compute.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HeuristicKind {
+    /// Always 0 (blind search).
+    Blind,
+    /// Maximum over conditions (admissible).
+    Max,
+    /// Sum over conditions.
+    Add,
+    /// Cost of a relaxed plan extracted from h_add's best supporters.
+    Ff,
+}
+
+/// How operator costs are seen by heuristic and search (Fast Downward's `cost_type`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CostType {
+    /// The task's costs.
+    Normal,
+    /// Every operator costs 1.
+    One,
+    /// Task cost + 1 (so zero-cost operators are not free).
+    PlusOne,
+}
+
+impl CostType {
+    /// The adjusted cost of an operator of cost `c`.
+    pub fn adjust(self, c: u32) -> u32 {
+        match self {
+            CostType::Normal => c,
+            CostType::One => 1,
+            CostType::PlusOne => c.saturating_add(1),
+        }
+    }
+}
+
+/// The value for dead ends.
+pub const INF: u32 = u32::MAX;
+
+const NO_OP: u32 = u32::MAX;
+
+#[derive(Debug, Clone)]
+struct Unary {
+    pre_start: u32,
+    pre_len: u32,
+    eff: u32,
+    base: u32,
+    /// Ground operator, or `NO_OP` for axioms.
+    op: u32,
+}
+
+/// A delete-relaxation heuristic for one ground task.
+#[derive(Debug, Clone)]
+pub struct Relaxed {
+    kind: HeuristicKind,
+    num_atoms: u32,
+    /// Proposition of "not atom" for each atom, or `u32::MAX` when not needed.
+    neg_prop: Vec<u32>,
+    neg_atoms: Vec<u32>,
+    unary: Vec<Unary>,
+    pre: Vec<u32>,
+    /// CSR: unary operators with a proposition among their conditions.
+    pre_of_start: Vec<u32>,
+    pre_of: Vec<u32>,
+    goal: Vec<u32>,
+    // Scratch state.
+    cost: Vec<u32>,
+    supporter: Vec<u32>,
+    unsat: Vec<u32>,
+    op_cost: Vec<u32>,
+    heap: BinaryHeap<Reverse<(u32, u32)>>,
+    marked: Vec<bool>,
+    marked_ops: Vec<u32>,
+    op_in_plan: Vec<bool>,
+    stack: Vec<u32>,
+}
+
+impl Relaxed {
+    /// Prepares the heuristic `kind` for `task`, seeing costs through `cost_type`.
+    pub fn new(task: &GroundTask, kind: HeuristicKind, cost_type: CostType) -> Self {
+        let n = task.atoms.len() as u32;
+        let mut neg_prop = vec![u32::MAX; n as usize];
+        let mut neg_atoms = Vec::new();
+        let mut need = |a: u32, neg_prop: &mut Vec<u32>| {
+            if (a as usize) < task.num_fluents && neg_prop[a as usize] == u32::MAX {
+                neg_prop[a as usize] = n + neg_atoms.len() as u32;
+                neg_atoms.push(a);
+            }
+        };
+        for op in &task.ops {
+            for &a in &op.pre_neg {
+                need(a, &mut neg_prop);
+            }
+            for c in &op.cond {
+                for &a in &c.neg {
+                    need(a, &mut neg_prop);
+                }
+            }
+        }
+        for ax in &task.axioms {
+            for &a in &ax.neg {
+                need(a, &mut neg_prop);
+            }
+        }
+        for &a in &task.goal_neg {
+            need(a, &mut neg_prop);
+        }
+        let num_props = n as usize + neg_atoms.len();
+        let lit = |a: u32, positive: bool| -> Option<u32> {
+            if positive {
+                Some(a)
+            } else {
+                let p = neg_prop[a as usize];
+                (p != u32::MAX).then_some(p)
+            }
+        };
+        let mut unary = Vec::new();
+        let mut pre: Vec<u32> = Vec::new();
+        let mut push =
+            |conds: &mut Vec<u32>, eff: u32, base: u32, op: u32, unary: &mut Vec<Unary>| {
+                conds.sort_unstable();
+                conds.dedup();
+                unary.push(Unary {
+                    pre_start: pre.len() as u32,
+                    pre_len: conds.len() as u32,
+                    eff,
+                    base,
+                    op,
+                });
+                pre.extend_from_slice(conds);
+            };
+        let mut conds = Vec::new();
+        for (i, op) in task.ops.iter().enumerate() {
+            let base = cost_type.adjust(op.cost);
+            let op_pre: Vec<u32> = op
+                .pre_pos
+                .iter()
+                .map(|&a| Some(a))
+                .chain(op.pre_neg.iter().map(|&a| lit(a, false)))
+                .flatten()
+                .collect();
+            for &a in &op.add {
+                conds.clone_from(&op_pre);
+                push(&mut conds, a, base, i as u32, &mut unary);
+            }
+            for &a in &op.del {
+                if let Some(p) = lit(a, false) {
+                    conds.clone_from(&op_pre);
+                    push(&mut conds, p, base, i as u32, &mut unary);
+                }
+            }
+            for c in &op.cond {
+                let Some(eff) = lit(c.atom, c.add) else {
+                    continue;
+                };
+                conds.clone_from(&op_pre);
+                conds.extend(c.pos.iter().copied());
+                conds.extend(c.neg.iter().filter_map(|&a| lit(a, false)));
+                push(&mut conds, eff, base, i as u32, &mut unary);
+            }
+        }
+        for ax in &task.axioms {
+            conds.clear();
+            conds.extend(ax.pos.iter().copied());
+            conds.extend(ax.neg.iter().filter_map(|&a| lit(a, false)));
+            push(&mut conds, ax.head, 0, NO_OP, &mut unary);
+        }
+        let mut count = vec![0u32; num_props + 1];
+        for u in &unary {
+            for &p in &pre[u.pre_start as usize..(u.pre_start + u.pre_len) as usize] {
+                count[p as usize + 1] += 1;
+            }
+        }
+        for i in 0..num_props {
+            count[i + 1] += count[i];
+        }
+        let mut fill = count.clone();
+        let mut pre_of = vec![0u32; pre.len()];
+        for (ui, u) in unary.iter().enumerate() {
+            for &p in &pre[u.pre_start as usize..(u.pre_start + u.pre_len) as usize] {
+                pre_of[fill[p as usize] as usize] = ui as u32;
+                fill[p as usize] += 1;
+            }
+        }
+        let mut goal: Vec<u32> = task.goal_pos.clone();
+        goal.extend(task.goal_neg.iter().filter_map(|&a| lit(a, false)));
+        let nu = unary.len();
+        Relaxed {
+            kind,
+            num_atoms: n,
+            neg_prop,
+            neg_atoms,
+            unary,
+            pre,
+            pre_of_start: count,
+            pre_of,
+            goal,
+            cost: vec![INF; num_props],
+            supporter: vec![NO_OP; num_props],
+            unsat: vec![0; nu],
+            op_cost: vec![0; nu],
+            heap: BinaryHeap::new(),
+            marked: vec![false; num_props],
+            marked_ops: Vec::new(),
+            op_in_plan: vec![false; task.ops.len()],
+            stack: Vec::new(),
+        }
+    }
+
+    /// The kind of estimate computed.
+    pub fn kind(&self) -> HeuristicKind {
+        self.kind
+    }
+
+    /// Estimates the cost to a goal from `state`; [`INF`] for a proven dead end. When
+    /// `preferred` is given (h_FF only) it receives the relaxed plan's operators that are
+    /// applicable now.
+    pub fn eval(
+        &mut self,
+        task: &GroundTask,
+        state: &[u64],
+        preferred: Option<&mut Vec<u32>>,
+    ) -> u32 {
+        if task.goal_unreachable {
+            return INF;
+        }
+        if self.kind == HeuristicKind::Blind {
+            return u32::from(!task.is_goal(state));
+        }
+        let max = self.kind == HeuristicKind::Max;
+        self.cost.fill(INF);
+        self.heap.clear();
+        for a in 0..self.num_atoms {
+            if test(state, a) {
+                self.cost[a as usize] = 0;
+                self.heap.push(Reverse((0, a)));
+            }
+        }
+        for &a in &self.neg_atoms {
+            if !test(state, a) {
+                let p = self.neg_prop[a as usize];
+                self.cost[p as usize] = 0;
+                self.heap.push(Reverse((0, p)));
+            }
+        }
+        for (i, u) in self.unary.iter().enumerate() {
+            self.unsat[i] = u.pre_len;
+            self.op_cost[i] = u.base;
+            if u.pre_len == 0 {
+                let e = u.eff as usize;
+                if u.base < self.cost[e] {
+                    self.cost[e] = u.base;
+                    self.supporter[e] = i as u32;
+                    self.heap.push(Reverse((u.base, u.eff)));
+                }
+            }
+        }
+        let mut goals_left = self.goal.len();
+        for &g in &self.goal {
+            if self.cost[g as usize] == 0 {
+                goals_left -= 1;
+            }
+        }
+        // Unreached goals count down as they are settled.
+        let mut goal_flag = std::mem::take(&mut self.marked);
+        for &g in &self.goal {
+            goal_flag[g as usize] = self.cost[g as usize] != 0;
+        }
+        while goals_left > 0 {
+            let Some(Reverse((c, p))) = self.heap.pop() else {
+                break;
+            };
+            if c > self.cost[p as usize] {
+                continue;
+            }
+            if goal_flag[p as usize] {
+                goal_flag[p as usize] = false;
+                goals_left -= 1;
+                if goals_left == 0 {
+                    break;
+                }
+            }
+            let (s, e) = (
+                self.pre_of_start[p as usize] as usize,
+                self.pre_of_start[p as usize + 1] as usize,
+            );
+            for k in s..e {
+                let ui = self.pre_of[k] as usize;
+                let oc = &mut self.op_cost[ui];
+                *oc = if max {
+                    (*oc).max(self.unary[ui].base.saturating_add(c))
+                } else {
+                    oc.saturating_add(c)
+                };
+                self.unsat[ui] -= 1;
+                if self.unsat[ui] == 0 {
+                    let eff = self.unary[ui].eff as usize;
+                    let v = self.op_cost[ui];
+                    if v < self.cost[eff] {
+                        self.cost[eff] = v;
+                        self.supporter[eff] = ui as u32;
+                        self.heap.push(Reverse((v, eff as u32)));
+                    }
+                }
+            }
+        }
+        for &g in &self.goal {
+            goal_flag[g as usize] = false;
+        }
+        self.marked = goal_flag;
+        if goals_left > 0 {
+            return INF;
+        }
+        let mut h = 0u32;
+        for &g in &self.goal {
+            let c = self.cost[g as usize];
+            h = if max { h.max(c) } else { h.saturating_add(c) };
+        }
+        if self.kind != HeuristicKind::Ff {
+            return h;
+        }
+        self.relaxed_plan(task, state, preferred)
+    }
+
+    fn relaxed_plan(
+        &mut self,
+        task: &GroundTask,
+        state: &[u64],
+        mut preferred: Option<&mut Vec<u32>>,
+    ) -> u32 {
+        if let Some(p) = preferred.as_deref_mut() {
+            p.clear();
+        }
+        self.stack.clear();
+        self.stack.extend(self.goal.iter().copied());
+        let mut marked_props = Vec::new();
+        let mut h = 0u32;
+        while let Some(p) = self.stack.pop() {
+            if self.marked[p as usize] || self.cost[p as usize] == 0 {
+                continue;
+            }
+            self.marked[p as usize] = true;
+            marked_props.push(p);
+            let ui = self.supporter[p as usize];
+            if ui == NO_OP {
+                continue;
+            }
+            let u = &self.unary[ui as usize];
+            let pre = &self.pre[u.pre_start as usize..(u.pre_start + u.pre_len) as usize];
+            self.stack.extend(pre.iter().copied());
+            if u.op != NO_OP && !self.op_in_plan[u.op as usize] {
+                self.op_in_plan[u.op as usize] = true;
+                self.marked_ops.push(u.op);
+                h = h.saturating_add(u.base);
+                // Preferred: its relaxed conditions all hold now.
+                if let Some(pref) = preferred.as_deref_mut() {
+                    if pre.iter().all(|&q| self.cost[q as usize] == 0)
+                        && crate::successor::is_applicable(task, u.op, state)
+                    {
+                        pref.push(u.op);
+                    }
+                }
+            }
+        }
+        for p in marked_props {
+            self.marked[p as usize] = false;
+        }
+        for o in self.marked_ops.drain(..) {
+            self.op_in_plan[o as usize] = false;
+        }
+        h
+    }
+}

@@ -1,0 +1,474 @@
+//! Heuristic search: greedy best-first, weighted A* and A*, eager or lazy, with preferred
+//! operators in a second open list (alternation with boosting, as in Fast Downward).
+//! A time limit and a cancel flag are checked in the loop.
+
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use crate::ground::GroundTask;
+use crate::heuristic::{CostType, HeuristicKind, INF, Relaxed};
+use crate::state::StateRegistry;
+use crate::successor::{Successors, apply};
+
+/// How nodes are ordered.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Strategy {
+    /// By h only.
+    Greedy,
+    /// By g + w·h.
+    Weighted(u32),
+    /// By g + h (optimal with an admissible heuristic and eager search).
+    AStar,
+}
+
+/// Search settings. [`SearchOptions::default`] is the satisficing configuration
+/// (lazy greedy, h_FF, preferred operators, unit costs: Fast Downward's lama-first without
+/// landmarks).
+#[derive(Debug, Clone)]
+pub struct SearchOptions {
+    /// Node ordering.
+    pub strategy: Strategy,
+    /// Heuristic.
+    pub heuristic: HeuristicKind,
+    /// Lazy (evaluate when expanded) rather than eager (evaluate when generated).
+    pub lazy: bool,
+    /// Use the relaxed plan's preferred operators (h_FF only).
+    pub preferred: bool,
+    /// Expansions the preferred list gets ahead on each heuristic improvement.
+    pub boost: i64,
+    /// Costs as seen by the search and heuristic.
+    pub cost_type: CostType,
+    /// Stop after this long.
+    pub time_limit: Option<Duration>,
+    /// Stop when this becomes true (set from another thread).
+    pub cancel: Option<Arc<AtomicBool>>,
+    /// Stop after this many expansions.
+    pub max_expansions: Option<u64>,
+}
+
+impl Default for SearchOptions {
+    fn default() -> Self {
+        SearchOptions {
+            strategy: Strategy::Greedy,
+            heuristic: HeuristicKind::Ff,
+            lazy: true,
+            preferred: true,
+            boost: 1000,
+            cost_type: CostType::One,
+            time_limit: None,
+            cancel: None,
+            max_expansions: None,
+        }
+    }
+}
+
+impl SearchOptions {
+    /// Optimal: eager A* with h_max and the task's costs.
+    pub fn optimal() -> Self {
+        SearchOptions {
+            strategy: Strategy::AStar,
+            heuristic: HeuristicKind::Max,
+            lazy: false,
+            preferred: false,
+            cost_type: CostType::Normal,
+            ..Self::default()
+        }
+    }
+
+    /// PDDLStream's `ff-astar`: eager A* on h_FF with preferred operators, costs + 1.
+    pub fn ff_astar() -> Self {
+        SearchOptions {
+            strategy: Strategy::AStar,
+            heuristic: HeuristicKind::Ff,
+            lazy: false,
+            preferred: true,
+            cost_type: CostType::PlusOne,
+            ..Self::default()
+        }
+    }
+}
+
+/// A plan: ground operators in order.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Plan {
+    /// Operator indices into [`GroundTask::ops`].
+    pub ops: Vec<u32>,
+    /// Sum of the task's operator costs.
+    pub cost: u64,
+}
+
+impl Plan {
+    /// The plan's steps as IPC lines, `(pick a b)`.
+    pub fn steps(&self, task: &GroundTask) -> Vec<String> {
+        self.ops
+            .iter()
+            .map(|&o| task.op_name(o).to_string())
+            .collect()
+    }
+}
+
+/// How a search ended.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Outcome {
+    /// A plan was found.
+    Plan(Plan),
+    /// The whole reachable space was searched: no plan exists.
+    Unsolvable,
+    /// The time or expansion limit was hit.
+    TimedOut,
+    /// The cancel flag was set.
+    Cancelled,
+}
+
+/// Counters of one search.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Stats {
+    /// States expanded.
+    pub expanded: u64,
+    /// Successors generated.
+    pub generated: u64,
+    /// Heuristic evaluations.
+    pub evaluated: u64,
+    /// Wall-clock seconds.
+    pub wall_s: f64,
+}
+
+/// Result of [`search`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SearchResult {
+    /// Plan or reason for none.
+    pub outcome: Outcome,
+    /// Counters.
+    pub stats: Stats,
+}
+
+/// Checks time, expansion limit and cancel flag.
+pub(crate) struct Limits {
+    start: Instant,
+    deadline: Option<Instant>,
+    cancel: Option<Arc<AtomicBool>>,
+    max_expansions: Option<u64>,
+}
+
+impl Limits {
+    pub(crate) fn new(
+        time: Option<Duration>,
+        cancel: Option<Arc<AtomicBool>>,
+        max_expansions: Option<u64>,
+    ) -> Self {
+        let start = Instant::now();
+        Limits {
+            start,
+            deadline: time.map(|t| start + t),
+            cancel,
+            max_expansions,
+        }
+    }
+
+    /// `Some(outcome)` when the search must stop.
+    pub(crate) fn check(&self, expanded: u64) -> Option<Outcome> {
+        if self
+            .cancel
+            .as_ref()
+            .is_some_and(|c| c.load(Ordering::Relaxed))
+        {
+            return Some(Outcome::Cancelled);
+        }
+        if self.max_expansions.is_some_and(|m| expanded >= m) {
+            return Some(Outcome::TimedOut);
+        }
+        if expanded % 64 == 0 && self.deadline.is_some_and(|d| Instant::now() >= d) {
+            return Some(Outcome::TimedOut);
+        }
+        None
+    }
+
+    pub(crate) fn elapsed(&self) -> f64 {
+        self.start.elapsed().as_secs_f64()
+    }
+}
+
+#[derive(Clone, Copy)]
+struct Node {
+    g: u32,
+    real_g: u64,
+    h: u32,
+    parent: u32,
+    op: u32,
+    closed: bool,
+}
+
+const NONE: u32 = u32::MAX;
+
+/// Two open lists (all successors, preferred successors) with Fast Downward's alternation.
+struct Open {
+    lists: [BinaryHeap<Reverse<(u64, u64, u64, u32, u32)>>; 2],
+    priority: [i64; 2],
+    seq: u64,
+}
+
+impl Open {
+    fn new() -> Self {
+        Open {
+            lists: [BinaryHeap::new(), BinaryHeap::new()],
+            priority: [0, 0],
+            seq: 0,
+        }
+    }
+
+    /// Inserts an entry (`state` or lazy `(parent, op)` pair) with key (k1, k2).
+    fn push(&mut self, k1: u64, k2: u64, a: u32, b: u32, preferred: bool) {
+        self.seq += 1;
+        self.lists[0].push(Reverse((k1, k2, self.seq, a, b)));
+        if preferred {
+            self.lists[1].push(Reverse((k1, k2, self.seq, a, b)));
+        }
+    }
+
+    fn pop(&mut self) -> Option<(u32, u32, u64)> {
+        let pick = match (self.lists[0].is_empty(), self.lists[1].is_empty()) {
+            (true, true) => return None,
+            (false, true) => 0,
+            (true, false) => 1,
+            (false, false) => usize::from(self.priority[1] < self.priority[0]),
+        };
+        self.priority[pick] += 1;
+        self.lists[pick]
+            .pop()
+            .map(|Reverse((k1, _, _, a, b))| (a, b, k1))
+    }
+
+    fn boost(&mut self, amount: i64) {
+        self.priority[1] -= amount;
+    }
+}
+
+fn key(strategy: Strategy, g: u32, h: u32) -> (u64, u64) {
+    let (g, h) = (u64::from(g), u64::from(h));
+    match strategy {
+        Strategy::Greedy => (h, 0),
+        Strategy::Weighted(w) => (g + u64::from(w) * h, h),
+        Strategy::AStar => (g + h, h),
+    }
+}
+
+/// Searches `task` for a plan.
+pub fn search(task: &GroundTask, opts: &SearchOptions) -> SearchResult {
+    let limits = Limits::new(opts.time_limit, opts.cancel.clone(), opts.max_expansions);
+    let mut stats = Stats::default();
+    let outcome = if opts.lazy {
+        lazy(task, opts, &limits, &mut stats)
+    } else {
+        eager(task, opts, &limits, &mut stats)
+    };
+    stats.wall_s = limits.elapsed();
+    SearchResult { outcome, stats }
+}
+
+fn extract(nodes: &[Node], mut id: u32) -> Vec<u32> {
+    let mut ops = Vec::new();
+    while nodes[id as usize].parent != NONE {
+        ops.push(nodes[id as usize].op);
+        id = nodes[id as usize].parent;
+    }
+    ops.reverse();
+    ops
+}
+
+fn plan_of(task: &GroundTask, ops: Vec<u32>) -> Outcome {
+    let cost = ops
+        .iter()
+        .map(|&o| u64::from(task.ops[o as usize].cost))
+        .sum();
+    Outcome::Plan(Plan { ops, cost })
+}
+
+fn eager(task: &GroundTask, opts: &SearchOptions, limits: &Limits, stats: &mut Stats) -> Outcome {
+    let mut h = Relaxed::new(task, opts.heuristic, opts.cost_type);
+    let use_pref = opts.preferred && opts.heuristic == HeuristicKind::Ff;
+    let succ = Successors::new(task);
+    let mut axioms = task.axiom_eval.clone();
+    let mut reg = StateRegistry::new(task.words());
+    let mut nodes: Vec<Node> = Vec::new();
+    let mut open = Open::new();
+    let (init, _) = reg.insert(&task.init);
+    stats.evaluated += 1;
+    let h0 = h.eval(task, &task.init, None);
+    if h0 == INF {
+        return Outcome::Unsolvable;
+    }
+    nodes.push(Node {
+        g: 0,
+        real_g: 0,
+        h: h0,
+        parent: NONE,
+        op: NONE,
+        closed: false,
+    });
+    let (k1, k2) = key(opts.strategy, 0, h0);
+    open.push(k1, k2, init, 0, false);
+    let mut best_h = h0;
+    let reopen = opts.strategy != Strategy::Greedy;
+    let (mut apps, mut pref, mut buf) = (Vec::new(), Vec::new(), Vec::new());
+    while let Some((id, g_at_push, _)) = open.pop() {
+        let node = nodes[id as usize];
+        if node.closed || u64::from(node.g) != u64::from(g_at_push) {
+            continue;
+        }
+        if let Some(o) = limits.check(stats.expanded) {
+            return o;
+        }
+        let state = reg.get(id).to_vec();
+        if task.is_goal(&state) {
+            return plan_of(task, extract(&nodes, id));
+        }
+        nodes[id as usize].closed = true;
+        stats.expanded += 1;
+        succ.applicable(task, &state, &mut apps);
+        if use_pref {
+            h.eval(task, &state, Some(&mut pref));
+            pref.sort_unstable();
+        }
+        for &o in &apps {
+            apply(task, o, &state, &mut buf, &mut axioms);
+            stats.generated += 1;
+            let cost = opts.cost_type.adjust(task.ops[o as usize].cost);
+            let g = node.g.saturating_add(cost);
+            let real_g = node.real_g + u64::from(task.ops[o as usize].cost);
+            let (sid, new) = reg.insert(&buf);
+            let is_pref = use_pref && pref.binary_search(&o).is_ok();
+            if new {
+                stats.evaluated += 1;
+                let hv = h.eval(task, &buf, None);
+                nodes.push(Node {
+                    g,
+                    real_g,
+                    h: hv,
+                    parent: id,
+                    op: o,
+                    closed: false,
+                });
+                if hv == INF {
+                    nodes[sid as usize].closed = true;
+                    continue;
+                }
+                if hv < best_h {
+                    best_h = hv;
+                    open.boost(opts.boost);
+                }
+                let (k1, k2) = key(opts.strategy, g, hv);
+                open.push(k1, k2, sid, g, is_pref);
+            } else {
+                let n = &mut nodes[sid as usize];
+                if n.h == INF || g >= n.g || (n.closed && !reopen) {
+                    continue;
+                }
+                n.g = g;
+                n.real_g = real_g;
+                n.parent = id;
+                n.op = o;
+                n.closed = false;
+                let (k1, k2) = key(opts.strategy, g, n.h);
+                open.push(k1, k2, sid, g, is_pref);
+            }
+        }
+    }
+    Outcome::Unsolvable
+}
+
+/// Lazy search: open entries are (parent, operator) pairs keyed by the parent's value; a
+/// successor is generated and evaluated only when taken from the open list.
+fn lazy(task: &GroundTask, opts: &SearchOptions, limits: &Limits, stats: &mut Stats) -> Outcome {
+    let mut h = Relaxed::new(task, opts.heuristic, opts.cost_type);
+    let use_pref = opts.preferred && opts.heuristic == HeuristicKind::Ff;
+    let succ = Successors::new(task);
+    let mut axioms = task.axiom_eval.clone();
+    let mut reg = StateRegistry::new(task.words());
+    let mut nodes: Vec<Node> = Vec::new();
+    let mut open = Open::new();
+    let (init, _) = reg.insert(&task.init);
+    nodes.push(Node {
+        g: 0,
+        real_g: 0,
+        h: 0,
+        parent: NONE,
+        op: NONE,
+        closed: false,
+    });
+    // (state to expand, operator that led to it from its parent), starting with the root.
+    let mut current = Some((init, NONE, NONE));
+    let mut best_h = INF;
+    let reopen = opts.strategy != Strategy::Greedy;
+    let (mut apps, mut pref, mut buf) = (Vec::new(), Vec::new(), Vec::new());
+    loop {
+        let Some((id, _, _)) = current else { break };
+        if let Some(o) = limits.check(stats.expanded) {
+            return o;
+        }
+        let state = reg.get(id).to_vec();
+        stats.evaluated += 1;
+        let hv = h.eval(task, &state, use_pref.then_some(&mut pref));
+        nodes[id as usize].h = hv;
+        if hv != INF {
+            if task.is_goal(&state) {
+                return plan_of(task, extract(&nodes, id));
+            }
+            if hv < best_h {
+                best_h = hv;
+                open.boost(opts.boost);
+            }
+            stats.expanded += 1;
+            succ.applicable(task, &state, &mut apps);
+            pref.sort_unstable();
+            let g = nodes[id as usize].g;
+            let (k1, k2) = key(opts.strategy, g, hv);
+            for &o in &apps {
+                let is_pref = use_pref && pref.binary_search(&o).is_ok();
+                let cost = u64::from(opts.cost_type.adjust(task.ops[o as usize].cost));
+                // Successor g enters the key for (weighted) A*; greedy ignores it.
+                let k1 = if opts.strategy == Strategy::Greedy {
+                    k1
+                } else {
+                    k1 + cost
+                };
+                open.push(k1, k2, id, o, is_pref);
+            }
+        }
+        current = None;
+        while let Some((parent, o, _)) = open.pop() {
+            let pstate = reg.get(parent).to_vec();
+            apply(task, o, &pstate, &mut buf, &mut axioms);
+            stats.generated += 1;
+            let pn = nodes[parent as usize];
+            let g =
+                pn.g.saturating_add(opts.cost_type.adjust(task.ops[o as usize].cost));
+            let real_g = pn.real_g + u64::from(task.ops[o as usize].cost);
+            let (sid, new) = reg.insert(&buf);
+            if new {
+                nodes.push(Node {
+                    g,
+                    real_g,
+                    h: 0,
+                    parent,
+                    op: o,
+                    closed: true,
+                });
+                current = Some((sid, parent, o));
+                break;
+            }
+            let n = &mut nodes[sid as usize];
+            if reopen && g < n.g && n.h != INF {
+                n.g = g;
+                n.real_g = real_g;
+                n.parent = parent;
+                n.op = o;
+                current = Some((sid, parent, o));
+                break;
+            }
+        }
+    }
+    Outcome::Unsolvable
+}

@@ -1,0 +1,569 @@
+//! Plan validation on the lifted task, independent of the grounder: the plan is applied step by
+//! step to sets of ground atoms, derived predicates are evaluated by a naive stratified
+//! fixpoint, and the first failing precondition literal (or unmet goal) is reported.
+
+use rustc_hash::{FxHashMap, FxHashSet};
+
+use crate::ast::{Action, CostExpr, Effect, Formula, OBJECT, Term};
+use crate::error::{ParseError, Span, TaskError};
+use crate::sexpr::{SExpr, read_all};
+use crate::task::Task;
+
+/// One step of a plan file: `(name arg ...)`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PlanStep {
+    /// Action name, lower case.
+    pub name: String,
+    /// Argument object names, lower case.
+    pub args: Vec<String>,
+    /// Where the step is written.
+    pub span: Span,
+}
+
+impl PlanStep {
+    /// `(name a b)`.
+    pub fn text(&self) -> String {
+        let mut s = format!("({}", self.name);
+        for a in &self.args {
+            s.push(' ');
+            s.push_str(a);
+        }
+        s.push(')');
+        s
+    }
+}
+
+/// Parses a plan in the IPC format: one `(action arg ...)` per line; `;` starts a comment.
+pub fn parse_plan(file: &str, text: &str) -> Result<Vec<PlanStep>, ParseError> {
+    let mut steps = Vec::new();
+    for e in read_all(file, text)? {
+        let err = |m: &str| ParseError {
+            file: file.to_string(),
+            span: e.span(),
+            message: m.to_string(),
+        };
+        let Some(items) = e.as_list() else {
+            return Err(err(&format!(
+                "expected a plan step `(action arg ...)`, found {}",
+                e.describe()
+            )));
+        };
+        let names = items.iter().map(SExpr::as_atom).collect::<Option<Vec<_>>>();
+        match names.as_deref() {
+            Some([name, args @ ..]) => steps.push(PlanStep {
+                name: name.to_string(),
+                args: args.iter().map(|s| s.to_string()).collect(),
+                span: e.span(),
+            }),
+            _ => {
+                return Err(err(
+                    "expected a plan step `(action arg ...)` of plain names",
+                ));
+            }
+        }
+    }
+    Ok(steps)
+}
+
+/// Outcome of validating a plan.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Validation {
+    /// Every step applies and the goal holds at the end.
+    Valid {
+        /// Total cost (number of steps without a cost metric).
+        cost: u64,
+    },
+    /// Step `step` (1-based) cannot be applied.
+    StepFailed {
+        /// 1-based index of the failing step.
+        step: usize,
+        /// The step as written.
+        action: String,
+        /// Which literal or check failed.
+        reason: String,
+    },
+    /// All steps apply but the goal does not hold.
+    GoalNotReached {
+        /// Goal literals (conjuncts) that are false at the end.
+        unmet: Vec<String>,
+    },
+}
+
+type Fact = (String, Vec<String>);
+
+struct World<'t> {
+    task: &'t Task,
+    objects: Vec<(String, Vec<String>)>,
+    parents: FxHashMap<String, Vec<String>>,
+    facts: FxHashSet<Fact>,
+    derived: FxHashSet<Fact>,
+    derived_preds: FxHashSet<String>,
+    strata: Vec<Vec<usize>>,
+}
+
+/// Applies `plan` to `task` and reports the first failure, or the cost when valid.
+pub fn validate(task: &Task, plan: &[PlanStep]) -> Result<Validation, TaskError> {
+    // Grounding-free, but names must resolve: reuse the normaliser's checks.
+    crate::normalize::normalize(task)?;
+    let mut w = World::new(task);
+    w.derive();
+    let mut cost = 0u64;
+    for (i, step) in plan.iter().enumerate() {
+        let fail = |reason: String| {
+            Ok(Validation::StepFailed {
+                step: i + 1,
+                action: step.text(),
+                reason,
+            })
+        };
+        let Some(action) = task.domain.actions.iter().find(|a| a.name == step.name) else {
+            return fail(format!("no action named `{}` in the domain", step.name));
+        };
+        if action.params.len() != step.args.len() {
+            return fail(format!(
+                "`{}` takes {} argument(s), the plan gives {}",
+                action.name,
+                action.params.len(),
+                step.args.len()
+            ));
+        }
+        let mut env = Vec::new();
+        for (k, (p, a)) in action.params.iter().zip(&step.args).enumerate() {
+            if !w.objects.iter().any(|(o, _)| o == a) {
+                return fail(format!(
+                    "argument {} `{a}` is not an object of the problem",
+                    k + 1
+                ));
+            }
+            if !w.has_type(a, &p.types) {
+                return fail(format!(
+                    "argument {} `{a}` is not of type `{}` (parameter {})",
+                    k + 1,
+                    p.types.join("|"),
+                    p.name
+                ));
+            }
+            env.push((p.name.clone(), a.clone()));
+        }
+        if let Some(lit) = w.failure(&action.precondition, &mut env) {
+            return fail(format!("precondition {lit} is false"));
+        }
+        match w.apply(action, &mut env) {
+            Ok(c) => cost += if task.use_costs { c } else { 1 },
+            Err(e) => return fail(e),
+        }
+    }
+    let mut env = Vec::new();
+    if w.holds(&task.goal, &mut env) {
+        return Ok(Validation::Valid { cost });
+    }
+    let unmet = match &task.goal {
+        Formula::And(xs) => xs
+            .iter()
+            .filter(|x| !w.holds(x, &mut Vec::new()))
+            .map(|x| show(x, &[]))
+            .collect(),
+        g => vec![show(g, &env)],
+    };
+    Ok(Validation::GoalNotReached { unmet })
+}
+
+impl<'t> World<'t> {
+    fn new(task: &'t Task) -> Self {
+        let d = &task.domain;
+        let mut objects: Vec<(String, Vec<String>)> = Vec::new();
+        for o in d.constants.iter().chain(&task.objects) {
+            match objects.iter_mut().find(|(n, _)| *n == o.name) {
+                Some((_, t)) => t.extend(o.types.iter().cloned()),
+                None => objects.push((o.name.clone(), o.types.clone())),
+            }
+        }
+        let mut parents: FxHashMap<String, Vec<String>> = FxHashMap::default();
+        for t in &d.types {
+            parents
+                .entry(t.name.clone())
+                .or_default()
+                .extend(t.types.iter().cloned());
+        }
+        let facts = task
+            .init
+            .iter()
+            .map(|a| {
+                (
+                    a.pred.clone(),
+                    a.args.iter().map(|t| t.name().to_string()).collect(),
+                )
+            })
+            .collect();
+        let derived_preds: FxHashSet<String> = d.axioms.iter().map(|a| a.pred.clone()).collect();
+        let strata = strata(task, &derived_preds);
+        World {
+            task,
+            objects,
+            parents,
+            facts,
+            derived: FxHashSet::default(),
+            derived_preds,
+            strata,
+        }
+    }
+
+    fn is_subtype(&self, t: &str, of: &str) -> bool {
+        if of == OBJECT || t == of {
+            return true;
+        }
+        let mut stack = vec![t.to_string()];
+        let mut seen = FxHashSet::default();
+        while let Some(x) = stack.pop() {
+            if x == of {
+                return true;
+            }
+            if seen.insert(x.clone()) {
+                stack.extend(self.parents.get(&x).into_iter().flatten().cloned());
+            }
+        }
+        false
+    }
+
+    fn has_type(&self, obj: &str, types: &[String]) -> bool {
+        self.objects
+            .iter()
+            .filter(|(o, _)| o == obj)
+            .flat_map(|(_, ts)| ts)
+            .any(|t| types.iter().any(|want| self.is_subtype(t, want)))
+    }
+
+    fn of_types(&self, types: &[String]) -> Vec<String> {
+        self.objects
+            .iter()
+            .filter(|(o, _)| self.has_type(o, types))
+            .map(|(o, _)| o.clone())
+            .collect()
+    }
+
+    fn ground(&self, args: &[Term], env: &[(String, String)]) -> Vec<String> {
+        args.iter()
+            .map(|t| match t {
+                Term::Var(v) => env
+                    .iter()
+                    .rev()
+                    .find(|(n, _)| n == v)
+                    .map_or_else(|| v.clone(), |(_, o)| o.clone()),
+                Term::Const(c) => c.clone(),
+            })
+            .collect()
+    }
+
+    fn holds(&self, f: &Formula, env: &mut Vec<(String, String)>) -> bool {
+        match f {
+            Formula::And(xs) => xs.iter().all(|x| self.holds(x, env)),
+            Formula::Or(xs) => xs.iter().any(|x| self.holds(x, env)),
+            Formula::Not(x) => !self.holds(x, env),
+            Formula::Imply(a, b) => !self.holds(a, env) || self.holds(b, env),
+            Formula::Exists(vs, b) | Formula::Forall(vs, b) => {
+                let exists = matches!(f, Formula::Exists(..));
+                self.quantify(vs, 0, b, env, exists)
+            }
+            Formula::Atom(a) => {
+                let key = (a.pred.clone(), self.ground(&a.args, env));
+                if self.derived_preds.contains(&a.pred) {
+                    self.derived.contains(&key)
+                } else {
+                    self.facts.contains(&key)
+                }
+            }
+            Formula::Eq(x, y, _) => {
+                let g = self.ground(&[x.clone(), y.clone()], env);
+                g[0] == g[1]
+            }
+        }
+    }
+
+    fn quantify(
+        &self,
+        vs: &[crate::ast::Typed],
+        i: usize,
+        body: &Formula,
+        env: &mut Vec<(String, String)>,
+        exists: bool,
+    ) -> bool {
+        let Some(v) = vs.get(i) else {
+            return self.holds(body, env);
+        };
+        for o in self.of_types(&v.types) {
+            env.push((v.name.clone(), o));
+            let r = self.quantify(vs, i + 1, body, env, exists);
+            env.pop();
+            if r == exists {
+                return exists;
+            }
+        }
+        !exists
+    }
+
+    /// The first false conjunct of `f` under `env`, instantiated, or `None` if `f` holds.
+    fn failure(&self, f: &Formula, env: &mut Vec<(String, String)>) -> Option<String> {
+        match f {
+            Formula::And(xs) => xs.iter().find_map(|x| self.failure(x, env)),
+            _ if self.holds(f, env) => None,
+            _ => Some(show(f, env)),
+        }
+    }
+
+    fn apply(&mut self, action: &Action, env: &mut Vec<(String, String)>) -> Result<u64, String> {
+        let (mut adds, mut dels, mut cost) = (Vec::new(), Vec::new(), 0.0f64);
+        self.effects(&action.effect, env, &mut adds, &mut dels, &mut cost)?;
+        for d in dels {
+            self.facts.remove(&d);
+        }
+        self.facts.extend(adds);
+        self.derive();
+        if cost < 0.0 || cost.fract() != 0.0 {
+            return Err(format!("cost {cost} is not a non-negative integer"));
+        }
+        Ok(cost as u64)
+    }
+
+    fn effects(
+        &self,
+        e: &Effect,
+        env: &mut Vec<(String, String)>,
+        adds: &mut Vec<Fact>,
+        dels: &mut Vec<Fact>,
+        cost: &mut f64,
+    ) -> Result<(), String> {
+        match e {
+            Effect::And(xs) => {
+                for x in xs {
+                    self.effects(x, env, adds, dels, cost)?;
+                }
+            }
+            Effect::Forall(vs, body) => self.forall_effects(vs, 0, body, env, adds, dels, cost)?,
+            Effect::When(c, body) => {
+                if self.holds(c, env) {
+                    self.effects(body, env, adds, dels, cost)?;
+                }
+            }
+            Effect::Add(a) => adds.push((a.pred.clone(), self.ground(&a.args, env))),
+            Effect::Del(a) => dels.push((a.pred.clone(), self.ground(&a.args, env))),
+            Effect::Cost(CostExpr::Number(x), _) => *cost += x,
+            Effect::Cost(CostExpr::Function(f), _) => {
+                let args = self.ground(&f.args, env);
+                let v = self.task.numeric_init.iter().find(|(a, _)| {
+                    a.pred == f.pred
+                        && a.args
+                            .iter()
+                            .map(Term::name)
+                            .eq(args.iter().map(String::as_str))
+                });
+                match v {
+                    Some((_, v)) => *cost += v,
+                    None => {
+                        return Err(format!(
+                            "no value for ({} {}) in :init",
+                            f.pred,
+                            args.join(" ")
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn forall_effects(
+        &self,
+        vs: &[crate::ast::Typed],
+        i: usize,
+        body: &Effect,
+        env: &mut Vec<(String, String)>,
+        adds: &mut Vec<Fact>,
+        dels: &mut Vec<Fact>,
+        cost: &mut f64,
+    ) -> Result<(), String> {
+        let Some(v) = vs.get(i) else {
+            return self.effects(body, env, adds, dels, cost);
+        };
+        for o in self.of_types(&v.types) {
+            env.push((v.name.clone(), o));
+            let r = self.forall_effects(vs, i + 1, body, env, adds, dels, cost);
+            env.pop();
+            r?;
+        }
+        Ok(())
+    }
+
+    /// Recomputes derived atoms, stratum by stratum, each to its least fixpoint.
+    fn derive(&mut self) {
+        self.derived.clear();
+        let axioms = &self.task.domain.axioms;
+        for stratum in self.strata.clone() {
+            loop {
+                let mut new = Vec::new();
+                for &i in &stratum {
+                    let ax = &axioms[i];
+                    let decl = self
+                        .task
+                        .domain
+                        .predicates
+                        .iter()
+                        .find(|p| p.name == ax.pred);
+                    let types: Vec<Vec<String>> = ax
+                        .params
+                        .iter()
+                        .enumerate()
+                        .map(|(k, p)| match (&p.types[..], decl) {
+                            ([t], Some(d)) if t == OBJECT => d
+                                .params
+                                .get(k)
+                                .map_or_else(|| p.types.clone(), |q| q.types.clone()),
+                            _ => p.types.clone(),
+                        })
+                        .collect();
+                    let domains: Vec<Vec<String>> =
+                        types.iter().map(|t| self.of_types(t)).collect();
+                    let mut tuple = Vec::new();
+                    self.enumerate(&domains, &mut tuple, &mut |w, t| {
+                        let key = (ax.pred.clone(), t.to_vec());
+                        if w.derived.contains(&key) {
+                            return;
+                        }
+                        let mut env: Vec<(String, String)> = ax
+                            .params
+                            .iter()
+                            .map(|p| p.name.clone())
+                            .zip(t.iter().cloned())
+                            .collect();
+                        if w.holds(&ax.body, &mut env) {
+                            new.push(key);
+                        }
+                    });
+                }
+                if new.is_empty() {
+                    break;
+                }
+                self.derived.extend(new);
+            }
+        }
+    }
+
+    fn enumerate(
+        &self,
+        domains: &[Vec<String>],
+        tuple: &mut Vec<String>,
+        f: &mut dyn FnMut(&Self, &[String]),
+    ) {
+        if tuple.len() == domains.len() {
+            f(self, tuple);
+            return;
+        }
+        for o in &domains[tuple.len()] {
+            tuple.push(o.clone());
+            self.enumerate(domains, tuple, f);
+            tuple.pop();
+        }
+    }
+}
+
+/// Groups axiom indices by stratum of their head (negative dependencies go one stratum up).
+fn strata(task: &Task, derived: &FxHashSet<String>) -> Vec<Vec<usize>> {
+    fn deps(f: &Formula, pos: bool, out: &mut Vec<(String, bool)>) {
+        match f {
+            Formula::And(xs) | Formula::Or(xs) => xs.iter().for_each(|x| deps(x, pos, out)),
+            Formula::Not(x) => deps(x, !pos, out),
+            Formula::Imply(a, b) => {
+                deps(a, !pos, out);
+                deps(b, pos, out);
+            }
+            Formula::Exists(_, b) => deps(b, pos, out),
+            Formula::Forall(_, b) => deps(b, pos, out),
+            Formula::Atom(a) => out.push((a.pred.clone(), pos)),
+            Formula::Eq(..) => {}
+        }
+    }
+    let axioms = &task.domain.axioms;
+    let mut level: FxHashMap<String, usize> = derived.iter().map(|d| (d.clone(), 0)).collect();
+    let dep_lists: Vec<Vec<(String, bool)>> = axioms
+        .iter()
+        .map(|a| {
+            // Positive occurrences (under forall too) are monotone, so only negative ones
+            // need a lower stratum for the naive fixpoint.
+            let mut v = Vec::new();
+            deps(&a.body, true, &mut v);
+            v
+        })
+        .collect();
+    for _ in 0..=derived.len() {
+        let mut changed = false;
+        for (a, ds) in axioms.iter().zip(&dep_lists) {
+            for (p, pos) in ds {
+                if let Some(&l) = level.get(p) {
+                    let need = l + usize::from(!*pos);
+                    if need > level[&a.pred] {
+                        level.insert(a.pred.clone(), need);
+                        changed = true;
+                    }
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    let max = level.values().copied().max().unwrap_or(0);
+    let mut out = vec![Vec::new(); max + 1];
+    for (i, a) in axioms.iter().enumerate() {
+        out[level[&a.pred]].push(i);
+    }
+    out
+}
+
+/// Writes a formula back as PDDL text, with variables replaced by their objects.
+fn show(f: &Formula, env: &[(String, String)]) -> String {
+    let term = |t: &Term| match t {
+        Term::Var(v) => env
+            .iter()
+            .rev()
+            .find(|(n, _)| n == v)
+            .map_or_else(|| v.clone(), |(_, o)| o.clone()),
+        Term::Const(c) => c.clone(),
+    };
+    let list = |op: &str, xs: &[Formula]| {
+        format!(
+            "({op} {})",
+            xs.iter()
+                .map(|x| show(x, env))
+                .collect::<Vec<_>>()
+                .join(" ")
+        )
+    };
+    match f {
+        Formula::And(xs) => list("and", xs),
+        Formula::Or(xs) => list("or", xs),
+        Formula::Not(x) => format!("(not {})", show(x, env)),
+        Formula::Imply(a, b) => format!("(imply {} {})", show(a, env), show(b, env)),
+        Formula::Exists(vs, b) | Formula::Forall(vs, b) => {
+            let q = if matches!(f, Formula::Exists(..)) {
+                "exists"
+            } else {
+                "forall"
+            };
+            let vars: Vec<String> = vs
+                .iter()
+                .map(|v| format!("{} - {}", v.name, v.types.join("|")))
+                .collect();
+            format!("({q} ({}) {})", vars.join(" "), show(b, env))
+        }
+        Formula::Atom(a) => {
+            let mut s = format!("({}", a.pred);
+            for t in &a.args {
+                s.push(' ');
+                s.push_str(&term(t));
+            }
+            s.push(')');
+            s
+        }
+        Formula::Eq(a, b, _) => format!("(= {} {})", term(a), term(b)),
+    }
+}
