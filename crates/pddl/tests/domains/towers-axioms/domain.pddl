@@ -1,0 +1,18 @@
+; Blocks with derived predicates: clear and above are axioms; a block can be moved only when
+; nothing is above it, and a "tall" goal needs a recursive derived predicate.
+(define (domain towers-axioms)
+  (:requirements :strips :typing :derived-predicates :negative-preconditions :equality)
+  (:types block place - object)
+  (:constants table - place)
+  (:predicates (on ?x - block ?y - object) (clear ?x - object) (above ?x - block ?y - object)
+               (holding ?x - block) (handfree))
+  (:derived (clear ?x - object)
+    (or (= ?x table) (not (exists (?y - block) (on ?y ?x)))))
+  (:derived (above ?x - block ?y - object)
+    (or (on ?x ?y) (exists (?z - block) (and (on ?x ?z) (above ?z ?y)))))
+  (:action pick :parameters (?x - block ?y - object)
+    :precondition (and (handfree) (on ?x ?y) (clear ?x))
+    :effect (and (holding ?x) (not (handfree)) (not (on ?x ?y))))
+  (:action put :parameters (?x - block ?y - object)
+    :precondition (and (holding ?x) (clear ?y) (not (= ?x ?y)))
+    :effect (and (on ?x ?y) (handfree) (not (holding ?x)))))
