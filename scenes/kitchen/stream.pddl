@@ -3,7 +3,8 @@
 ; Each stream names a sampler of crates/motion (the solver maps stream names to samplers, so a
 ; renamed stream needs a matching sampler). Streams with :fluents see the state of the world at
 ; the point of the plan skeleton where their output is used (object poses, joint positions, held
-; objects); all samplers also check against objects outside the planning objects, which never
+; objects) and their samples are cached per state; every sampler that checks collisions must
+; declare them, since it also checks against objects outside the planning objects, which never
 ; appear here. test- streams have no outputs and certify collision-freeness.
 
 (define (stream kitchen)
@@ -18,18 +19,21 @@
   (:stream sample-pose-on
     :inputs (?o ?r)
     :domain (Stackable ?o ?r)
+    :fluents (AtPose AtGrasp AtPosition)
     :outputs (?p)
     :certified (and (Pose ?o ?p) (Supported ?o ?p ?r)))
 
   (:stream sample-pose-in
     :inputs (?o ?r)
     :domain (Containable ?o ?r)
+    :fluents (AtPose AtGrasp AtPosition)
     :outputs (?p)
     :certified (and (Pose ?o ?p) (Contained ?o ?p ?r)))
 
   (:stream sample-pose-sprinkle
     :inputs (?o ?r)
     :domain (and (Sprinkler ?o) (Region ?r))
+    :fluents (AtPose AtGrasp AtPosition)
     :outputs (?p)
     :certified (and (Pose ?o ?p) (SprinklePose ?o ?r ?p)))
 
@@ -37,6 +41,7 @@
   (:stream inverse-reachability
     :inputs (?a ?o ?p ?g)
     :domain (and (Controllable ?a) (Pose ?o ?p) (Grasp ?o ?g))
+    :fluents (AtPose AtGrasp AtPosition)
     :outputs (?q)
     :certified (and (BConf ?q) (Reach ?a ?o ?p ?g ?q)))
 

@@ -3,6 +3,7 @@
 
 pub(crate) mod datalog;
 mod instantiate;
+mod simulate;
 
 use rustc_hash::FxHashMap;
 

@@ -1,0 +1,112 @@
+//! What a failed skeleton teaches the symbolic task before the next skeletons are drawn.
+
+use std::collections::HashSet;
+
+use pddl::GroundTask;
+
+use crate::refine::SkeletonFailure;
+
+/// What was learned from one failure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Learned {
+    /// Operators now require these many blockers to be gone first.
+    Blockers(usize),
+    /// The failing operator can no longer be used.
+    Disabled,
+    /// Nothing new (the operator was already disabled, or the failure names no step).
+    Nothing,
+}
+
+/// True for placeholder objects of the optimistic task.
+fn optimistic(name: &str) -> bool {
+    name.starts_with('#')
+}
+
+/// Learns from the failure of `plan` at `failure.step`, in the symbolic states `states`.
+///
+/// When the samplers at the failing step collided with objects that are in the task, the
+/// failing operator and its siblings (same schema, same non-placeholder arguments) get a
+/// precondition that those objects are no longer where they are now (`not (AtPose o p)`, `not
+/// (AtPosition j x)`). Objects the operator itself acts on are not blockers of it. Otherwise the
+/// failing operator is disabled.
+pub(crate) fn learn(
+    ground: &mut GroundTask,
+    plan: &[u32],
+    states: &[Vec<u64>],
+    failure: &SkeletonFailure,
+    blocker_preds: &[String],
+    motion_actions: &[String],
+) -> Learned {
+    let (Some(&op), Some(state)) = (plan.get(failure.step), states.get(failure.step)) else {
+        return Learned::Nothing;
+    };
+    let target = ground.ops[op as usize].clone();
+    let own: HashSet<u32> = target.args.iter().copied().collect();
+    let collided: HashSet<u32> = failure
+        .collided
+        .keys()
+        .filter_map(|n| ground.objects.iter().position(|o| o == n).map(|i| i as u32))
+        .filter(|o| !own.contains(o))
+        .collect();
+    let blockers: Vec<u32> = (0..ground.num_fluents as u32)
+        .filter(|&a| pddl::state::test(state, a))
+        .filter(|&a| {
+            let atom = &ground.atoms[a as usize];
+            blocker_preds
+                .iter()
+                .any(|p| p.eq_ignore_ascii_case(&atom.pred))
+                && atom.args.first().is_some_and(|o| collided.contains(o))
+        })
+        .filter(|a| !target.pre_pos.contains(a))
+        .collect();
+    // A base motion's failure says little about other motions: constrain only the operator.
+    let schema = &ground.schema_names[target.schema as usize];
+    let generalise = !motion_actions
+        .iter()
+        .any(|m| m.eq_ignore_ascii_case(schema));
+    if !blockers.is_empty() {
+        let fixed: Vec<Option<u32>> = target
+            .args
+            .iter()
+            .map(|&g| (!optimistic(&ground.objects[g as usize])).then_some(g))
+            .collect();
+        let mut added = 0;
+        for (i, o) in ground.ops.iter_mut().enumerate() {
+            let sibling = if !generalise {
+                i == op as usize
+            } else {
+                o.schema == target.schema
+                    && o.args.len() == fixed.len()
+                    && o.args
+                        .iter()
+                        .zip(&fixed)
+                        .all(|(a, f)| f.is_none_or(|f| f == *a))
+            };
+            if !sibling {
+                continue;
+            }
+            for &b in &blockers {
+                if !o.pre_neg.contains(&b) && !o.pre_pos.contains(&b) {
+                    o.pre_neg.push(b);
+                    added += 1;
+                }
+            }
+        }
+        if added > 0 {
+            return Learned::Blockers(added);
+        }
+    }
+    let o = &mut ground.ops[op as usize];
+    let Some(&atom) = o.pre_pos.first().or(o.add.first()).or(o.del.first()) else {
+        return Learned::Nothing;
+    };
+    if o.pre_pos.contains(&atom) && o.pre_neg.contains(&atom) {
+        return Learned::Nothing;
+    }
+    // `atom` and `not atom` together: never applicable.
+    if !o.pre_pos.contains(&atom) {
+        o.pre_pos.push(atom);
+    }
+    o.pre_neg.push(atom);
+    Learned::Disabled
+}

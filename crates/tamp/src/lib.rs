@@ -1,0 +1,168 @@
+//! A PDDLStream-style task-and-motion planner.
+//!
+//! One solve: the streams of a stream file are instantiated *optimistically* (placeholder
+//! outputs) from the problem's facts; crates/pddl enumerates plan skeletons over the optimistic
+//! facts in order of increasing length (top-k); each skeleton is refined by calling the real
+//! samplers in order, simulating the world along it, backtracking over sampled values. A skeleton
+//! that fails teaches the symbolic task something before the next skeletons are drawn: when the
+//! samplers at the failing step collided with objects of the task, that step's operator (and its
+//! siblings with the same objects) now requires those objects to have moved away first; when
+//! nothing was in the way, the operator is disabled. This is how the solver inserts "open the
+//! fridge door" or "move the lid" that nobody asked for, and it is what makes 12 skeletons enough.
+//!
+//! The solver is generic over [`Samplers`]: the kitchen's samplers live in crates/motion, wired up
+//! by the caller. Everything random flows from [`Settings::seed`].
+
+mod error;
+mod learn;
+mod optimistic;
+mod problem;
+mod refine;
+mod samplers;
+mod solver;
+mod support;
+
+use std::collections::BTreeMap;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+use std::time::Duration;
+
+pub use error::TampError;
+pub use problem::{ActionPattern, Fact, Problem};
+pub use refine::RefineStats;
+pub use samplers::{Input, Samplers, StreamFailure, TestOutcome};
+pub use solver::Solver;
+
+/// Budgets and knobs of one solve.
+#[derive(Debug, Clone)]
+pub struct Settings {
+    /// Plan skeletons tried at most (the paper: 12).
+    pub max_skeletons: usize,
+    /// Optimistic level bound: how many sampler applications may chain.
+    pub max_level: u32,
+    /// Streams whose outputs are functions of their inputs (motion plans, IK), which do not
+    /// raise the level.
+    pub level_free: Vec<String>,
+    /// Sampler calls per stream instance, unless [`Settings::samples`] says otherwise.
+    pub samples_per_instance: u32,
+    /// Per-stream overrides of the sampler calls per instance.
+    pub samples: BTreeMap<String, u32>,
+    /// Sampler calls in all.
+    pub max_samples: u64,
+    /// Sampler calls spent on one skeleton before moving on to the next.
+    pub max_samples_per_skeleton: u64,
+    /// Actions that only move the robot's base (refined after the step they lead to).
+    pub motion_actions: Vec<String>,
+    /// Fluent predicates whose atoms may be learned as blockers, `(pred object ...)`.
+    pub blocker_fluents: Vec<String>,
+    /// Optimistic stream instances at most.
+    pub max_instances: usize,
+    /// Wall-clock budget of the whole solve.
+    pub time_limit: Option<Duration>,
+    /// Stops the solve when set (from another thread).
+    pub cancel: Option<Arc<AtomicBool>>,
+    /// Seed of every sampler call.
+    pub seed: u64,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            max_skeletons: 12,
+            max_level: 2,
+            level_free: Vec::new(),
+            samples_per_instance: 4,
+            samples: BTreeMap::new(),
+            max_samples: 5_000,
+            max_samples_per_skeleton: 400,
+            motion_actions: vec!["move_base".into()],
+            blocker_fluents: vec!["atpose".into(), "atposition".into()],
+            max_instances: 50_000,
+            time_limit: Some(Duration::from_secs(30)),
+            cancel: None,
+            seed: 0,
+        }
+    }
+}
+
+impl Settings {
+    /// Sampler calls allowed per instance of `stream`.
+    pub fn samples_for(&self, stream: &str) -> u32 {
+        self.samples
+            .get(stream)
+            .copied()
+            .unwrap_or(self.samples_per_instance)
+    }
+}
+
+/// One step of a solution: an action with its arguments and, for continuous ones, their values.
+#[derive(Debug, Clone)]
+pub struct Step<V> {
+    /// Action schema name.
+    pub action: String,
+    /// Argument names (placeholders such as `#q12` for sampled values).
+    pub args: Vec<String>,
+    /// The value of each argument (`None` for discrete objects).
+    pub values: Vec<Option<V>>,
+}
+
+impl<V> Step<V> {
+    /// `(pick left chicken-leg ...)`, discrete arguments only.
+    pub fn discrete(&self) -> String {
+        let args: Vec<&str> = self
+            .args
+            .iter()
+            .zip(&self.values)
+            .filter(|(_, v)| v.is_none())
+            .map(|(a, _)| a.as_str())
+            .collect();
+        format!("({} {})", self.action, args.join(" "))
+    }
+}
+
+/// Counters of one solve.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Stats {
+    /// Skeletons refined.
+    pub skeletons: usize,
+    /// Top-k calls.
+    pub rounds: usize,
+    /// Optimistic stream instances.
+    pub instances: usize,
+    /// Ground operators of the optimistic task.
+    pub operators: usize,
+    /// Blocker constraints learned.
+    pub learned: usize,
+    /// Operators disabled.
+    pub disabled: usize,
+    /// Sampler and test calls.
+    pub refine: RefineStats,
+    /// Seconds in task planning (grounding and top-k).
+    pub planning_s: f64,
+    /// Seconds in all.
+    pub wall_s: f64,
+}
+
+/// A solved problem.
+#[derive(Debug, Clone)]
+pub struct Solution<V> {
+    /// The steps, in order.
+    pub steps: Vec<Step<V>>,
+    /// What it took.
+    pub stats: Stats,
+    /// Objects collided with while searching (also when solved).
+    pub collided: BTreeMap<String, u32>,
+}
+
+/// A problem the solver could not solve within its budget.
+#[derive(Debug, Clone)]
+pub struct Failure {
+    /// Why, in a sentence.
+    pub reason: String,
+    /// The movable or articulated objects in the way, with counts (the paper's O_c).
+    pub collided: BTreeMap<String, u32>,
+    /// The budget or cancel flag ended the search (rather than running out of skeletons).
+    pub aborted: bool,
+    /// What it took.
+    pub stats: Stats,
+}

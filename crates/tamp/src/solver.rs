@@ -1,0 +1,270 @@
+//! The solve loop: optimistic instantiation, top-k skeletons, refinement, learning.
+
+use std::collections::{BTreeMap, HashSet};
+use std::time::{Duration, Instant};
+
+use pddl::ast::{Domain, StreamFile};
+use pddl::{GroundTask, Task, TopKOptions, top_k};
+
+use crate::error::TampError;
+use crate::learn::{Learned, learn};
+use crate::optimistic::{CompiledStream, compile, instantiate};
+use crate::problem::{ActionPattern, Problem};
+use crate::refine::{Refiner, SkeletonFailure};
+use crate::samplers::Samplers;
+use crate::{Failure, Settings, Solution, Stats};
+
+/// A solver for one domain and stream file; cheap to reuse across problems.
+#[derive(Debug, Clone)]
+pub struct Solver {
+    domain: Domain,
+    streams: Vec<CompiledStream>,
+    /// The settings of every solve (seed, budgets).
+    pub settings: Settings,
+}
+
+impl Solver {
+    /// Prepares a solver; checks that every stream has a usable shape.
+    pub fn new(
+        domain: Domain,
+        streams: &StreamFile,
+        settings: Settings,
+    ) -> Result<Self, TampError> {
+        let compiled = compile(streams, &settings.level_free)?;
+        Ok(Solver {
+            domain,
+            streams: compiled,
+            settings,
+        })
+    }
+
+    /// The domain the solver plans in.
+    pub fn domain(&self) -> &Domain {
+        &self.domain
+    }
+
+    /// Solves `problem` from the geometric state `initial`.
+    ///
+    /// `Err` is a problem with the input (unknown objects, a goal that does not parse);
+    /// `Ok(Err(failure))` is a planning failure with its reason and the objects in the way.
+    pub fn solve<S: Samplers>(
+        &self,
+        problem: &Problem<S::Value>,
+        samplers: &mut S,
+        initial: S::State,
+    ) -> Result<Result<Solution<S::Value>, Failure>, TampError> {
+        let started = Instant::now();
+        let deadline = self.settings.time_limit.map(|t| started + t);
+        let mut stats = Stats::default();
+        let value_names: Vec<String> = problem.values.iter().map(|(n, _)| n.clone()).collect();
+        let opt = instantiate(
+            &self.streams,
+            &problem.objects,
+            &value_names,
+            &problem.init,
+            self.settings.max_level,
+            self.settings.max_instances,
+        )?;
+        stats.instances = opt.instances.len();
+        let mut task = Task::new(self.domain.clone());
+        for name in &opt.names {
+            task.add_object(name, "object");
+        }
+        for (pred, tuples) in &opt.facts {
+            for args in tuples {
+                let names: Vec<&str> = args
+                    .iter()
+                    .map(|&a| opt.names[a as usize].as_str())
+                    .collect();
+                task.add_fact(pred, &names);
+            }
+        }
+        task.set_goal_str(&problem.goal)?;
+        let planning = Instant::now();
+        let mut ground = task.ground()?;
+        stats.planning_s += planning.elapsed().as_secs_f64();
+        if let Some(patterns) = &problem.only_actions {
+            restrict(&mut ground, patterns, &self.settings.motion_actions);
+        }
+        stats.operators = ground.ops.len();
+        let fail =
+            |reason: String, stats: Stats, collided: BTreeMap<String, u32>, aborted: bool| {
+                Ok(Err(Failure {
+                    reason,
+                    collided,
+                    aborted,
+                    stats,
+                }))
+            };
+        if ground.goal_unreachable {
+            stats.wall_s = started.elapsed().as_secs_f64();
+            return fail(
+                format!(
+                    "the goal {} cannot be reached even when every sampler succeeds: an object, a \
+                     placement target or a joint it needs is missing from the planning objects",
+                    problem.goal
+                ),
+                stats,
+                BTreeMap::new(),
+                false,
+            );
+        }
+        let values: Vec<S::Value> = problem.values.iter().map(|(_, v)| v.clone()).collect();
+        let mut refiner = Refiner::new(
+            samplers,
+            &self.streams,
+            &opt,
+            &self.domain,
+            &self.settings,
+            values,
+            initial,
+            &ground,
+            deadline,
+        );
+        let mut tried: HashSet<Vec<String>> = HashSet::new();
+        let mut best: Option<SkeletonFailure> = None;
+        let mut no_skeleton_reason = String::new();
+        'rounds: while stats.skeletons < self.settings.max_skeletons {
+            let remaining = deadline.map(|d| d.saturating_duration_since(Instant::now()));
+            if remaining.is_some_and(|r| r.is_zero()) {
+                break;
+            }
+            stats.rounds += 1;
+            let planning = Instant::now();
+            let result = top_k(
+                &ground,
+                &TopKOptions {
+                    k: (self.settings.max_skeletons - stats.skeletons).max(1),
+                    forbid_superset: false,
+                    time_limit: remaining.map(|r| r.min(Duration::from_secs(60))),
+                    cancel: self.settings.cancel.clone(),
+                    ..TopKOptions::default()
+                },
+            );
+            stats.planning_s += planning.elapsed().as_secs_f64();
+            let fresh: Vec<_> = result
+                .plans
+                .into_iter()
+                .filter(|p| !tried.contains(&p.steps(&ground)))
+                .collect();
+            if fresh.is_empty() {
+                no_skeleton_reason = if result.exhausted {
+                    "no further plan skeleton exists".into()
+                } else {
+                    "no further plan skeleton was found in time".into()
+                };
+                break;
+            }
+            for plan in fresh {
+                if stats.skeletons >= self.settings.max_skeletons {
+                    break 'rounds;
+                }
+                // Learned constraints may have made a later skeleton of this batch invalid.
+                let Ok(states) = ground.replay(&plan.ops) else {
+                    continue;
+                };
+                tried.insert(plan.steps(&ground));
+                stats.skeletons += 1;
+                match refiner.refine(&ground, &plan.ops) {
+                    Ok(steps) => {
+                        stats.refine = refiner.stats;
+                        stats.wall_s = started.elapsed().as_secs_f64();
+                        return Ok(Ok(Solution {
+                            steps,
+                            stats,
+                            collided: refiner.collided.clone(),
+                        }));
+                    }
+                    Err(f) => {
+                        tracing::debug!(
+                            skeleton = stats.skeletons,
+                            step = f.step,
+                            stream = %f.stream,
+                            reason = %f.reason,
+                            "skeleton failed"
+                        );
+                        let aborted = f.aborted;
+                        if !aborted {
+                            match learn(
+                                &mut ground,
+                                &plan.ops,
+                                &states,
+                                &f,
+                                &self.settings.blocker_fluents,
+                                &self.settings.motion_actions,
+                            ) {
+                                Learned::Blockers(n) => stats.learned += n,
+                                Learned::Disabled => stats.disabled += 1,
+                                Learned::Nothing => {}
+                            }
+                        }
+                        let deeper = best.as_ref().is_none_or(|b| f.step >= b.step);
+                        let skeleton = plan.steps(&ground);
+                        if deeper {
+                            let mut f = f;
+                            if let Some(step) = skeleton.get(f.step) {
+                                f.reason = format!("{step}: {}", f.reason);
+                            }
+                            best = Some(f);
+                        }
+                        if aborted {
+                            break 'rounds;
+                        }
+                    }
+                }
+            }
+        }
+        stats.refine = refiner.stats;
+        stats.wall_s = started.elapsed().as_secs_f64();
+        let collided = refiner.collided.clone();
+        let aborted = best.as_ref().is_some_and(|b| b.aborted)
+            || deadline.is_some_and(|d| Instant::now() >= d)
+            || self
+                .settings
+                .cancel
+                .as_ref()
+                .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed));
+        let reason = match best {
+            Some(b) => format!(
+                "no skeleton of {} could be refined; deepest failure at step {}: {}",
+                stats.skeletons,
+                b.step + 1,
+                b.reason
+            ),
+            None if stats.skeletons == 0 => format!(
+                "no plan skeleton reaches {}: {no_skeleton_reason}",
+                problem.goal
+            ),
+            None => no_skeleton_reason,
+        };
+        fail(reason, stats, collided, aborted)
+    }
+}
+
+/// Action-refinement mode: only motion actions and operators matching a pattern remain.
+fn restrict(ground: &mut GroundTask, patterns: &[ActionPattern], motion: &[String]) {
+    for i in 0..ground.ops.len() {
+        let op = &ground.ops[i];
+        let schema = &ground.schema_names[op.schema as usize];
+        if motion.iter().any(|m| m.eq_ignore_ascii_case(schema)) {
+            continue;
+        }
+        let allowed = patterns.iter().any(|p| {
+            p.schema.eq_ignore_ascii_case(schema)
+                && p.args.iter().enumerate().all(|(k, want)| {
+                    want.as_ref().is_none_or(|w| {
+                        op.args
+                            .get(k)
+                            .is_some_and(|&g| ground.objects[g as usize].eq_ignore_ascii_case(w))
+                    })
+                })
+        });
+        if !allowed {
+            let o = &mut ground.ops[i];
+            if let Some(&atom) = o.pre_pos.first().or(o.add.first()).or(o.del.first()) {
+                o.pre_pos.push(atom);
+                o.pre_neg.push(atom);
+            }
+        }
+    }
+}
