@@ -18,3 +18,4 @@ pub use robot::{Arm, Robot};
 pub mod scene;
 
 pub use scene::{Held, JointSemantic, Object, Roles, Scene, WorldState};
+pub mod kinematics;
