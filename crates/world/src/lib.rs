@@ -18,4 +18,7 @@ pub use robot::{Arm, Robot};
 pub mod scene;
 
 pub use scene::{Held, JointSemantic, Object, Roles, Scene, WorldState};
+pub mod collision;
 pub mod kinematics;
+
+pub use collision::{CollisionWorld, Hit};

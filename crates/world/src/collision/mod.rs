@@ -1,0 +1,505 @@
+//! Collision checking.
+//!
+//! [`CollisionWorld`] is the compiled checker motion planning calls millions of times, in the
+//! spirit of VAMP: each robot link is approximated conservatively (balls fitted to capsules
+//! and spheres within a tolerance, oriented boxes for boxes and cylinders), the environment is
+//! a flat list of primitives in world coordinates, the static ones in a uniform grid and the
+//! moving ones (movable bodies, door and knob links) in per-body groups that can be refreshed
+//! alone when one object moves or one door turns. Tests are closed-form (ball–box, ball–
+//! cylinder, ball–capsule, box–box SAT); a box against a cylinder or capsule is refined with
+//! parry's exact test. The boolean query stops at the first hit and allocates nothing; the
+//! full query lists every hit with the names the planner reports (the paper's O_c).
+//!
+//! parry3d-f64 ([`exact`]) does the exact work: object–object tests, distances, ray casts,
+//! and an exact robot check used to validate the compiled one.
+
+mod env;
+pub mod exact;
+mod fit;
+mod narrow;
+mod parry_bridge;
+mod prims;
+mod self_check;
+
+use nalgebra::Vector3;
+
+use crate::error::Result;
+use crate::geometry::{Aabb, Point, Pose, Shape};
+use crate::kinematics::{CompiledFk, Rt};
+use crate::model::LinkId;
+use crate::scene::{Scene, WorldState};
+use env::{EnvPrim, Grid, sphere_aabb};
+use fit::Part;
+use narrow::{link_moves, part_hits};
+
+/// Default fitting tolerance for balls over capsules (metres).
+pub const DEFAULT_TOLERANCE: f64 = 0.01;
+const GRID_CELL: f64 = 0.1;
+
+/// A robot part touching an environment primitive.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]
+pub struct Hit {
+    /// The robot link (for a held object: the tool link holding it).
+    pub robot_link: LinkId,
+    /// True when the robot part is the object held by a hand.
+    pub by_held_object: bool,
+    /// The body hit.
+    pub body: usize,
+    /// The body's link hit.
+    pub link: LinkId,
+    /// The name the planner reports (articulated object, movable object, or body name).
+    pub name: String,
+    /// True when `name` is a movable or articulated planning object.
+    pub planning_object: bool,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Group {
+    body: u32,
+    start: u32,
+    end: u32,
+    aabb: Aabb,
+}
+
+/// Reusable buffers for queries, so the hot path allocates nothing.
+#[derive(Debug, Clone)]
+pub struct Scratch {
+    links: Vec<Rt>,
+    centers: Vec<Vector3<f64>>,
+    groups: Vec<u32>,
+}
+
+/// The compiled collision checker for one scene's robot against its environment.
+#[derive(Debug, Clone)]
+pub struct CollisionWorld {
+    fk: CompiledFk,
+    parts: Vec<Part>,
+    attached: Vec<Option<Part>>,
+    attached_bodies: Vec<usize>,
+    hand_parts: Vec<Vec<bool>>,
+    tool_links: Vec<usize>,
+    prims: Vec<EnvPrim>,
+    dyn_ranges: Vec<(usize, usize)>,
+    groups: Vec<Group>,
+    grid: Grid,
+    static_members: Vec<u32>,
+    static_poses: Vec<Pose>,
+    user_ignored: Vec<bool>,
+    ignored: Vec<bool>,
+    self_pairs: Vec<(u16, u16)>,
+    allowed: Vec<(LinkId, LinkId)>,
+    names: Vec<(String, bool)>,
+    prim_name: Vec<u32>,
+    tolerance: f64,
+}
+
+impl CollisionWorld {
+    /// Compiles the checker for `scene` in state `st` with the default tolerance.
+    pub fn new(scene: &Scene, st: &WorldState) -> Result<CollisionWorld> {
+        Self::with_tolerance(scene, st, DEFAULT_TOLERANCE)
+    }
+
+    /// Compiles with a given ball-fitting tolerance.
+    pub fn with_tolerance(
+        scene: &Scene,
+        st: &WorldState,
+        tolerance: f64,
+    ) -> Result<CollisionWorld> {
+        let model = &scene.robot.model;
+        let fk = CompiledFk::new(model);
+        let parts: Vec<Part> = model
+            .links
+            .iter()
+            .enumerate()
+            .filter_map(|(i, l)| {
+                let shapes: Vec<(Shape, Pose)> = l
+                    .collisions
+                    .iter()
+                    .map(|s| (s.shape, s.link_from_shape))
+                    .collect();
+                Part::fit(i, &shapes, tolerance)
+            })
+            .collect();
+        let tool_links = scene.robot.arms.iter().map(|a| a.tool.0).collect();
+        // A held object may touch its own hand: the links below the arm's last joint's parent.
+        let hand_parts = scene
+            .robot
+            .arms
+            .iter()
+            .map(|a| {
+                let last = a.dofs.last().map(|&d| model.joint(model.dofs[d]).parent);
+                parts
+                    .iter()
+                    .map(|p| {
+                        let mut at = LinkId(p.link);
+                        loop {
+                            if Some(at) == last {
+                                return true;
+                            }
+                            match model.link(at).parent_joint {
+                                Some(j) => at = model.joint(j).parent,
+                                None => return false,
+                            }
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut names: Vec<(String, bool)> = Vec::new();
+        let mut world = CollisionWorld {
+            fk,
+            parts,
+            attached: vec![None; scene.robot.arms.len()],
+            attached_bodies: Vec::new(),
+            hand_parts,
+            tool_links,
+            prims: Vec::new(),
+            dyn_ranges: Vec::new(),
+            groups: Vec::new(),
+            grid: Grid::default(),
+            static_members: Vec::new(),
+            static_poses: Vec::new(),
+            user_ignored: vec![false; scene.bodies.len()],
+            ignored: vec![false; scene.bodies.len()],
+            self_pairs: Vec::new(),
+            allowed: Vec::new(),
+            names: Vec::new(),
+            prim_name: Vec::new(),
+            tolerance,
+        };
+        world.rebuild(scene, st);
+        for p in &world.prims {
+            let name = scene.collision_name(p.body as usize, LinkId(p.link as usize));
+            let planning = scene
+                .objects
+                .iter()
+                .any(|o| o.name == name && (o.roles.movable || o.joint.is_some()));
+            let idx = match names.iter().position(|(n, _)| n == name) {
+                Some(i) => i,
+                None => {
+                    names.push((name.to_string(), planning));
+                    names.len() - 1
+                }
+            };
+            world.prim_name.push(idx as u32);
+        }
+        world.names = names;
+        world.compute_self_pairs(scene);
+        world.sync_attachments(scene, st);
+        Ok(world)
+    }
+
+    /// Rebuilds every environment primitive and the static grid from `st`.
+    fn rebuild(&mut self, scene: &Scene, st: &WorldState) {
+        self.prims.clear();
+        self.dyn_ranges.clear();
+        self.static_members.clear();
+        self.static_poses.clear();
+        for (b, body) in scene.bodies.iter().enumerate() {
+            let moves = link_moves(scene, b);
+            let poses = scene.link_poses(st, b);
+            for pass in [false, true] {
+                if pass {
+                    self.dyn_ranges.push((self.prims.len(), 0));
+                }
+                for (l, link) in body.model.links.iter().enumerate() {
+                    if moves[l] != pass {
+                        continue;
+                    }
+                    for s in &link.collisions {
+                        if !pass {
+                            self.static_members.push(self.prims.len() as u32);
+                        }
+                        self.prims
+                            .push(EnvPrim::new(s.shape, poses[l] * s.link_from_shape, b, l));
+                    }
+                }
+            }
+            if let Some(r) = self.dyn_ranges.last_mut() {
+                r.1 = self.prims.len();
+            }
+            self.static_poses.push(scene.body_pose(st, b));
+        }
+        let inflate = self.max_bound().max(0.35);
+        self.grid = Grid::build(&self.prims, &self.static_members, inflate, GRID_CELL);
+        self.groups.clear();
+        for (b, &(start, end)) in self.dyn_ranges.iter().enumerate() {
+            if end > start {
+                self.groups.push(Group {
+                    body: b as u32,
+                    start: start as u32,
+                    end: end as u32,
+                    aabb: Aabb::empty(),
+                });
+            }
+        }
+        self.refresh_groups();
+    }
+
+    fn max_bound(&self) -> f64 {
+        self.parts
+            .iter()
+            .chain(self.attached.iter().flatten())
+            .map(|p| p.bound.r)
+            .fold(0.0, f64::max)
+    }
+
+    fn refresh_groups(&mut self) {
+        for g in &mut self.groups {
+            g.aabb = self.prims[g.start as usize..g.end as usize]
+                .iter()
+                .fold(Aabb::empty(), |a, p| a.merged(&p.aabb));
+        }
+    }
+
+    /// Refreshes one body's moving primitives (after it moved or one of its joints turned).
+    /// A body whose fixed part moved needs [`CollisionWorld::sync`].
+    pub fn update_body(&mut self, scene: &Scene, st: &WorldState, body: usize) {
+        let Some(&(start, end)) = self.dyn_ranges.get(body) else {
+            return;
+        };
+        if start == end {
+            return;
+        }
+        let moves = link_moves(scene, body);
+        let poses = scene.link_poses(st, body);
+        let mut i = start;
+        for (l, link) in scene.bodies[body].model.links.iter().enumerate() {
+            if !moves[l] {
+                continue;
+            }
+            for s in &link.collisions {
+                self.prims[i] = EnvPrim::new(s.shape, poses[l] * s.link_from_shape, body, l);
+                i += 1;
+            }
+        }
+        for g in &mut self.groups {
+            if g.body as usize == body {
+                g.aabb = self.prims[start..end]
+                    .iter()
+                    .fold(Aabb::empty(), |a, p| a.merged(&p.aabb));
+            }
+        }
+    }
+
+    /// Brings the checker up to date with `st`: moving bodies, held objects, and (only when a
+    /// fixed body moved) the static grid.
+    pub fn sync(&mut self, scene: &Scene, st: &WorldState) {
+        let static_moved = (0..scene.bodies.len()).any(|b| {
+            let (s, e) = self.dyn_ranges[b];
+            let has_static = self
+                .static_members
+                .iter()
+                .any(|&i| self.prims[i as usize].body as usize == b);
+            let _ = (s, e);
+            has_static && {
+                let p = scene.body_pose(st, b);
+                let q = self.static_poses[b];
+                (p.translation.vector - q.translation.vector).norm() > 1e-12
+                    || p.rotation.angle_to(&q.rotation) > 1e-12
+            }
+        });
+        self.sync_attachments(scene, st);
+        if static_moved {
+            self.rebuild(scene, st);
+        } else {
+            for b in 0..scene.bodies.len() {
+                self.update_body(scene, st, b);
+            }
+        }
+    }
+
+    fn sync_attachments(&mut self, scene: &Scene, st: &WorldState) {
+        self.ignored.clone_from(&self.user_ignored);
+        self.attached_bodies.clear();
+        for (arm, held) in st.held.iter().enumerate() {
+            self.attached[arm] = held.as_ref().and_then(|h| {
+                self.ignored[h.body] = true;
+                self.attached_bodies.push(h.body);
+                let m = &scene.bodies[h.body].model;
+                let poses =
+                    m.forward_kinematics(scene.body_joints(st, h.body), &h.hand_from_object);
+                let shapes: Vec<(Shape, Pose)> = m
+                    .links
+                    .iter()
+                    .zip(&poses)
+                    .flat_map(|(l, p)| {
+                        l.collisions
+                            .iter()
+                            .map(move |s| (s.shape, p * s.link_from_shape))
+                    })
+                    .collect();
+                Part::fit(self.tool_links[arm], &shapes, self.tolerance)
+            });
+        }
+        if self.max_bound() > self.grid.inflate {
+            self.rebuild(scene, st);
+        }
+    }
+
+    /// Leaves a body out of every check (e.g. the object a grasp is being planned for).
+    pub fn set_ignored(&mut self, body: usize, ignored: bool) {
+        if let Some(u) = self.user_ignored.get_mut(body) {
+            *u = ignored;
+        }
+        if let Some(i) = self.ignored.get_mut(body) {
+            // A held body stays ignored whatever the caller says.
+            *i = ignored || self.attached_bodies.contains(&body);
+        }
+    }
+
+    /// Buffers for queries.
+    pub fn scratch(&self) -> Scratch {
+        Scratch {
+            links: vec![Rt::identity(); self.fk.link_count()],
+            centers: vec![Vector3::zeros(); self.parts.len() + self.attached.len()],
+            groups: Vec::with_capacity(self.groups.len()),
+        }
+    }
+
+    /// Number of robot links with collision geometry.
+    pub fn robot_part_count(&self) -> usize {
+        self.parts.len()
+    }
+
+    /// Number of environment primitives.
+    pub fn primitive_count(&self) -> usize {
+        self.prims.len()
+    }
+
+    /// Number of balls and boxes approximating the robot.
+    pub fn robot_element_count(&self) -> (usize, usize) {
+        self.parts
+            .iter()
+            .fold((0, 0), |(s, o), p| (s + p.spheres.len(), o + p.obbs.len()))
+    }
+
+    /// The link pairs whose self-collision is ignored (adjacent, or touching at zero/tuck).
+    pub fn allowed_pairs(&self) -> &[(LinkId, LinkId)] {
+        &self.allowed
+    }
+
+    pub(super) fn prepare(&self, q: &[f64], s: &mut Scratch) -> Aabb {
+        if s.links.len() < self.fk.link_count() {
+            s.links.resize(self.fk.link_count(), Rt::identity());
+        }
+        if s.centers.len() < self.parts.len() + self.attached.len() {
+            s.centers
+                .resize(self.parts.len() + self.attached.len(), Vector3::zeros());
+        }
+        self.fk.compute(q, &Rt::identity(), &mut s.links);
+        let mut bounds = Aabb::empty();
+        let n = self.parts.len();
+        for (i, p) in self
+            .parts
+            .iter()
+            .chain(self.attached.iter().flatten())
+            .enumerate()
+        {
+            let _ = n;
+            let c = s.links[p.link].apply(&p.bound.c);
+            s.centers[i] = c;
+            let r = Vector3::repeat(p.bound.r);
+            bounds = bounds.merged(&Aabb {
+                min: Point::from(c - r),
+                max: Point::from(c + r),
+            });
+        }
+        s.groups.clear();
+        for (gi, g) in self.groups.iter().enumerate() {
+            if !self.ignored[g.body as usize] && g.aabb.intersects(&bounds) {
+                s.groups.push(gi as u32);
+            }
+        }
+        bounds
+    }
+
+    /// True when the robot at `q` (or an object it holds) touches the environment.
+    pub fn robot_collides(&self, q: &[f64], s: &mut Scratch) -> bool {
+        self.prepare(q, s);
+        let mut found = false;
+        self.visit_env(s, &mut |_, _| {
+            found = true;
+            true
+        });
+        found
+    }
+
+    /// Every environment hit of the robot at `q`, with names.
+    pub fn robot_collisions(&self, q: &[f64], s: &mut Scratch) -> Vec<Hit> {
+        self.prepare(q, s);
+        let mut raw: Vec<(usize, usize)> = Vec::new();
+        self.visit_env(s, &mut |part, prim| {
+            raw.push((part, prim));
+            false
+        });
+        let mut hits: Vec<Hit> = raw
+            .into_iter()
+            .map(|(part, prim)| {
+                let p = &self.prims[prim];
+                let (name, planning) = &self.names[self.prim_name[prim] as usize];
+                let (link, held) = if part < self.parts.len() {
+                    (self.parts[part].link, false)
+                } else {
+                    let arm_part = self.attached.iter().flatten().nth(part - self.parts.len());
+                    (arm_part.map_or(0, |p| p.link), true)
+                };
+                Hit {
+                    robot_link: LinkId(link),
+                    by_held_object: held,
+                    body: p.body as usize,
+                    link: LinkId(p.link as usize),
+                    name: name.clone(),
+                    planning_object: *planning,
+                }
+            })
+            .collect();
+        hits.sort();
+        hits.dedup();
+        hits
+    }
+
+    /// Calls `f(part, prim)` for each touching pair until it returns true.
+    fn visit_env(&self, s: &Scratch, f: &mut dyn FnMut(usize, usize) -> bool) {
+        let all_static = self.max_bound() > self.grid.inflate;
+        for (i, part) in self
+            .parts
+            .iter()
+            .chain(self.attached.iter().flatten())
+            .enumerate()
+        {
+            let c = s.centers[i];
+            let r = part.bound.r;
+            let rt = &s.links[part.link];
+            let statics: &[u32] = if all_static {
+                &self.static_members
+            } else {
+                self.grid.candidates(&c)
+            };
+            for &pi in statics {
+                let prim = &self.prims[pi as usize];
+                if self.ignored[prim.body as usize] || !sphere_aabb(&c, r, &prim.aabb) {
+                    continue;
+                }
+                if part_hits(part, rt, prim) && f(i, pi as usize) {
+                    return;
+                }
+            }
+            for &gi in &s.groups {
+                let g = &self.groups[gi as usize];
+                if !sphere_aabb(&c, r, &g.aabb) {
+                    continue;
+                }
+                for pi in g.start as usize..g.end as usize {
+                    let prim = &self.prims[pi];
+                    if !sphere_aabb(&c, r, &prim.aabb) {
+                        continue;
+                    }
+                    if part_hits(part, rt, prim) && f(i, pi) {
+                        return;
+                    }
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,90 @@
+//! Narrow phase of the compiled checker: one part against one environment primitive.
+
+use super::env::{EnvPrim, EnvShape, sphere_aabb};
+use super::fit::Part;
+use super::parry_bridge;
+use super::prims::{
+    Obb, Sphere, obb_around, obb_obb, sphere_capsule, sphere_cyl, sphere_obb, sphere_sphere,
+};
+use crate::geometry::Shape;
+use crate::kinematics::Rt;
+use crate::model::{JointKind, LinkId};
+use crate::scene::Scene;
+
+/// Which links of a body move when its joints or its root move.
+pub(crate) fn link_moves(scene: &Scene, body: usize) -> Vec<bool> {
+    let b = &scene.bodies[body];
+    let m = &b.model;
+    (0..m.links.len())
+        .map(|l| {
+            b.movable
+                || m.chain_to(LinkId(l))
+                    .iter()
+                    .any(|&j| m.joint(j).kind != JointKind::Fixed)
+        })
+        .collect()
+}
+
+#[inline]
+pub(crate) fn world_sphere(rt: &Rt, s: &Sphere) -> Sphere {
+    Sphere {
+        c: rt.apply(&s.c),
+        r: s.r,
+    }
+}
+
+#[inline]
+pub(crate) fn world_obb(rt: &Rt, o: &Obb) -> Obb {
+    Obb {
+        c: rt.apply(&o.c),
+        rot: rt.r * o.rot,
+        h: o.h,
+    }
+}
+
+/// Closed-form test of one part (at `rt`) against one environment primitive.
+#[inline]
+pub(crate) fn part_hits(part: &Part, rt: &Rt, prim: &EnvPrim) -> bool {
+    for s in &part.spheres {
+        let w = world_sphere(rt, s);
+        if !sphere_aabb(&w.c, w.r, &prim.aabb) {
+            continue;
+        }
+        let hit = match &prim.shape {
+            EnvShape::Obb(o) => sphere_obb(&w, o),
+            EnvShape::Cyl(c) => sphere_cyl(&w, c),
+            EnvShape::Sphere(b) => sphere_sphere(&w, b),
+            EnvShape::Caps(c) => sphere_capsule(&w, c),
+        };
+        if hit {
+            return true;
+        }
+    }
+    for o in &part.obbs {
+        let w = world_obb(rt, o);
+        let hit = match &prim.shape {
+            EnvShape::Obb(b) => obb_obb(&w, b),
+            EnvShape::Sphere(b) => sphere_obb(b, &w),
+            EnvShape::Cyl(c) => {
+                obb_obb(&w, &obb_around(&c.c, &c.axis, c.r, c.h)) && exact_obb(&w, prim)
+            }
+            EnvShape::Caps(c) => {
+                obb_obb(&w, &obb_around(&c.c, &c.axis, c.r, c.h + c.r)) && exact_obb(&w, prim)
+            }
+        };
+        if hit {
+            return true;
+        }
+    }
+    false
+}
+
+fn exact_obb(o: &Obb, prim: &EnvPrim) -> bool {
+    let rt = Rt { r: o.rot, t: o.c };
+    parry_bridge::intersects(
+        &Shape::Box { half_extents: o.h },
+        &rt.to_pose(),
+        &prim.exact,
+        &prim.world_from_shape,
+    )
+}

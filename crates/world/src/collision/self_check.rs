@@ -1,0 +1,169 @@
+//! Self-collision: robot part pairs that are not allowed, and held objects against the robot.
+
+use super::fit::Part;
+use super::narrow::{world_obb, world_sphere};
+use super::prims::{Sphere, obb_obb, sphere_obb, sphere_sphere};
+use super::{CollisionWorld, Scratch};
+use crate::model::LinkId;
+use crate::scene::Scene;
+
+impl CollisionWorld {
+    /// True when two robot links (or a held object and the robot) touch, allowed pairs aside.
+    pub fn self_collides(&self, q: &[f64], s: &mut Scratch) -> bool {
+        self.prepare(q, s);
+        let mut found = false;
+        self.visit_self(s, &mut |_, _| {
+            found = true;
+            true
+        });
+        found
+    }
+
+    /// The robot link pairs in self-collision at `q` (a held object is reported as its tool link).
+    pub fn self_collisions(&self, q: &[f64], s: &mut Scratch) -> Vec<(LinkId, LinkId)> {
+        self.prepare(q, s);
+        let mut out = Vec::new();
+        self.visit_self(s, &mut |a, b| {
+            out.push((LinkId(a), LinkId(b)));
+            false
+        });
+        out
+    }
+
+    fn visit_self(&self, s: &Scratch, f: &mut dyn FnMut(usize, usize) -> bool) {
+        for &(a, b) in &self.self_pairs {
+            let (a, b) = (a as usize, b as usize);
+            if self.parts_touch(s, a, &self.parts[a], b, &self.parts[b])
+                && f(self.parts[a].link, self.parts[b].link)
+            {
+                return;
+            }
+        }
+        let n = self.parts.len();
+        let mut k = n;
+        for (arm, held) in self.attached.iter().enumerate() {
+            let Some(h) = held else { continue };
+            for (pi, p) in self.parts.iter().enumerate() {
+                if self.hand_parts[arm][pi] {
+                    continue;
+                }
+                if self.parts_touch(s, k, h, pi, p) && f(h.link, p.link) {
+                    return;
+                }
+            }
+            let mut k2 = n;
+            for (arm2, other) in self.attached.iter().enumerate() {
+                if let Some(o) = other {
+                    if arm2 > arm && self.parts_touch(s, k, h, k2, o) && f(h.link, o.link) {
+                        return;
+                    }
+                    k2 += 1;
+                }
+            }
+            k += 1;
+        }
+    }
+
+    pub(super) fn parts_touch(
+        &self,
+        s: &Scratch,
+        ia: usize,
+        a: &Part,
+        ib: usize,
+        b: &Part,
+    ) -> bool {
+        if !sphere_sphere(
+            &Sphere {
+                c: s.centers[ia],
+                r: a.bound.r,
+            },
+            &Sphere {
+                c: s.centers[ib],
+                r: b.bound.r,
+            },
+        ) {
+            return false;
+        }
+        let (ra, rb) = (&s.links[a.link], &s.links[b.link]);
+        for x in &a.spheres {
+            let x = world_sphere(ra, x);
+            if b.spheres
+                .iter()
+                .any(|y| sphere_sphere(&x, &world_sphere(rb, y)))
+                || b.obbs.iter().any(|y| sphere_obb(&x, &world_obb(rb, y)))
+            {
+                return true;
+            }
+        }
+        for x in &a.obbs {
+            let x = world_obb(ra, x);
+            if b.spheres
+                .iter()
+                .any(|y| sphere_obb(&world_sphere(rb, y), &x))
+                || b.obbs.iter().any(|y| obb_obb(&x, &world_obb(rb, y)))
+            {
+                return true;
+            }
+        }
+        false
+    }
+
+    #[allow(clippy::needless_range_loop)] // an adjacency matrix reads best indexed
+    pub(super) fn compute_self_pairs(&mut self, scene: &Scene) {
+        let model = &scene.robot.model;
+        let n = self.parts.len();
+        let part_of_link: Vec<Option<usize>> = {
+            let mut v = vec![None; model.links.len()];
+            for (i, p) in self.parts.iter().enumerate() {
+                v[p.link] = Some(i);
+            }
+            v
+        };
+        let mut allowed = vec![vec![false; n]; n];
+        // Adjacent: a part and its nearest ancestor with geometry.
+        for (i, p) in self.parts.iter().enumerate() {
+            let mut at = LinkId(p.link);
+            while let Some(j) = model.link(at).parent_joint {
+                at = model.joint(j).parent;
+                if let Some(k) = part_of_link[at.0] {
+                    allowed[i][k] = true;
+                    allowed[k][i] = true;
+                    break;
+                }
+            }
+        }
+        for (a, b) in &scene.robot.allowed_extra {
+            if let (Some(i), Some(k)) = (part_of_link[a.0], part_of_link[b.0]) {
+                allowed[i][k] = true;
+                allowed[k][i] = true;
+            }
+        }
+        let mut s = self.scratch();
+        let zero = model.zero_configuration();
+        let tucked = scene.robot.tucked_configuration();
+        for q in [&zero, &tucked] {
+            self.prepare(q, &mut s);
+            for i in 0..n {
+                for k in i + 1..n {
+                    if !allowed[i][k] && self.parts_touch(&s, i, &self.parts[i], k, &self.parts[k])
+                    {
+                        allowed[i][k] = true;
+                        allowed[k][i] = true;
+                    }
+                }
+            }
+        }
+        self.self_pairs.clear();
+        self.allowed.clear();
+        for i in 0..n {
+            for k in i + 1..n {
+                if allowed[i][k] {
+                    self.allowed
+                        .push((LinkId(self.parts[i].link), LinkId(self.parts[k].link)));
+                } else {
+                    self.self_pairs.push((i as u16, k as u16));
+                }
+            }
+        }
+    }
+}
