@@ -95,6 +95,48 @@ struct Step {
     source: Source,
 }
 
+/// sin and cos together, to ~1e-15 for |x| < 1e6 (libm computes the two separately, and the
+/// pair is most of the cost of a joint in the FK loop).
+#[inline]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    if !x.is_finite() || x.abs() > 1.0e6 {
+        return x.sin_cos();
+    }
+    // x = k * pi/2 + r with |r| <= pi/4; pi/2 split in two parts for an exact-ish reduction.
+    const PIO2_HI: f64 = std::f64::consts::FRAC_PI_2;
+    const PIO2_LO: f64 = 6.123_233_995_736_766e-17;
+    let k = (x * std::f64::consts::FRAC_2_PI).round();
+    let r = (x - k * PIO2_HI) - k * PIO2_LO;
+    let r2 = r * r;
+    // Taylor series to r^17 / r^18: error below 1e-17 on |r| <= pi/4.
+    let s = r
+        * (1.0
+            + r2 * (-1.0 / 6.0
+                + r2 * (1.0 / 120.0
+                    + r2 * (-1.0 / 5040.0
+                        + r2 * (1.0 / 362_880.0
+                            + r2 * (-1.0 / 39_916_800.0
+                                + r2 * (1.0 / 6_227_020_800.0
+                                    + r2 * (-1.0 / 1_307_674_368_000.0
+                                        + r2 * (1.0 / 355_687_428_096_000.0)))))))));
+    let c = 1.0
+        + r2 * (-0.5
+            + r2 * (1.0 / 24.0
+                + r2 * (-1.0 / 720.0
+                    + r2 * (1.0 / 40_320.0
+                        + r2 * (-1.0 / 3_628_800.0
+                            + r2 * (1.0 / 479_001_600.0
+                                + r2 * (-1.0 / 87_178_291_200.0
+                                    + r2 * (1.0 / 20_922_789_888_000.0
+                                        + r2 * (-1.0 / 6_402_373_705_728_000.0)))))))));
+    match (k as i64).rem_euclid(4) {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
 /// Axis-aligned unit vector → (axis index, sign).
 fn aligned(axis: &Vec3) -> Option<(usize, f64)> {
     for i in 0..3 {
@@ -202,7 +244,7 @@ impl CompiledFk {
             out[s.child] = match s.motion {
                 Motion::Fixed => Rt { r, t },
                 Motion::RotAxis(i, sign) => {
-                    let (sn, cs) = (sign * value).sin_cos();
+                    let (sn, cs) = sin_cos(sign * value);
                     Rt {
                         r: rotate_about(&r, i, sn, cs),
                         t,
@@ -229,6 +271,8 @@ pub struct ArmChain {
     /// Configuration indices of the chain's joints, in order.
     pub dofs: Vec<usize>,
     origins: Vec<Rt>,
+    /// Origins without rotation skip a matrix product.
+    plain: Vec<bool>,
     axes: Vec<(usize, f64)>,
     tool: Rt,
 }
@@ -280,9 +324,14 @@ impl ArmChain {
                 "arm chain: some arm joints are not above the tool".into(),
             ));
         }
+        let plain = origins
+            .iter()
+            .map(|o| (o.r - Matrix3::identity()).abs().max() < 1e-12)
+            .collect();
         Ok(ArmChain {
             parent,
             dofs: dofs.to_vec(),
+            plain,
             origins,
             axes,
             tool: pending,
@@ -293,10 +342,12 @@ impl ArmChain {
     #[inline]
     pub fn tool_pose(&self, world_from_parent: &Rt, q_arm: &[f64]) -> Rt {
         let mut x = *world_from_parent;
-        for ((o, &(axis, sign)), &v) in self.origins.iter().zip(&self.axes).zip(q_arm) {
+        for (((o, &(axis, sign)), &v), &plain) in
+            self.origins.iter().zip(&self.axes).zip(q_arm).zip(&self.plain)
+        {
             let t = x.r * o.t + x.t;
-            let r = x.r * o.r;
-            let (s, c) = (sign * v).sin_cos();
+            let r = if plain { x.r } else { x.r * o.r };
+            let (s, c) = sin_cos(sign * v);
             x = Rt {
                 r: rotate_about(&r, axis, s, c),
                 t,
@@ -370,6 +421,20 @@ mod tests {
                 lo + (hi - lo) * u
             })
             .collect()
+    }
+
+    #[test]
+    fn sin_cos_matches_libm() {
+        let mut x = -40.0;
+        while x < 40.0 {
+            let (s, c) = sin_cos(x);
+            assert!(
+                (s - x.sin()).abs() < 1e-14 && (c - x.cos()).abs() < 1e-14,
+                "{x}"
+            );
+            x += 0.0137;
+        }
+        assert_eq!(sin_cos(0.0), (0.0, 1.0));
     }
 
     #[test]

@@ -30,11 +30,13 @@ use crate::model::LinkId;
 use crate::scene::{Scene, WorldState};
 use env::{EnvPrim, Grid, sphere_aabb};
 use fit::Part;
-use narrow::{link_moves, part_hits};
+use narrow::{elements_hit, link_moves, place_part};
+use prims::{Obb, Sphere};
 
 /// Default fitting tolerance for balls over capsules (metres).
 pub const DEFAULT_TOLERANCE: f64 = 0.01;
 const GRID_CELL: f64 = 0.1;
+const GRID_LEVELS: [f64; 2] = [0.12, 0.25];
 
 /// A robot part touching an environment primitive.
 #[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]
@@ -67,6 +69,9 @@ pub struct Scratch {
     links: Vec<Rt>,
     centers: Vec<Vector3<f64>>,
     groups: Vec<u32>,
+    spheres: Vec<Vec<Sphere>>,
+    obbs: Vec<Vec<Obb>>,
+    placed: Vec<bool>,
 }
 
 /// The compiled collision checker for one scene's robot against its environment.
@@ -81,7 +86,8 @@ pub struct CollisionWorld {
     prims: Vec<EnvPrim>,
     dyn_ranges: Vec<(usize, usize)>,
     groups: Vec<Group>,
-    grid: Grid,
+    grids: Vec<Grid>,
+    part_level: Vec<u8>,
     static_members: Vec<u32>,
     static_poses: Vec<Pose>,
     user_ignored: Vec<bool>,
@@ -156,7 +162,8 @@ impl CollisionWorld {
             prims: Vec::new(),
             dyn_ranges: Vec::new(),
             groups: Vec::new(),
-            grid: Grid::default(),
+            grids: Vec::new(),
+            part_level: Vec::new(),
             static_members: Vec::new(),
             static_poses: Vec::new(),
             user_ignored: vec![false; scene.bodies.len()],
@@ -220,8 +227,16 @@ impl CollisionWorld {
             }
             self.static_poses.push(scene.body_pose(st, b));
         }
-        let inflate = self.max_bound().max(0.35);
-        self.grid = Grid::build(&self.prims, &self.static_members, inflate, GRID_CELL);
+        // Grids at a few inflations: a small part looks up a grid whose lists are short.
+        let top = self.max_bound().max(0.35);
+        self.grids = GRID_LEVELS
+            .iter()
+            .copied()
+            .filter(|&r| r < top)
+            .chain([top])
+            .map(|r| Grid::build(&self.prims, &self.static_members, r, GRID_CELL))
+            .collect();
+        self.assign_levels();
         self.groups.clear();
         for (b, &(start, end)) in self.dyn_ranges.iter().enumerate() {
             if end > start {
@@ -234,6 +249,21 @@ impl CollisionWorld {
             }
         }
         self.refresh_groups();
+    }
+
+    fn assign_levels(&mut self) {
+        let grids = &self.grids;
+        self.part_level = self
+            .parts
+            .iter()
+            .chain(self.attached.iter().flatten())
+            .map(|p| {
+                grids
+                    .iter()
+                    .position(|g| g.inflate >= p.bound.r)
+                    .unwrap_or(usize::MAX) as u8
+            })
+            .collect();
     }
 
     fn max_bound(&self) -> f64 {
@@ -286,12 +316,10 @@ impl CollisionWorld {
     /// fixed body moved) the static grid.
     pub fn sync(&mut self, scene: &Scene, st: &WorldState) {
         let static_moved = (0..scene.bodies.len()).any(|b| {
-            let (s, e) = self.dyn_ranges[b];
             let has_static = self
                 .static_members
                 .iter()
                 .any(|&i| self.prims[i as usize].body as usize == b);
-            let _ = (s, e);
             has_static && {
                 let p = scene.body_pose(st, b);
                 let q = self.static_poses[b];
@@ -332,8 +360,14 @@ impl CollisionWorld {
                 Part::fit(self.tool_links[arm], &shapes, self.tolerance)
             });
         }
-        if self.max_bound() > self.grid.inflate {
+        if self
+            .grids
+            .last()
+            .is_none_or(|g| self.max_bound() > g.inflate)
+        {
             self.rebuild(scene, st);
+        } else {
+            self.assign_levels();
         }
     }
 
@@ -350,10 +384,21 @@ impl CollisionWorld {
 
     /// Buffers for queries.
     pub fn scratch(&self) -> Scratch {
+        let n = self.parts.len() + self.attached.len();
+        let most = self
+            .parts
+            .iter()
+            .map(|p| p.spheres.len().max(p.obbs.len()))
+            .max()
+            .unwrap_or(0)
+            .max(64);
         Scratch {
             links: vec![Rt::identity(); self.fk.link_count()],
-            centers: vec![Vector3::zeros(); self.parts.len() + self.attached.len()],
+            centers: vec![Vector3::zeros(); n],
             groups: Vec::with_capacity(self.groups.len()),
+            spheres: vec![Vec::with_capacity(most); n],
+            obbs: vec![Vec::with_capacity(most); n],
+            placed: vec![false; n],
         }
     }
 
@@ -383,20 +428,22 @@ impl CollisionWorld {
         if s.links.len() < self.fk.link_count() {
             s.links.resize(self.fk.link_count(), Rt::identity());
         }
-        if s.centers.len() < self.parts.len() + self.attached.len() {
-            s.centers
-                .resize(self.parts.len() + self.attached.len(), Vector3::zeros());
+        let n = self.parts.len() + self.attached.len();
+        if s.centers.len() < n {
+            s.centers.resize(n, Vector3::zeros());
+            s.spheres.resize(n, Vec::new());
+            s.obbs.resize(n, Vec::new());
+            s.placed.resize(n, false);
         }
+        s.placed.fill(false);
         self.fk.compute(q, &Rt::identity(), &mut s.links);
         let mut bounds = Aabb::empty();
-        let n = self.parts.len();
         for (i, p) in self
             .parts
             .iter()
             .chain(self.attached.iter().flatten())
             .enumerate()
         {
-            let _ = n;
             let c = s.links[p.link].apply(&p.bound.c);
             s.centers[i] = c;
             let r = Vector3::repeat(p.bound.r);
@@ -460,42 +507,53 @@ impl CollisionWorld {
     }
 
     /// Calls `f(part, prim)` for each touching pair until it returns true.
-    fn visit_env(&self, s: &Scratch, f: &mut dyn FnMut(usize, usize) -> bool) {
-        let all_static = self.max_bound() > self.grid.inflate;
+    fn visit_env(&self, s: &mut Scratch, f: &mut dyn FnMut(usize, usize) -> bool) {
+        let Scratch {
+            links,
+            centers,
+            groups,
+            spheres,
+            obbs,
+            placed,
+        } = s;
         for (i, part) in self
             .parts
             .iter()
             .chain(self.attached.iter().flatten())
             .enumerate()
         {
-            let c = s.centers[i];
+            let c = centers[i];
             let r = part.bound.r;
-            let rt = &s.links[part.link];
-            let statics: &[u32] = if all_static {
-                &self.static_members
-            } else {
-                self.grid.candidates(&c)
+            let statics: &[u32] = match self.grids.get(self.part_level[i] as usize) {
+                Some(g) => g.candidates(&c),
+                None => &self.static_members,
+            };
+            let mut test = |pi: usize| -> bool {
+                let prim = &self.prims[pi];
+                if !sphere_aabb(&c, r, &prim.aabb) {
+                    return false;
+                }
+                if !placed[i] {
+                    place_part(part, &links[part.link], &mut spheres[i], &mut obbs[i]);
+                    placed[i] = true;
+                }
+                elements_hit(&spheres[i], &obbs[i], prim)
             };
             for &pi in statics {
-                let prim = &self.prims[pi as usize];
-                if self.ignored[prim.body as usize] || !sphere_aabb(&c, r, &prim.aabb) {
-                    continue;
-                }
-                if part_hits(part, rt, prim) && f(i, pi as usize) {
+                if !self.ignored[self.prims[pi as usize].body as usize]
+                    && test(pi as usize)
+                    && f(i, pi as usize)
+                {
                     return;
                 }
             }
-            for &gi in &s.groups {
+            for &gi in groups.iter() {
                 let g = &self.groups[gi as usize];
                 if !sphere_aabb(&c, r, &g.aabb) {
                     continue;
                 }
                 for pi in g.start as usize..g.end as usize {
-                    let prim = &self.prims[pi];
-                    if !sphere_aabb(&c, r, &prim.aabb) {
-                        continue;
-                    }
-                    if part_hits(part, rt, prim) && f(i, pi) {
+                    if test(pi) && f(i, pi) {
                         return;
                     }
                 }

@@ -42,34 +42,32 @@ pub(crate) fn world_obb(rt: &Rt, o: &Obb) -> Obb {
     }
 }
 
-/// Closed-form test of one part (at `rt`) against one environment primitive.
+/// Closed-form test of one part's world-space balls and boxes against one primitive.
 #[inline]
-pub(crate) fn part_hits(part: &Part, rt: &Rt, prim: &EnvPrim) -> bool {
-    for s in &part.spheres {
-        let w = world_sphere(rt, s);
+pub(crate) fn elements_hit(spheres: &[Sphere], obbs: &[Obb], prim: &EnvPrim) -> bool {
+    for w in spheres {
         if !sphere_aabb(&w.c, w.r, &prim.aabb) {
             continue;
         }
         let hit = match &prim.shape {
-            EnvShape::Obb(o) => sphere_obb(&w, o),
-            EnvShape::Cyl(c) => sphere_cyl(&w, c),
-            EnvShape::Sphere(b) => sphere_sphere(&w, b),
-            EnvShape::Caps(c) => sphere_capsule(&w, c),
+            EnvShape::Obb(o) => sphere_obb(w, o),
+            EnvShape::Cyl(c) => sphere_cyl(w, c),
+            EnvShape::Sphere(b) => sphere_sphere(w, b),
+            EnvShape::Caps(c) => sphere_capsule(w, c),
         };
         if hit {
             return true;
         }
     }
-    for o in &part.obbs {
-        let w = world_obb(rt, o);
+    for w in obbs {
         let hit = match &prim.shape {
-            EnvShape::Obb(b) => obb_obb(&w, b),
-            EnvShape::Sphere(b) => sphere_obb(b, &w),
+            EnvShape::Obb(b) => obb_obb(w, b),
+            EnvShape::Sphere(b) => sphere_obb(b, w),
             EnvShape::Cyl(c) => {
-                obb_obb(&w, &obb_around(&c.c, &c.axis, c.r, c.h)) && exact_obb(&w, prim)
+                obb_obb(w, &obb_around(&c.c, &c.axis, c.r, c.h)) && exact_obb(w, prim)
             }
             EnvShape::Caps(c) => {
-                obb_obb(&w, &obb_around(&c.c, &c.axis, c.r, c.h + c.r)) && exact_obb(&w, prim)
+                obb_obb(w, &obb_around(&c.c, &c.axis, c.r, c.h + c.r)) && exact_obb(w, prim)
             }
         };
         if hit {
@@ -77,6 +75,25 @@ pub(crate) fn part_hits(part: &Part, rt: &Rt, prim: &EnvPrim) -> bool {
         }
     }
     false
+}
+
+/// Balls and boxes of two parts, already in world space, touch.
+#[inline]
+pub(crate) fn elements_touch(sa: &[Sphere], oa: &[Obb], sb: &[Sphere], ob: &[Obb]) -> bool {
+    sa.iter()
+        .any(|x| sb.iter().any(|y| sphere_sphere(x, y)) || ob.iter().any(|y| sphere_obb(x, y)))
+        || oa
+            .iter()
+            .any(|x| sb.iter().any(|y| sphere_obb(y, x)) || ob.iter().any(|y| obb_obb(x, y)))
+}
+
+/// Writes a part's balls and boxes at `rt` into the buffers.
+#[inline]
+pub(crate) fn place_part(part: &Part, rt: &Rt, spheres: &mut Vec<Sphere>, obbs: &mut Vec<Obb>) {
+    spheres.clear();
+    obbs.clear();
+    spheres.extend(part.spheres.iter().map(|s| world_sphere(rt, s)));
+    obbs.extend(part.obbs.iter().map(|o| world_obb(rt, o)));
 }
 
 fn exact_obb(o: &Obb, prim: &EnvPrim) -> bool {

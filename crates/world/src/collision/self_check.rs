@@ -1,8 +1,8 @@
 //! Self-collision: robot part pairs that are not allowed, and held objects against the robot.
 
 use super::fit::Part;
-use super::narrow::{world_obb, world_sphere};
-use super::prims::{Sphere, obb_obb, sphere_obb, sphere_sphere};
+use super::narrow::{elements_touch, place_part};
+use super::prims::{Sphere, sphere_sphere};
 use super::{CollisionWorld, Scratch};
 use crate::model::LinkId;
 use crate::scene::Scene;
@@ -30,7 +30,7 @@ impl CollisionWorld {
         out
     }
 
-    fn visit_self(&self, s: &Scratch, f: &mut dyn FnMut(usize, usize) -> bool) {
+    fn visit_self(&self, s: &mut Scratch, f: &mut dyn FnMut(usize, usize) -> bool) {
         for &(a, b) in &self.self_pairs {
             let (a, b) = (a as usize, b as usize);
             if self.parts_touch(s, a, &self.parts[a], b, &self.parts[b])
@@ -66,46 +66,30 @@ impl CollisionWorld {
 
     pub(super) fn parts_touch(
         &self,
-        s: &Scratch,
+        s: &mut Scratch,
         ia: usize,
         a: &Part,
         ib: usize,
         b: &Part,
     ) -> bool {
-        if !sphere_sphere(
-            &Sphere {
-                c: s.centers[ia],
-                r: a.bound.r,
-            },
-            &Sphere {
-                c: s.centers[ib],
-                r: b.bound.r,
-            },
-        ) {
+        let ca = Sphere {
+            c: s.centers[ia],
+            r: a.bound.r,
+        };
+        let cb = Sphere {
+            c: s.centers[ib],
+            r: b.bound.r,
+        };
+        if !sphere_sphere(&ca, &cb) {
             return false;
         }
-        let (ra, rb) = (&s.links[a.link], &s.links[b.link]);
-        for x in &a.spheres {
-            let x = world_sphere(ra, x);
-            if b.spheres
-                .iter()
-                .any(|y| sphere_sphere(&x, &world_sphere(rb, y)))
-                || b.obbs.iter().any(|y| sphere_obb(&x, &world_obb(rb, y)))
-            {
-                return true;
+        for (i, p) in [(ia, a), (ib, b)] {
+            if !s.placed[i] {
+                place_part(p, &s.links[p.link], &mut s.spheres[i], &mut s.obbs[i]);
+                s.placed[i] = true;
             }
         }
-        for x in &a.obbs {
-            let x = world_obb(ra, x);
-            if b.spheres
-                .iter()
-                .any(|y| sphere_obb(&world_sphere(rb, y), &x))
-                || b.obbs.iter().any(|y| obb_obb(&x, &world_obb(rb, y)))
-            {
-                return true;
-            }
-        }
-        false
+        elements_touch(&s.spheres[ia], &s.obbs[ia], &s.spheres[ib], &s.obbs[ib])
     }
 
     #[allow(clippy::needless_range_loop)] // an adjacency matrix reads best indexed
@@ -145,7 +129,8 @@ impl CollisionWorld {
             self.prepare(q, &mut s);
             for i in 0..n {
                 for k in i + 1..n {
-                    if !allowed[i][k] && self.parts_touch(&s, i, &self.parts[i], k, &self.parts[k])
+                    if !allowed[i][k]
+                        && self.parts_touch(&mut s, i, &self.parts[i], k, &self.parts[k])
                     {
                         allowed[i][k] = true;
                         allowed[k][i] = true;
