@@ -342,8 +342,12 @@ impl ArmChain {
     #[inline]
     pub fn tool_pose(&self, world_from_parent: &Rt, q_arm: &[f64]) -> Rt {
         let mut x = *world_from_parent;
-        for (((o, &(axis, sign)), &v), &plain) in
-            self.origins.iter().zip(&self.axes).zip(q_arm).zip(&self.plain)
+        for (((o, &(axis, sign)), &v), &plain) in self
+            .origins
+            .iter()
+            .zip(&self.axes)
+            .zip(q_arm)
+            .zip(&self.plain)
         {
             let t = x.r * o.t + x.t;
             let r = if plain { x.r } else { x.r * o.r };

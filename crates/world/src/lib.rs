@@ -22,3 +22,6 @@ pub mod collision;
 pub mod kinematics;
 
 pub use collision::{CollisionWorld, Hit};
+pub mod relations;
+
+pub use relations::Relation;
