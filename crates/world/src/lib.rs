@@ -19,3 +19,10 @@ pub use robot::{Arm, Robot};
 pub mod scene;
 
 pub use scene::{Held, JointSemantic, Object, Roles, Scene, WorldState};
+pub mod collision;
+pub mod kinematics;
+
+pub use collision::{CollisionWorld, Hit};
+pub mod relations;
+
+pub use relations::Relation;

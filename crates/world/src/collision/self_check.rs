@@ -1,0 +1,154 @@
+//! Self-collision: robot part pairs that are not allowed, and held objects against the robot.
+
+use super::fit::Part;
+use super::narrow::{elements_touch, place_part};
+use super::prims::{Sphere, sphere_sphere};
+use super::{CollisionWorld, Scratch};
+use crate::model::LinkId;
+use crate::scene::Scene;
+
+impl CollisionWorld {
+    /// True when two robot links (or a held object and the robot) touch, allowed pairs aside.
+    pub fn self_collides(&self, q: &[f64], s: &mut Scratch) -> bool {
+        self.prepare(q, s);
+        let mut found = false;
+        self.visit_self(s, &mut |_, _| {
+            found = true;
+            true
+        });
+        found
+    }
+
+    /// The robot link pairs in self-collision at `q` (a held object is reported as its tool link).
+    pub fn self_collisions(&self, q: &[f64], s: &mut Scratch) -> Vec<(LinkId, LinkId)> {
+        self.prepare(q, s);
+        let mut out = Vec::new();
+        self.visit_self(s, &mut |a, b| {
+            out.push((LinkId(a), LinkId(b)));
+            false
+        });
+        out
+    }
+
+    fn visit_self(&self, s: &mut Scratch, f: &mut dyn FnMut(usize, usize) -> bool) {
+        for &(a, b) in &self.self_pairs {
+            let (a, b) = (a as usize, b as usize);
+            if self.parts_touch(s, a, &self.parts[a], b, &self.parts[b])
+                && f(self.parts[a].link, self.parts[b].link)
+            {
+                return;
+            }
+        }
+        let n = self.parts.len();
+        let mut k = n;
+        for (arm, held) in self.attached.iter().enumerate() {
+            let Some(h) = held else { continue };
+            for (pi, p) in self.parts.iter().enumerate() {
+                if self.hand_parts[arm][pi] {
+                    continue;
+                }
+                if self.parts_touch(s, k, h, pi, p) && f(h.link, p.link) {
+                    return;
+                }
+            }
+            let mut k2 = n;
+            for (arm2, other) in self.attached.iter().enumerate() {
+                if let Some(o) = other {
+                    if arm2 > arm && self.parts_touch(s, k, h, k2, o) && f(h.link, o.link) {
+                        return;
+                    }
+                    k2 += 1;
+                }
+            }
+            k += 1;
+        }
+    }
+
+    pub(super) fn parts_touch(
+        &self,
+        s: &mut Scratch,
+        ia: usize,
+        a: &Part,
+        ib: usize,
+        b: &Part,
+    ) -> bool {
+        let ca = Sphere {
+            c: s.centers[ia],
+            r: a.bound.r,
+        };
+        let cb = Sphere {
+            c: s.centers[ib],
+            r: b.bound.r,
+        };
+        if !sphere_sphere(&ca, &cb) {
+            return false;
+        }
+        for (i, p) in [(ia, a), (ib, b)] {
+            if !s.placed[i] {
+                place_part(p, &s.links[p.link], &mut s.spheres[i], &mut s.obbs[i]);
+                s.placed[i] = true;
+            }
+        }
+        elements_touch(&s.spheres[ia], &s.obbs[ia], &s.spheres[ib], &s.obbs[ib])
+    }
+
+    #[allow(clippy::needless_range_loop)] // an adjacency matrix reads best indexed
+    pub(super) fn compute_self_pairs(&mut self, scene: &Scene) {
+        let model = &scene.robot.model;
+        let n = self.parts.len();
+        let part_of_link: Vec<Option<usize>> = {
+            let mut v = vec![None; model.links.len()];
+            for (i, p) in self.parts.iter().enumerate() {
+                v[p.link] = Some(i);
+            }
+            v
+        };
+        let mut allowed = vec![vec![false; n]; n];
+        // Adjacent: a part and its nearest ancestor with geometry.
+        for (i, p) in self.parts.iter().enumerate() {
+            let mut at = LinkId(p.link);
+            while let Some(j) = model.link(at).parent_joint {
+                at = model.joint(j).parent;
+                if let Some(k) = part_of_link[at.0] {
+                    allowed[i][k] = true;
+                    allowed[k][i] = true;
+                    break;
+                }
+            }
+        }
+        for (a, b) in &scene.robot.allowed_extra {
+            if let (Some(i), Some(k)) = (part_of_link[a.0], part_of_link[b.0]) {
+                allowed[i][k] = true;
+                allowed[k][i] = true;
+            }
+        }
+        let mut s = self.scratch();
+        let zero = model.zero_configuration();
+        let tucked = scene.robot.tucked_configuration();
+        for q in [&zero, &tucked] {
+            self.prepare(q, &mut s);
+            for i in 0..n {
+                for k in i + 1..n {
+                    if !allowed[i][k]
+                        && self.parts_touch(&mut s, i, &self.parts[i], k, &self.parts[k])
+                    {
+                        allowed[i][k] = true;
+                        allowed[k][i] = true;
+                    }
+                }
+            }
+        }
+        self.self_pairs.clear();
+        self.allowed.clear();
+        for i in 0..n {
+            for k in i + 1..n {
+                if allowed[i][k] {
+                    self.allowed
+                        .push((LinkId(self.parts[i].link), LinkId(self.parts[k].link)));
+                } else {
+                    self.self_pairs.push((i as u16, k as u16));
+                }
+            }
+        }
+    }
+}
