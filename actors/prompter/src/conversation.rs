@@ -79,6 +79,7 @@ pub struct Prompter {
     backend: Box<dyn Backend>,
     settings: Settings,
     transcript: Vec<Exchange>,
+    waited: f64,
 }
 
 impl Prompter {
@@ -88,6 +89,7 @@ impl Prompter {
             backend,
             settings,
             transcript: Vec::new(),
+            waited: 0.0,
         }
     }
 
@@ -99,6 +101,11 @@ impl Prompter {
     /// True when answers come from the offline stand-in.
     pub fn is_stand_in(&self) -> bool {
         self.backend.is_stand_in()
+    }
+
+    /// Seconds spent waiting for the VLM over all queries so far.
+    pub fn vlm_seconds(&self) -> f64 {
+        self.waited
     }
 
     /// Every VLM call so far, for recording and replay.
@@ -120,7 +127,9 @@ impl Prompter {
             temperature: self.settings.temperature,
             max_tokens: self.settings.max_tokens,
         })?;
-        *waited += started.elapsed().as_secs_f64();
+        let took = started.elapsed().as_secs_f64();
+        *waited += took;
+        self.waited += took;
         let question = chat.last().map(|m| m.text.as_str()).unwrap_or_default();
         self.transcript.push(Exchange {
             backend: self.backend.describe(),

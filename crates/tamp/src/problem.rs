@@ -48,7 +48,7 @@ pub struct Problem<V> {
 }
 
 /// An action schema with some discrete arguments fixed, e.g. `pick(?, chicken-leg, ...)`.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct ActionPattern {
     /// Schema name.
     pub schema: String,

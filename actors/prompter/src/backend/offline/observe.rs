@@ -148,6 +148,9 @@ fn read_relation(sentence: &str) -> Vec<Item> {
                 .to_string()
         })
     };
+    if let Some(o) = object("holding ") {
+        return vec![Item::new("Holding", &[&o])];
+    }
     if let Some(o) = object("on ") {
         return vec![Item::new("On", &[subject, &o])];
     }
@@ -191,6 +194,7 @@ mod tests {
                 "the fridge-door is fully closed".into(),
                 "the cabinet-left-door is slightly open".into(),
                 "the left-knob is turned off".into(),
+                "the right hand is holding the pot-lid".into(),
             ],
             arms: vec!["left".into(), "right".into()],
             image_png: None,
@@ -214,6 +218,7 @@ mod tests {
         assert!(!obs.holds(&Item::new("OpenedJoint", &["cabinet-left-door"])));
         assert!(obs.holds(&Item::new("TurnedOff", &["left-knob"])));
         assert!(obs.holds(&Item::new("Holding", &["chicken-leg"])));
+        assert!(obs.holds(&Item::new("Holding", &["pot-lid"])));
         assert_eq!(
             obs.history,
             vec![Item::new("OpenedJoint", &["fridge-door"])]

@@ -1,0 +1,414 @@
+//! One episode: the paper's Algorithm 1.
+
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+use prompter::{Failed, Item, Mode, Objects, PromptError, Prompter, Query};
+use serde::{Deserialize, Serialize};
+use world::WorldState;
+use world::relations::Relation;
+
+use crate::goal::{EpisodeFacts, Target, achieved, direct_actions, target};
+use crate::reduce::{planning_objects, significant};
+use crate::report::{EpisodeReport, SubproblemRecord};
+
+/// What the scene looks like: relations, their sentences, the labelled image.
+#[derive(Debug, Clone, Default)]
+pub struct Observation {
+    /// Relations read off the geometry.
+    pub relations: Vec<Relation>,
+    /// The same as prompt sentences.
+    pub text: Vec<String>,
+    /// The labelled image (PNG), when rendered.
+    pub image_png: Option<Vec<u8>>,
+}
+
+/// One TAMP call the manager makes.
+#[derive(Debug, Clone)]
+pub struct Job<'a> {
+    /// The world now.
+    pub state: &'a WorldState,
+    /// Symbolic facts of the episode (what was sprinkled).
+    pub facts: &'a EpisodeFacts,
+    /// The reduced planning objects.
+    pub objects: &'a [String],
+    /// The item to achieve.
+    pub target: &'a Target,
+    /// Attempt number, 1..=N_TAMP.
+    pub attempt: u32,
+    /// The seed of this call.
+    pub seed: u64,
+}
+
+/// A solved subproblem.
+#[derive(Debug, Clone)]
+pub struct Solved<S> {
+    /// The solution, as the executor needs it.
+    pub solution: S,
+    /// Its actions in order, discrete arguments only (`(pick left chicken-leg)`).
+    pub actions: Vec<String>,
+    /// How many of them are base motions.
+    pub motions: usize,
+    /// Skeletons tried.
+    pub skeletons: usize,
+    /// Seconds spent planning.
+    pub planning_s: f64,
+}
+
+/// A subproblem the solver could not solve.
+#[derive(Debug, Clone, Default)]
+pub struct JobFailure {
+    /// Why.
+    pub reason: String,
+    /// Objects in the way, with counts.
+    pub collided: BTreeMap<String, u32>,
+    /// Seconds spent planning.
+    pub planning_s: f64,
+}
+
+/// The geometric side of an episode: observing, checking, solving, executing. In process this
+/// is the kitchen's TAMP solver and executor; in the pipeline, messages to other actors.
+pub trait Engine {
+    /// What a solved subproblem carries to the executor.
+    type Solution;
+    /// Reads relations (and an image) off the world.
+    fn observe(&mut self, state: &WorldState, render: bool) -> Observation;
+    /// The symbolic check: can the target be reached in the discrete-only domain?
+    fn check(
+        &mut self,
+        state: &WorldState,
+        facts: &EpisodeFacts,
+        target: &Target,
+    ) -> Result<(), String>;
+    /// Solves one subproblem.
+    fn solve(&mut self, job: &Job<'_>) -> Result<Solved<Self::Solution>, JobFailure>;
+    /// Plays a solution on the world (checking it densely) and returns the new world.
+    fn execute(
+        &mut self,
+        state: &WorldState,
+        facts: &mut EpisodeFacts,
+        solution: &Self::Solution,
+    ) -> Result<WorldState, String>;
+}
+
+/// Settings of an episode.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct EpisodeConfig {
+    /// The natural-language goal.
+    pub goal: String,
+    /// Subgoals (the paper's method) or actions (its baseline).
+    pub mode: Mode,
+    /// N_reprompt: queries after the first.
+    pub max_reprompts: u32,
+    /// N_TAMP: attempts per subproblem with growing object sets.
+    pub n_tamp: u32,
+    /// Seed of the solver calls.
+    pub seed: u64,
+    /// Render the labelled image for each query (off in benchmarks).
+    pub render: bool,
+}
+
+/// Something the episode did, for progress output.
+#[derive(Debug, Clone)]
+pub enum Event<'a> {
+    /// A VLM query was answered.
+    Plan {
+        /// Query number (1 = first).
+        query: u32,
+        /// The accepted items.
+        items: &'a [Item],
+    },
+    /// A subproblem attempt begins.
+    Attempt {
+        /// The item.
+        item: &'a Item,
+        /// Attempt number.
+        attempt: u32,
+        /// Its planning objects.
+        objects: &'a [String],
+    },
+    /// An item was achieved and executed.
+    Executed {
+        /// The item.
+        item: &'a Item,
+        /// Its actions.
+        actions: &'a [String],
+        /// The world after it.
+        state: &'a WorldState,
+    },
+    /// An item was skipped because it already held.
+    Skipped {
+        /// The item.
+        item: &'a Item,
+    },
+    /// An item could not be achieved.
+    Failed {
+        /// The item.
+        item: &'a Item,
+        /// Why.
+        reason: &'a str,
+    },
+}
+
+/// Why an episode could not run at all (as opposed to failing its task).
+#[derive(Debug, thiserror::Error)]
+pub enum EpisodeError {
+    /// The VLM backend failed (network, key, recording).
+    #[error(transparent)]
+    Vlm(#[from] prompter::backend::VlmError),
+}
+
+/// Runs one episode.
+#[allow(clippy::too_many_arguments)]
+pub fn run_episode<E: Engine>(
+    config: &EpisodeConfig,
+    objects: &Objects,
+    arms: &[String],
+    is_surface: &dyn Fn(&str) -> bool,
+    is_space: &dyn Fn(&str) -> bool,
+    scene: &world::Scene,
+    initial: WorldState,
+    prompter: &mut Prompter,
+    engine: &mut E,
+    on_event: &mut dyn FnMut(Event<'_>),
+) -> Result<(EpisodeReport, WorldState), EpisodeError> {
+    let started = Instant::now();
+    let mut report = EpisodeReport::new(config, prompter);
+    let mut state = initial;
+    let mut facts = EpisodeFacts::default();
+    let mut history: Vec<Item> = Vec::new();
+    let mut failed: Option<Failed> = None;
+    let mut collided: Vec<String> = Vec::new();
+    let mut job_index = 0u64;
+    'queries: loop {
+        let obs = engine.observe(&state, config.render);
+        let query = Query {
+            goal: config.goal.clone(),
+            mode: config.mode,
+            objects: objects.clone(),
+            relations: obs.text.clone(),
+            arms: arms.to_vec(),
+            image_png: obs.image_png.clone(),
+            history: history.clone(),
+            holding: holding(arms, &obs.relations),
+            failed: failed.take(),
+            collided: std::mem::take(&mut collided),
+        };
+        report.queries += 1;
+        let answer = match prompter.query(&query) {
+            Ok(a) => a,
+            Err(PromptError::Vlm(e)) => return Err(e.into()),
+            Err(PromptError::NoPlan { answer, .. }) => {
+                report.last_plan_unfinished = 1;
+                if report.reprompts >= config.max_reprompts {
+                    report.failure = Some(format!(
+                        "the VLM gave no valid {} (last answer: {answer})",
+                        config.mode.noun()
+                    ));
+                    break 'queries;
+                }
+                report.reprompts += 1;
+                failed = None;
+                continue 'queries;
+            }
+        };
+        report.rejected_items += answer.rejected.len();
+        on_event(Event::Plan {
+            query: report.queries,
+            items: &answer.items,
+        });
+        let items = answer.items;
+        let mut k = 0;
+        while k < items.len() {
+            let item = &items[k];
+            let obs = engine.observe(&state, false);
+            if achieved(item, config.mode, &obs.relations, &facts) {
+                on_event(Event::Skipped { item });
+                report.record(SubproblemRecord::skipped(item));
+                k += 1;
+                continue;
+            }
+            let outcome = solve_item(
+                config,
+                arms,
+                is_surface,
+                is_space,
+                scene,
+                &state,
+                &facts,
+                item,
+                engine,
+                &mut report,
+                &mut job_index,
+                on_event,
+            );
+            match outcome {
+                Ok((solution, record)) => match engine.execute(&state, &mut facts, &solution) {
+                    Ok(next) => {
+                        state = next;
+                        on_event(Event::Executed {
+                            item,
+                            actions: &record.actions,
+                            state: &state,
+                        });
+                        history.push(item.clone());
+                        report.record(record);
+                        k += 1;
+                    }
+                    Err(e) => {
+                        let reason = format!("the executor rejected the solution: {e}");
+                        on_event(Event::Failed {
+                            item,
+                            reason: &reason,
+                        });
+                        report.record(SubproblemRecord::failed(
+                            item,
+                            &reason,
+                            record.attempts,
+                            BTreeMap::new(),
+                        ));
+                        failed = Some(Failed {
+                            item: item.clone(),
+                            reason,
+                        });
+                        report.last_plan_unfinished = items.len() - k;
+                        break;
+                    }
+                },
+                Err((reason, hits, attempts)) => {
+                    on_event(Event::Failed {
+                        item,
+                        reason: &reason,
+                    });
+                    report.record(SubproblemRecord::failed(
+                        item,
+                        &reason,
+                        attempts,
+                        hits.clone(),
+                    ));
+                    collided = significant(&hits);
+                    failed = Some(Failed {
+                        item: item.clone(),
+                        reason,
+                    });
+                    report.last_plan_unfinished = items.len() - k;
+                    break;
+                }
+            }
+        }
+        if failed.is_none() {
+            report.last_plan_unfinished = 0;
+            report.success = true;
+            break 'queries;
+        }
+        if report.reprompts >= config.max_reprompts {
+            report.failure = failed
+                .as_ref()
+                .map(|f| format!("{} could not be achieved: {}", f.item, f.reason));
+            break 'queries;
+        }
+        report.reprompts += 1;
+    }
+    report.vlm_s = prompter.vlm_seconds();
+    report.finish(started.elapsed().as_secs_f64());
+    Ok((report, state))
+}
+
+/// What each usable arm holds, from the relations.
+fn holding(arms: &[String], relations: &[Relation]) -> Vec<(String, Option<String>)> {
+    arms.iter()
+        .map(|a| {
+            let held = relations.iter().find_map(|r| match r {
+                Relation::Holding(arm, o) if arm == a => Some(o.clone()),
+                _ => None,
+            });
+            (a.clone(), held)
+        })
+        .collect()
+}
+
+/// Checks and solves one item with N_TAMP attempts over growing object sets.
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+fn solve_item<E: Engine>(
+    config: &EpisodeConfig,
+    arms: &[String],
+    is_surface: &dyn Fn(&str) -> bool,
+    is_space: &dyn Fn(&str) -> bool,
+    scene: &world::Scene,
+    state: &WorldState,
+    facts: &EpisodeFacts,
+    item: &Item,
+    engine: &mut E,
+    report: &mut EpisodeReport,
+    job_index: &mut u64,
+    on_event: &mut dyn FnMut(Event<'_>),
+) -> Result<(E::Solution, SubproblemRecord), (String, BTreeMap<String, u32>, u32)> {
+    let target = target(item, config.mode, arms, is_surface, is_space)
+        .map_err(|e| (e.0, BTreeMap::new(), 0))?;
+    if let Err(reason) = engine.check(state, facts, &target) {
+        return Err((
+            format!("not reachable in the symbolic domain: {reason}"),
+            BTreeMap::new(),
+            0,
+        ));
+    }
+    let obs = engine.observe(state, false);
+    let held: Vec<String> = obs
+        .relations
+        .iter()
+        .filter_map(|r| match r {
+            Relation::Holding(_, o) => Some(o.clone()),
+            _ => None,
+        })
+        .collect();
+    let mut hits: BTreeMap<String, u32> = BTreeMap::new();
+    let mut last_reason = String::new();
+    for attempt in 1..=config.n_tamp.max(1) {
+        let objects = planning_objects(scene, &obs.relations, &target.objects, attempt, &hits);
+        on_event(Event::Attempt {
+            item,
+            attempt,
+            objects: &objects,
+        });
+        *job_index += 1;
+        let seed = config
+            .seed
+            .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            .wrapping_add(*job_index);
+        let job = Job {
+            state,
+            facts,
+            objects: &objects,
+            target: &target,
+            attempt,
+            seed,
+        };
+        match engine.solve(&job) {
+            Ok(s) => {
+                report.planning_s += s.planning_s;
+                let manipulations = s.actions.len().saturating_sub(s.motions);
+                let inserted = match config.mode {
+                    Mode::Subgoals => manipulations.saturating_sub(direct_actions(item, &held)),
+                    Mode::Actions => 0,
+                };
+                let record = SubproblemRecord::solved(
+                    item,
+                    attempt,
+                    s.actions.clone(),
+                    inserted,
+                    s.skeletons,
+                    s.planning_s,
+                );
+                return Ok((s.solution, record));
+            }
+            Err(f) => {
+                report.planning_s += f.planning_s;
+                for (k, v) in f.collided {
+                    *hits.entry(k).or_insert(0) += v;
+                }
+                last_reason = f.reason;
+            }
+        }
+    }
+    Err((last_reason, hits, config.n_tamp))
+}
