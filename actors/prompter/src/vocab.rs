@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 /// What the VLM is asked to produce.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Mode {
     /// Subgoals (the paper's method): each is refined by full TAMP.
