@@ -88,6 +88,9 @@ pub(crate) enum RoleFile {
     Surface,
     Space,
     Region,
+    Condiment,
+    Lid,
+    Food,
 }
 
 #[derive(Debug, Clone, Deserialize)]

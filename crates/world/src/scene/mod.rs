@@ -44,6 +44,12 @@ pub struct Roles {
     pub space: bool,
     /// A target for sprinkling.
     pub region: bool,
+    /// A shaker whose content can be sprinkled (salt, pepper).
+    pub condiment: bool,
+    /// Covers a container when resting on its rim (nothing goes in, nothing is sprinkled in).
+    pub lid: bool,
+    /// Food (what goes into the pot).
+    pub food: bool,
 }
 
 /// The top face of a surface in its link frame.
@@ -232,7 +238,19 @@ impl Scene {
                 surface: o.roles.contains(&file::RoleFile::Surface),
                 space: o.roles.contains(&file::RoleFile::Space),
                 region: o.roles.contains(&file::RoleFile::Region),
+                condiment: o.roles.contains(&file::RoleFile::Condiment),
+                lid: o.roles.contains(&file::RoleFile::Lid),
+                food: o.roles.contains(&file::RoleFile::Food),
             };
+            if (roles.condiment || roles.lid || roles.food) && !roles.movable {
+                return Err(Error::invalid(
+                    here,
+                    format!(
+                        "object `{}`: condiment, lid and food are roles of movable objects; add \"movable\"",
+                        o.name
+                    ),
+                ));
+            }
             if roles.movable && !bodies[body].movable {
                 return Err(Error::invalid(
                     here,
