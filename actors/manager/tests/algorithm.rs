@@ -11,7 +11,7 @@ use manager::{
 };
 use prompter::backend::offline::Offline;
 use prompter::backend::offline::recipes::RecipeBook;
-use prompter::{Kind, Mode, Objects, PlanningObject, Prompter, Settings};
+use prompter::{Mode, Prompter, Settings};
 use world::relations::Relation;
 use world::{Scene, WorldState};
 
@@ -133,41 +133,6 @@ impl Engine for Symbolic {
     }
 }
 
-fn objects(scene: &Scene) -> Objects {
-    let list = scene
-        .objects
-        .iter()
-        .map(|o| {
-            let mut kinds = Vec::new();
-            if o.roles.movable {
-                kinds.push(Kind::Movable);
-            }
-            if o.roles.surface {
-                kinds.push(Kind::Surface);
-            }
-            if o.roles.space {
-                kinds.push(Kind::Space);
-            }
-            if o.roles.region {
-                kinds.push(Kind::Region);
-            }
-            if o.name.contains("shaker") {
-                kinds.push(Kind::Condiment);
-            }
-            match o.joint.map(|j| j.kind) {
-                Some(world::JointSemantic::Door) => kinds.push(Kind::Door),
-                Some(_) => kinds.push(Kind::Knob),
-                None => {}
-            }
-            PlanningObject {
-                name: o.name.clone(),
-                kinds,
-            }
-        })
-        .collect();
-    Objects::new(list).expect("distinct names")
-}
-
 fn episode(engine: &mut Symbolic, mode: Mode, reprompts: u32, seed: u64) -> EpisodeReport {
     let scene = Scene::load(repo().join("scenes/chicken-soup.toml")).expect("scene loads");
     let state = scene.state("obstacles-dual", None).expect("variant");
@@ -184,7 +149,7 @@ fn episode(engine: &mut Symbolic, mode: Mode, reprompts: u32, seed: u64) -> Epis
     let arms = vec!["left".to_string(), "right".to_string()];
     let surf = |n: &str| scene.objects.iter().any(|o| o.name == n && o.roles.surface);
     let space = |n: &str| scene.objects.iter().any(|o| o.name == n && o.roles.space);
-    let objs = objects(&scene);
+    let objs = scene_actor::prompt_objects(&scene).expect("distinct names");
     engine.relations = world::relations::relations(&scene, &state);
     let (report, _) = run_episode(
         &config,
