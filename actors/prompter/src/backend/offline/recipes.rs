@@ -67,6 +67,10 @@ pub struct Recipe {
     /// Other phrasings of the goal.
     #[serde(default)]
     pub aliases: Vec<String>,
+    /// The goal as one conjunction of literals over the end state, for the pure-TAMP baseline
+    /// (transient steps such as holding something or running the water do not appear).
+    #[serde(default)]
+    pub tamp_goal: Vec<String>,
     /// The steps in order.
     pub steps: Vec<Step>,
 }
