@@ -343,3 +343,43 @@ fn demo_kitchen_png() {
         missing(&bottom, &surfaces)
     );
 }
+
+#[test]
+fn the_floor_is_seen_below_the_horizon_even_with_a_rolled_camera() {
+    for up in [
+        Vec3::z(),
+        Vec3::new(0.0, 0.8, 1.0),
+        Vec3::new(0.0, -0.8, 1.0),
+    ] {
+        let camera = Camera::look_at(
+            Point::new(0.0, 0.0, 1.5),
+            Point::new(5.0, 0.0, 0.5),
+            up,
+            0.9,
+            120,
+            90,
+        )
+        .expect("valid camera");
+        let with = render_labelled(&camera, &[], &[], &RenderOptions::default()).image;
+        let without = render_labelled(&camera, &[], &[], &no_floor()).image;
+        // Bottom corners look at the ground in front of the camera; the top centre at the sky.
+        for (x, y) in [(2, 87), (117, 87), (60, 87)] {
+            assert_ne!(
+                with.get_pixel(x, y),
+                without.get_pixel(x, y),
+                "({x}, {y}) up {up:?}"
+            );
+        }
+        assert_eq!(with.get_pixel(60, 2), without.get_pixel(60, 2));
+        // Row 40 crosses the tilted horizon: part of it must be floor.
+        if up != Vec3::z() {
+            let floor_samples = (0..120)
+                .filter(|&x| with.get_pixel(x, 40) != without.get_pixel(x, 40))
+                .count();
+            assert!(
+                (1..120).contains(&floor_samples),
+                "{floor_samples} floor pixels in row 40"
+            );
+        }
+    }
+}

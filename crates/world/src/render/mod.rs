@@ -339,10 +339,6 @@ pub fn render_labelled(
         .towards_light
         .try_normalize(1e-12)
         .unwrap_or_else(Vec3::z);
-    if let Some(floor) = &options.floor {
-        let lit = options.ambient + options.key_light * towards_light.z.max(0.0);
-        frame.draw_floor(&sampled, floor, lit.clamp(0.0, 1.0) as f32);
-    }
     let lighting = Lighting {
         towards_key: sampled.camera_from_world().rotation * towards_light,
         ambient: options.ambient,
@@ -386,6 +382,10 @@ pub fn render_labelled(
                 }
             },
         );
+    }
+    if let Some(floor) = &options.floor {
+        let lit = options.ambient + options.key_light * towards_light.z.max(0.0);
+        frame.draw_floor(&sampled, floor, lit.clamp(0.0, 1.0) as f32);
     }
     frame.outline(options.outline);
     for (i, tag) in frame.item.iter().enumerate() {

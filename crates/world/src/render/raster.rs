@@ -22,6 +22,10 @@ pub(crate) struct Frame {
     pub inv_depth: Vec<f32>,
     /// Index + 1 of the opaque item seen at each sample; 0 for floor and background.
     pub item: Vec<u32>,
+    /// Background colour at the top row.
+    top: Rgba,
+    /// Background colour at the bottom row.
+    bottom: Rgba,
 }
 
 /// The fixed lights, expressed in the camera frame.
@@ -66,22 +70,25 @@ struct ViewVertex {
 impl Frame {
     /// A frame filled with a vertical gradient from `top` to `bottom`.
     pub fn new(width: usize, height: usize, top: Rgba, bottom: Rgba) -> Frame {
-        let mut color = Vec::with_capacity(width * height);
-        for y in 0..height {
-            let t = (y as f32 + 0.5) / height as f32;
-            let c = std::array::from_fn(|i| top.0[i] * (1.0 - t) + bottom.0[i] * t);
-            color.extend(std::iter::repeat_n(c, width));
-        }
-        Frame {
+        let mut frame = Frame {
             width,
             height,
-            color,
+            color: Vec::with_capacity(width * height),
             inv_depth: vec![0.0; width * height],
             item: vec![0; width * height],
+            top,
+            bottom,
+        };
+        for y in 0..height {
+            let c = frame.background(y);
+            frame.color.extend(std::iter::repeat_n(c, width));
         }
+        frame
     }
 
-    /// An infinite checkered floor at world height `height`, fading into `horizon`.
+    /// An infinite checkered floor at world height `floor.height`, fading into the
+    /// background with distance. Drawn after the opaque items, only where nothing
+    /// nearer is, so hidden floor samples cost no shading; it clears the item there.
     pub fn draw_floor(&mut self, camera: &Camera, floor: &super::Floor, lighting: f32) {
         let eye = camera.eye();
         // Written as positive tests so NaN settings also leave the background alone.
@@ -91,39 +98,56 @@ impl Frame {
             return;
         }
         let rotation = camera.world_from_camera().rotation;
-        let (cx, cy, f) = (
-            camera.principal_x(),
-            camera.principal_y(),
-            camera.focal_px(),
-        );
-        let fade = floor.fade_distance.max(1e-6);
+        let f = camera.focal_px();
+        // The world direction of the ray through a sample (camera-frame z = 1, so the hit
+        // parameter is the depth) is affine in the sample position: step it, don't rotate.
+        let step_x = rotation * Vec3::new(1.0 / f, 0.0, 0.0);
+        let step_y = rotation * Vec3::new(0.0, 1.0 / f, 0.0);
+        let corner = rotation
+            * Vec3::new(
+                (0.5 - camera.principal_x()) / f,
+                (0.5 - camera.principal_y()) / f,
+                1.0,
+            );
+        let (drop, inv_tile) = (floor.height - eye.z, 1.0 / floor.tile);
+        let inv_fade = 1.0 / floor.fade_distance.max(1e-6);
         for y in 0..self.height {
+            let background = self.background(y);
+            let row = corner + step_y * y as f64;
+            // dir.z is affine along the row: both ends upwards means the whole row is.
+            if row.z >= 0.0 && (row + step_x * self.width as f64).z >= 0.0 {
+                continue;
+            }
             for x in 0..self.width {
-                // A ray with camera-frame z = 1, so the hit parameter is the depth.
-                let ray = Vec3::new((x as f64 + 0.5 - cx) / f, (y as f64 + 0.5 - cy) / f, 1.0);
-                let dir = rotation * ray;
+                let dir = row + step_x * x as f64;
                 let downwards = dir.z < 0.0;
                 if !downwards {
                     continue;
                 }
-                let depth = (floor.height - eye.z) / dir.z;
-                let hit = eye + dir * depth;
-                let tile = (hit.x / floor.tile).floor() + (hit.y / floor.tile).floor();
-                let odd = tile.rem_euclid(2.0) >= 1.0;
-                let base = if odd {
-                    floor.colors[1]
-                } else {
-                    floor.colors[0]
-                };
-                let fog = ((depth / fade) as f32).clamp(0.0, 1.0);
-                let fog = fog * fog * (3.0 - 2.0 * fog);
+                let depth = drop / dir.z;
                 let i = y * self.width + x;
+                let inv_depth = (1.0 / depth) as f32;
+                if inv_depth < self.inv_depth[i] {
+                    continue; // behind an item
+                }
+                let (hx, hy) = (eye.x + dir.x * depth, eye.y + dir.y * depth);
+                let odd = (floor_i64(hx * inv_tile) + floor_i64(hy * inv_tile)) & 1 == 1;
+                let base = floor.colors[usize::from(odd)];
+                let fog = ((depth * inv_fade) as f32).clamp(0.0, 1.0);
+                let fog = fog * fog * (3.0 - 2.0 * fog);
                 self.color[i] = std::array::from_fn(|k| {
-                    base.0[k] * lighting * (1.0 - fog) + self.color[i][k] * fog
+                    base.0[k] * lighting * (1.0 - fog) + background[k] * fog
                 });
-                self.inv_depth[i] = (1.0 / depth) as f32;
+                self.inv_depth[i] = inv_depth;
+                self.item[i] = 0;
             }
         }
+    }
+
+    /// The background colour of sample row `y`.
+    fn background(&self, y: usize) -> [f32; 3] {
+        let t = (y as f32 + 0.5) / self.height as f32;
+        std::array::from_fn(|i| self.top.0[i] * (1.0 - t) + self.bottom.0[i] * t)
     }
 
     /// Darkens samples where the visible item changes, so shapes read apart.
@@ -167,6 +191,12 @@ impl Frame {
             Pixel([r, g, b, 255])
         })
     }
+}
+
+/// `v.floor() as i64` without the libm call (saturating like `as`).
+fn floor_i64(v: f64) -> i64 {
+    let t = v as i64;
+    t - i64::from((t as f64) > v)
 }
 
 /// A colour channel in 0..=1 to a byte (NaN becomes 0).
@@ -300,9 +330,30 @@ fn rasterize(
     let (px0, py0) = (x0 as f64 + 0.5, y0 as f64 + 0.5);
     for y in y0..y1 {
         let py = py0 + (y - y0) as f64;
-        let mut w = edges.map(|(p, q)| edge(&p, &q, px0, py));
+        let w_row = edges.map(|(p, q)| edge(&p, &q, px0, py));
+        // Each edge function is linear along the row: solve for where all three are
+        // non-negative and walk only that span (one sample of slack each side for
+        // rounding; the exact test below decides).
+        let (mut lo, mut hi) = (0.0f64, (x1 - x0) as f64);
+        for k in 0..3 {
+            let (value, slope) = (w_row[k], step_x[k]);
+            if slope > 0.0 {
+                lo = lo.max(-value / slope);
+            } else if slope < 0.0 {
+                hi = hi.min(value / -slope);
+            } else if value < 0.0 {
+                hi = -1.0;
+            }
+        }
+        if hi < lo {
+            continue;
+        }
+        let start = x0 + (lo.floor() as usize).saturating_sub(1);
+        let end = x1.min(x0 + hi.ceil() as usize + 2);
+        let offset = (start - x0) as f64;
+        let mut w = [0, 1, 2].map(|k| w_row[k] + step_x[k] * offset);
         let row = y * width;
-        for x in x0..x1 {
+        for x in start..end {
             let inside = (0..3).all(|k| w[k] > 0.0 || (w[k] == 0.0 && owns[k]));
             if inside {
                 let l = w.map(|e| e * inv_area);
@@ -353,6 +404,44 @@ mod tests {
         assert_eq!(hits[5], 1); // (1.5, 1.5) on the diagonal
         assert_eq!(hits[10], 1); // (2.5, 2.5) on the diagonal
         assert_eq!(hits[6], 1); // (2.5, 1.5) off the diagonal
+    }
+
+    /// Deterministic pseudo-random numbers in [lo, hi) for test triangles.
+    fn lcg(state: &mut u64, lo: f64, hi: f64) -> f64 {
+        *state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        lo + (hi - lo) * ((*state >> 11) as f64 / (1u64 << 53) as f64)
+    }
+
+    #[test]
+    fn row_spans_cover_exactly_what_a_full_scan_covers() {
+        let (w, h) = (48usize, 32usize);
+        let mut state = 7u64;
+        for _ in 0..500 {
+            let mut v = || vertex(lcg(&mut state, -20.0, 68.0), lcg(&mut state, -20.0, 52.0));
+            let tri = [v(), v(), v()];
+            let mut fast = vec![false; w * h];
+            rasterize(w, h, tri, &mut |i, _, _| fast[i] = true);
+            // Reference: the same inside test at every sample of the image.
+            let [a, mut b, mut c] = tri;
+            if edge(&a, &b, c.x, c.y) < 0.0 {
+                std::mem::swap(&mut b, &mut c);
+            }
+            let has_area = edge(&a, &b, c.x, c.y) > 1e-12;
+            let edges = [(b, c), (c, a), (a, b)];
+            for y in 0..h {
+                for x in 0..w {
+                    let (px, py) = (x as f64 + 0.5, y as f64 + 0.5);
+                    let inside = has_area
+                        && edges.iter().all(|(p, q)| {
+                            let e = edge(p, q, px, py);
+                            e > 0.0 || (e == 0.0 && owns_edge(p, q))
+                        });
+                    assert_eq!(fast[y * w + x], inside, "sample ({x}, {y}) of {tri:?}");
+                }
+            }
+        }
     }
 
     #[test]
