@@ -3,7 +3,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
-use world::render::{DrawItem, RenderOptions, render_labelled};
+use world::render::{DrawItem, RenderOptions, render_labelled, render_panels};
 use world::{Pose, Rgba, Shape, Vec3};
 
 #[path = "../tests/common/kitchen.rs"]
@@ -65,6 +65,12 @@ fn bench_render(c: &mut Criterion) {
             b.iter(|| black_box(render_labelled(&camera, &items, &labels, &options)))
         });
     }
+    // The scene actor's picture: one view, two annotation panels (Fig. 3).
+    let panels = [labels.clone(), labels.clone()];
+    let options = RenderOptions::default();
+    group.bench_function("two_panels_supersample_2", |b| {
+        b.iter(|| black_box(render_panels(&camera, &items, &panels, &options)))
+    });
     group.finish();
 }
 

@@ -7,7 +7,7 @@ use common::kitchen::{self, Role};
 use nalgebra::{Translation3, UnitQuaternion};
 use world::render::{
     Camera, DrawItem, Label, PlacedLabel, RenderError, RenderOptions, Rendering, collage, render,
-    render_labelled,
+    render_labelled, render_panels,
 };
 use world::{Point, Pose, Rgba, Shape, Vec3};
 
@@ -305,6 +305,27 @@ fn rendering_is_deterministic() {
     assert_eq!(a.labels, b.labels);
 }
 
+#[test]
+fn panels_match_separate_renderings() {
+    let k = kitchen::kitchen();
+    let camera = kitchen::camera(200, 150);
+    let options = RenderOptions::default();
+    let sets = vec![
+        kitchen::labels(&k, &[Role::Movable, Role::Joint]),
+        kitchen::labels(&k, &[Role::Surface, Role::Space]),
+        Vec::new(),
+    ];
+    let panels = render_panels(&camera, &k.items, &sets, &options);
+    assert_eq!(panels.len(), 3);
+    for (panel, labels) in panels.iter().zip(&sets) {
+        let alone = render_labelled(&camera, &k.items, labels, &options);
+        assert_eq!(panel.image, alone.image);
+        assert_eq!(panel.labels, alone.labels);
+    }
+    assert!(panels[2].labels.is_empty());
+    assert_ne!(panels[0].image, panels[1].image);
+}
+
 /// Writes the paper-style two-panel picture (movables + joints; movables + surfaces +
 /// spaces) of the demo kitchen to the cargo target tmp dir, for a person to look at.
 #[test]
@@ -314,8 +335,14 @@ fn demo_kitchen_png() {
     let options = RenderOptions::default();
     let joints = kitchen::labels(&k, &[Role::Movable, Role::Joint]);
     let surfaces = kitchen::labels(&k, &[Role::Movable, Role::Surface, Role::Space]);
-    let top = render_labelled(&camera, &k.items, &joints, &options);
-    let bottom = render_labelled(&camera, &k.items, &surfaces, &options);
+    let mut panels = render_panels(
+        &camera,
+        &k.items,
+        &[joints.clone(), surfaces.clone()],
+        &options,
+    );
+    let bottom = panels.pop().expect("two panels");
+    let top = panels.pop().expect("two panels");
     let picture = collage(&[top.image.clone(), bottom.image.clone()]);
     let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("kitchen-labelled.png");
     picture.save(&path).expect("the tmp dir is writable");

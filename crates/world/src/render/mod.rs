@@ -5,7 +5,8 @@
 //! segmentation). [`render`] draws [`DrawItem`]s (primitive shapes with a pose, a colour
 //! and an optional label id) with a z-buffer and Lambert shading over a checkered floor,
 //! keeps an item buffer alongside, and boxes each [`Label`] around the pixels where
-//! its id is *visible*: an occluded object gets no box. [`collage`] stacks panels.
+//! its id is *visible*: an occluded object gets no box. [`render_panels`] annotates one
+//! view with several label sets (Fig. 3's two panels) and [`collage`] stacks them.
 //!
 //! Pipeline: tessellate each shape ([`Shape`] boxes, cylinders, spheres, capsules) →
 //! camera frame → back-face cull → clip at the near plane → perspective-correct
@@ -42,10 +43,9 @@ mod annotate;
 mod camera;
 mod collage;
 mod mesh;
+mod pipeline;
 mod raster;
 mod text;
-
-use std::collections::HashMap;
 
 use image::RgbaImage;
 
@@ -53,9 +53,6 @@ pub use camera::{Camera, MAX_IMAGE_SIDE, Projection};
 pub use collage::{COLLAGE_GAP, collage, collage_with};
 
 use crate::geometry::{Pose, Rgba, Shape, Vec3};
-use annotate::Coverage;
-use mesh::Mesh;
-use raster::{Frame, Lighting, for_each_fragment};
 
 /// Supersampled buffers are kept under this many samples (memory bound ~1 GiB).
 const MAX_SAMPLES: u64 = 1 << 26;
@@ -330,132 +327,23 @@ pub fn render_labelled(
     labels: &[Label],
     options: &RenderOptions,
 ) -> Rendering {
-    let factor = supersampling(camera, options.supersample);
-    let sampled = camera.scaled(factor);
-    let (w, h) = (sampled.width() as usize, sampled.height() as usize);
-    let mut frame = Frame::new(w, h, options.background_top, options.background_bottom);
-
-    let towards_light = options
-        .towards_light
-        .try_normalize(1e-12)
-        .unwrap_or_else(Vec3::z);
-    let lighting = Lighting {
-        towards_key: sampled.camera_from_world().rotation * towards_light,
-        ambient: options.ambient,
-        key: options.key_light,
-        head: options.head_light,
-    };
-
-    // One coverage per distinct label id; item_slot[i] says which one item i feeds.
-    let mut slot_of_id: HashMap<u32, usize> = HashMap::new();
-    for label in labels {
-        let next = slot_of_id.len();
-        slot_of_id.entry(label.id).or_insert(next);
-    }
-    let mut coverage = vec![Coverage::new(); slot_of_id.len()];
-    let item_slot: Vec<Option<usize>> = items
-        .iter()
-        .map(|item| item.label.and_then(|id| slot_of_id.get(&id).copied()))
-        .collect();
-
-    let camera_from = |item: &DrawItem| sampled.camera_from_world() * item.world_from_shape;
-    let mut translucent = Vec::new();
-    for (index, item) in items.iter().enumerate() {
-        let alpha = opacity(item.color);
-        if alpha < 1.0 {
-            translucent.push((index, alpha));
-            continue;
-        }
-        let color = [0, 1, 2].map(|k| item.color.0[k]);
-        let tag = index as u32 + 1;
-        let mesh = Mesh::of(&item.shape);
-        for_each_fragment(
-            &sampled,
-            &mesh,
-            &camera_from(item),
-            &lighting,
-            |i, inv_z, shade| {
-                if inv_z > frame.inv_depth[i] {
-                    frame.inv_depth[i] = inv_z;
-                    frame.color[i] = color.map(|c| c * shade);
-                    frame.item[i] = tag;
-                }
-            },
-        );
-    }
-    if let Some(floor) = &options.floor {
-        let lit = options.ambient + options.key_light * towards_light.z.max(0.0);
-        frame.draw_floor(&sampled, floor, lit.clamp(0.0, 1.0) as f32);
-    }
-    frame.outline(options.outline);
-    for (i, tag) in frame.item.iter().enumerate() {
-        if let Some(Some(slot)) = tag.checked_sub(1).and_then(|t| item_slot.get(t as usize)) {
-            coverage[*slot].add(i % w, i / w);
-        }
-    }
-
-    // Back to front, so nearer glass blends over farther glass.
-    let depth = |index: usize| camera_from(&items[index]).translation.vector.z;
-    translucent.sort_by(|a, b| depth(b.0).total_cmp(&depth(a.0)));
-    for (index, alpha) in translucent {
-        let item = &items[index];
-        let color = [0, 1, 2].map(|k| item.color.0[k]);
-        let slot = item_slot[index];
-        let mesh = Mesh::of(&item.shape);
-        for_each_fragment(
-            &sampled,
-            &mesh,
-            &camera_from(item),
-            &lighting,
-            |i, inv_z, shade| {
-                if inv_z > frame.inv_depth[i] {
-                    let c = &mut frame.color[i];
-                    for k in 0..3 {
-                        c[k] = c[k] * (1.0 - alpha) + color[k] * shade * alpha;
-                    }
-                    if let Some(slot) = slot {
-                        coverage[slot].add(i % w, i / w);
-                    }
-                }
-            },
-        );
-    }
-
-    let mut image = frame.downsample(factor as usize);
-    let per_label: Vec<Coverage> = labels
-        .iter()
-        .map(|l| {
-            slot_of_id
-                .get(&l.id)
-                .map_or(Coverage::new(), |&s| coverage[s])
-        })
-        .collect();
-    let placed = annotate::annotate(
-        &mut image,
-        labels,
-        &per_label,
-        factor as usize,
-        &options.labels,
-    );
-    Rendering {
-        image,
-        labels: placed,
-    }
+    let shaded = pipeline::shade(camera, items, labels.iter().map(|l| l.id), options);
+    shaded.annotated(labels, &options.labels)
 }
 
-/// Alpha clamped to 0..=1; a missing (NaN) alpha counts as opaque.
-fn opacity(color: Rgba) -> f32 {
-    let a = color.0[3];
-    if a.is_nan() { 1.0 } else { a.clamp(0.0, 1.0) }
-}
-
-/// The supersampling factor actually used: requested, clamped to 1..=4, and lowered
-/// until the buffer fits [`MAX_SAMPLES`].
-fn supersampling(camera: &Camera, requested: u32) -> u32 {
-    let pixels = u64::from(camera.width()) * u64::from(camera.height());
-    let mut factor = requested.clamp(1, 4);
-    while factor > 1 && pixels * u64::from(factor * factor) > MAX_SAMPLES {
-        factor -= 1;
-    }
-    factor
+/// One view annotated several ways, e.g. the paper's two panels (movables and joints;
+/// movables, surfaces and spaces): the scene is rasterised once, each label set is
+/// drawn on its own copy. Stack the images with [`collage`].
+pub fn render_panels(
+    camera: &Camera,
+    items: &[DrawItem],
+    panels: &[Vec<Label>],
+    options: &RenderOptions,
+) -> Vec<Rendering> {
+    let ids = panels.iter().flatten().map(|l| l.id);
+    let shaded = pipeline::shade(camera, items, ids, options);
+    panels
+        .iter()
+        .map(|labels| shaded.annotated(labels, &options.labels))
+        .collect()
 }
