@@ -9,7 +9,7 @@ use super::RenderError;
 use crate::geometry::{Point, Pose, Vec3};
 
 /// The largest image side the renderer accepts, in pixels.
-pub const MAX_IMAGE_SIDE: u32 = 8192;
+pub const MAX_IMAGE_SIDE: u32 = 4096;
 
 /// Closer than this to the eye (metres) the view direction is considered undefined.
 const MIN_EYE_TARGET_DISTANCE: f64 = 1e-3;
@@ -50,16 +50,7 @@ impl Camera {
         width: u32,
         height: u32,
     ) -> Result<Camera, RenderError> {
-        if width == 0 || height == 0 {
-            return Err(RenderError::EmptyImage { width, height });
-        }
-        if width > MAX_IMAGE_SIDE || height > MAX_IMAGE_SIDE {
-            return Err(RenderError::ImageTooLarge {
-                width,
-                height,
-                max: MAX_IMAGE_SIDE,
-            });
-        }
+        check_image(width, height)?;
         if !(fov_y.is_finite() && fov_y > 0.0 && fov_y < std::f64::consts::PI) {
             return Err(RenderError::BadFieldOfView { fov_y });
         }
@@ -89,6 +80,30 @@ impl Camera {
             Translation3::from(eye.coords),
             UnitQuaternion::from_rotation_matrix(&rotation),
         );
+        Camera::from_pose(world_from_camera, fov_y, width, height)
+    }
+
+    /// A camera at `world_from_camera`, given in the optical frame (x right, y down,
+    /// z along the view), e.g. a robot's head camera link composed with its optical
+    /// offset. Fails on a non-finite pose, a field of view not in (0, π), or an empty
+    /// or too large image.
+    pub fn from_pose(
+        world_from_camera: Pose,
+        fov_y: f64,
+        width: u32,
+        height: u32,
+    ) -> Result<Camera, RenderError> {
+        check_image(width, height)?;
+        if !(fov_y.is_finite() && fov_y > 0.0 && fov_y < std::f64::consts::PI) {
+            return Err(RenderError::BadFieldOfView { fov_y });
+        }
+        let t = world_from_camera.translation.vector;
+        let q = world_from_camera.rotation.coords;
+        if !t.iter().chain(q.iter()).all(|c| c.is_finite()) {
+            return Err(RenderError::NonFinitePose {
+                translation: t.into(),
+            });
+        }
         Ok(Camera {
             world_from_camera,
             camera_from_world: world_from_camera.inverse(),
@@ -176,6 +191,21 @@ impl Camera {
     }
 }
 
+/// The image size is usable: not empty, not over [`MAX_IMAGE_SIDE`].
+fn check_image(width: u32, height: u32) -> Result<(), RenderError> {
+    if width == 0 || height == 0 {
+        return Err(RenderError::EmptyImage { width, height });
+    }
+    if width > MAX_IMAGE_SIDE || height > MAX_IMAGE_SIDE {
+        return Err(RenderError::ImageTooLarge {
+            width,
+            height,
+            max: MAX_IMAGE_SIDE,
+        });
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -237,6 +267,20 @@ mod tests {
         // 45 degrees up from the axis is the top edge.
         let top = cam.project(&Point::new(1.0, 0.0, 1.0)).expect("in front");
         assert!(top.y.abs() < 1e-9);
+    }
+
+    #[test]
+    fn from_pose_matches_look_at() {
+        let a = camera();
+        let b = Camera::from_pose(*a.world_from_camera(), a.fov_y(), 640, 480).expect("valid");
+        let p = Point::new(0.3, 0.9, 1.1);
+        let (pa, pb) = (a.project(&p).expect("front"), b.project(&p).expect("front"));
+        assert!((pa.x - pb.x).abs() < 1e-9 && (pa.y - pb.y).abs() < 1e-9);
+        let bad = Pose::translation(f64::INFINITY, 0.0, 0.0);
+        assert!(matches!(
+            Camera::from_pose(bad, 1.0, 10, 10),
+            Err(RenderError::NonFinitePose { .. })
+        ));
     }
 
     #[test]

@@ -54,8 +54,8 @@ pub use collage::{COLLAGE_GAP, collage, collage_with};
 
 use crate::geometry::{Pose, Rgba, Shape, Vec3};
 
-/// Supersampled buffers are kept under this many samples (memory bound ~1 GiB).
-const MAX_SAMPLES: u64 = 1 << 26;
+/// Supersampled buffers are kept under this many samples (20 bytes each: ~340 MB).
+const MAX_SAMPLES: u64 = 1 << 24;
 
 /// Why a camera cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -82,6 +82,15 @@ pub enum RenderError {
         up: [f64; 3],
         /// The unit view direction.
         forward: [f64; 3],
+    },
+    /// The camera pose has a NaN or infinite component.
+    #[error(
+        "camera pose (translation {translation:?}) has a non-finite component: check the \
+         transform the camera pose was computed from"
+    )]
+    NonFinitePose {
+        /// The translation given.
+        translation: [f64; 3],
     },
     /// The vertical field of view is not in (0, π).
     #[error(

@@ -163,3 +163,38 @@ fn supersampling(camera: &Camera, requested: u32) -> u32 {
     }
     factor
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Point;
+
+    fn camera(width: u32, height: u32) -> Camera {
+        Camera::look_at(
+            Point::origin(),
+            Point::new(1.0, 0.0, 0.0),
+            Vec3::z(),
+            1.0,
+            width,
+            height,
+        )
+        .expect("valid camera")
+    }
+
+    #[test]
+    fn supersampling_is_clamped_and_bounded_by_memory() {
+        assert_eq!(supersampling(&camera(100, 100), 0), 1);
+        assert_eq!(supersampling(&camera(100, 100), 9), 4);
+        assert_eq!(supersampling(&camera(1024, 768), 2), 2);
+        assert_eq!(supersampling(&camera(1024, 768), 4), 4);
+        assert_eq!(supersampling(&camera(2048, 2048), 4), 2);
+        assert_eq!(supersampling(&camera(4096, 4096), 2), 1);
+    }
+
+    #[test]
+    fn nan_alpha_is_opaque() {
+        assert_eq!(opacity(Rgba([0.0, 0.0, 0.0, f32::NAN])), 1.0);
+        assert_eq!(opacity(Rgba([0.0, 0.0, 0.0, 2.0])), 1.0);
+        assert_eq!(opacity(Rgba([0.0, 0.0, 0.0, -1.0])), 0.0);
+    }
+}
