@@ -8,7 +8,7 @@ use image::RgbaImage;
 
 use super::annotate::{self, Coverage};
 use super::mesh::Mesh;
-use super::raster::{Frame, Lighting, for_each_fragment};
+use super::raster::{Frame, Lighting, for_each_fragment, shade_at};
 use super::{Camera, DrawItem, Label, LabelStyle, MAX_SAMPLES, RenderOptions, Rendering};
 use crate::geometry::{Rgba, Vec3};
 
@@ -92,8 +92,9 @@ pub(crate) fn shade(
             &mesh,
             &camera_from(item),
             &lighting,
-            |i, inv_z, shade| {
+            |i, inv_z, shade_over_z| {
                 if inv_z > frame.inv_depth[i] {
+                    let shade = shade_at(inv_z, shade_over_z);
                     frame.inv_depth[i] = inv_z;
                     frame.color[i] = color.map(|c| c * shade);
                     frame.item[i] = tag;
@@ -125,8 +126,9 @@ pub(crate) fn shade(
             &mesh,
             &camera_from(item),
             &lighting,
-            |i, inv_z, shade| {
+            |i, inv_z, shade_over_z| {
                 if inv_z > frame.inv_depth[i] {
+                    let shade = shade_at(inv_z, shade_over_z);
                     let c = &mut frame.color[i];
                     for k in 0..3 {
                         c[k] = c[k] * (1.0 - alpha) + color[k] * shade * alpha;

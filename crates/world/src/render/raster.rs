@@ -201,11 +201,14 @@ fn floor_i64(v: f64) -> i64 {
 
 /// A colour channel in 0..=1 to a byte (NaN becomes 0).
 pub(crate) fn to_byte(value: f32) -> u8 {
-    (value.clamp(0.0, 1.0) * 255.0).round() as u8
+    // + 0.5 and truncation rounds (values are non-negative) without a libm call.
+    (value.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
 }
 
-/// Calls `fragment(sample index, 1/depth, shade)` for every sample covered by a
-/// front-facing triangle of `mesh` placed at `camera_from_shape`.
+/// Calls `fragment(sample index, 1/depth, shade/depth)` for every sample covered by a
+/// front-facing triangle of `mesh` placed at `camera_from_shape`. The shade comes
+/// divided by depth (it interpolates affinely that way); [`shade_at`] recovers it,
+/// which callers do only for samples that pass their depth test.
 pub(crate) fn for_each_fragment(
     camera: &Camera,
     mesh: &Mesh,
@@ -256,6 +259,11 @@ pub(crate) fn for_each_fragment(
             rasterize(width, height, tri, &mut fragment);
         }
     }
+}
+
+/// The shade of a fragment from its 1/depth and shade/depth.
+pub(crate) fn shade_at(inv_z: f32, shade_over_z: f32) -> f32 {
+    shade_over_z / inv_z
 }
 
 /// Sutherland–Hodgman against z = NEAR; writes up to four vertices, returns how many.
@@ -327,6 +335,11 @@ fn rasterize(
     let step_x = edges.map(|(p, q)| -(q.y - p.y));
     let inv_area = 1.0 / area;
     let verts = [a, b, c];
+    let inv_z_dx = (0..3).map(|k| step_x[k] * verts[k].inv_z).sum::<f64>() * inv_area;
+    let shade_over_z_dx = (0..3)
+        .map(|k| step_x[k] * verts[k].shade_over_z)
+        .sum::<f64>()
+        * inv_area;
     let (px0, py0) = (x0 as f64 + 0.5, y0 as f64 + 0.5);
     for y in y0..y1 {
         let py = py0 + (y - y0) as f64;
@@ -352,18 +365,20 @@ fn rasterize(
         let end = x1.min(x0 + hi.ceil() as usize + 2);
         let offset = (start - x0) as f64;
         let mut w = [0, 1, 2].map(|k| w_row[k] + step_x[k] * offset);
+        // 1/z and shade/z are affine in the image too: step them along the row.
+        let mut inv_z = (0..3).map(|k| w[k] * verts[k].inv_z).sum::<f64>() * inv_area;
+        let mut shade_over_z = (0..3).map(|k| w[k] * verts[k].shade_over_z).sum::<f64>() * inv_area;
         let row = y * width;
         for x in start..end {
             let inside = (0..3).all(|k| w[k] > 0.0 || (w[k] == 0.0 && owns[k]));
             if inside {
-                let l = w.map(|e| e * inv_area);
-                let inv_z = (0..3).map(|k| l[k] * verts[k].inv_z).sum::<f64>();
-                let shade_over_z = (0..3).map(|k| l[k] * verts[k].shade_over_z).sum::<f64>();
-                fragment(row + x, inv_z as f32, (shade_over_z / inv_z) as f32);
+                fragment(row + x, inv_z as f32, shade_over_z as f32);
             }
             for k in 0..3 {
                 w[k] += step_x[k];
             }
+            inv_z += inv_z_dx;
+            shade_over_z += shade_over_z_dx;
         }
     }
 }
