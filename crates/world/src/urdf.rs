@@ -63,7 +63,7 @@ fn position_in_message(message: &str) -> (Option<usize>, Option<usize>) {
         digits.parse().ok()
     };
     let line = number_after("line");
-    let column = number_after("col");
+    let column = number_after("column").or_else(|| number_after("col"));
     if line.is_some() {
         return (line, column);
     }
