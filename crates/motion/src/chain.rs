@@ -1,0 +1,256 @@
+//! A kinematic chain compiled from a [`world::Model`] for fast, allocation-free forward
+//! kinematics and Jacobians of one tool frame.
+//!
+//! World has the whole-tree FK (`CompiledFk`), an arm-only FK (`ArmChain`, base and torso fixed)
+//! and a general Jacobian that allocates a `DMatrix` and evaluates every link. IK needs the tool
+//! pose *and* its Jacobian for the arm plus, optionally, the torso (and base for whole-body
+//! steps), in one pass with no allocation: that is this chain, root to tool, fixed joints folded
+//! into their neighbours, a fixed-size 6 × 10 Jacobian.
+
+use nalgebra::{Matrix3, Rotation3, SMatrix, Unit};
+use world::kinematics::Rt;
+use world::{JointKind, LinkId, Model, Vec3};
+
+use crate::failure::MotionError;
+
+/// The most variables a chain may have (7 arm joints + torso, with room to spare).
+pub const MAX_VARS: usize = 10;
+
+/// A 6 × [`MAX_VARS`] geometric Jacobian: rows are linear then angular velocity, in world axes.
+pub type Jacobian = SMatrix<f64, 6, MAX_VARS>;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Motion {
+    /// Rotation about coordinate axis 0, 1 or 2 with a sign.
+    RotAxis(usize, f64),
+    RotGeneral(Unit<Vec3>),
+    Slide(Vec3),
+}
+
+/// One moving joint, preceded by the fixed transform from the previous moving joint's frame.
+#[derive(Debug, Clone, Copy)]
+struct Segment {
+    prev_from_joint: Rt,
+    motion: Motion,
+    /// Where the value comes from: `multiplier * q[dof] + offset`.
+    dof: usize,
+    multiplier: f64,
+    offset: f64,
+    /// Index into the chain's variables when this joint is one of them.
+    var: Option<usize>,
+}
+
+/// The joints from a model's root to one link, ready for FK and Jacobians.
+#[derive(Debug, Clone)]
+pub struct Chain {
+    segments: Vec<Segment>,
+    last_from_tip: Rt,
+    vars: Vec<usize>,
+}
+
+fn aligned(axis: &Vec3) -> Option<(usize, f64)> {
+    (0..3).find_map(|i| {
+        let others = (0..3).filter(|&k| k != i).all(|k| axis[k].abs() < 1e-12);
+        (others && (axis[i].abs() - 1.0).abs() < 1e-12).then(|| (i, axis[i].signum()))
+    })
+}
+
+impl Chain {
+    /// Compiles the chain from `model`'s root to `tip`; `vars` are the configuration indices the
+    /// Jacobian differentiates by (each must be a joint on the chain).
+    pub fn new(model: &Model, tip: LinkId, vars: &[usize]) -> Result<Chain, MotionError> {
+        if vars.len() > MAX_VARS {
+            return Err(MotionError::Setup(format!(
+                "a chain may have at most {MAX_VARS} variables, {} were asked for",
+                vars.len()
+            )));
+        }
+        let mut segments = Vec::new();
+        let mut pending = Rt::identity();
+        for jid in model.chain_to(tip) {
+            let j = model.joint(jid);
+            let origin = Rt::from_pose(&j.parent_from_joint);
+            let (dof, multiplier, offset) = match (j.kind, j.dof, j.mimic) {
+                (JointKind::Fixed, _, _) => {
+                    pending = pending.mul(&origin);
+                    continue;
+                }
+                (_, Some(d), _) => (d, 1.0, 0.0),
+                (_, None, Some(m)) => match model.joint(m.master).dof {
+                    Some(d) => (d, m.multiplier, m.offset),
+                    None => continue,
+                },
+                (_, None, None) => continue,
+            };
+            let motion = match j.kind {
+                JointKind::Prismatic => Motion::Slide(j.axis.into_inner()),
+                _ => match aligned(&j.axis) {
+                    Some((i, s)) => Motion::RotAxis(i, s),
+                    None => Motion::RotGeneral(j.axis),
+                },
+            };
+            let var = if j.mimic.is_none() {
+                vars.iter().position(|&v| v == dof)
+            } else {
+                None
+            };
+            segments.push(Segment {
+                prev_from_joint: pending.mul(&origin),
+                motion,
+                dof,
+                multiplier,
+                offset,
+                var,
+            });
+            pending = Rt::identity();
+        }
+        for &v in vars {
+            if !segments.iter().any(|s| s.var.map(|i| vars[i]) == Some(v)) {
+                return Err(MotionError::Setup(format!(
+                    "configuration index {v} of `{}` is not a joint on the chain to link `{}`",
+                    model.name,
+                    model.link(tip).name
+                )));
+            }
+        }
+        Ok(Chain {
+            segments,
+            last_from_tip: pending,
+            vars: vars.to_vec(),
+        })
+    }
+
+    /// The configuration indices the Jacobian columns stand for.
+    pub fn vars(&self) -> &[usize] {
+        &self.vars
+    }
+
+    /// World pose of the tip at robot configuration `q` (root at the identity).
+    pub fn tip_pose(&self, q: &[f64]) -> Rt {
+        let mut t = Rt::identity();
+        for s in &self.segments {
+            t = apply_joint(&t.mul(&s.prev_from_joint), s, q);
+        }
+        t.mul(&self.last_from_tip)
+    }
+
+    /// World pose of the tip and the geometric Jacobian with respect to [`Chain::vars`]
+    /// (unused columns are zero).
+    pub fn tip_pose_jacobian(&self, q: &[f64], jac: &mut Jacobian) -> Rt {
+        // Joint origins and world axes of the variables, filled on the way down.
+        let mut origins = [Vec3::zeros(); MAX_VARS];
+        let mut axes = [Vec3::zeros(); MAX_VARS];
+        let mut prismatic = [false; MAX_VARS];
+        let mut t = Rt::identity();
+        for s in &self.segments {
+            let frame = t.mul(&s.prev_from_joint);
+            if let Some(v) = s.var {
+                origins[v] = frame.t;
+                let (axis, slide) = match s.motion {
+                    Motion::RotAxis(i, sign) => (frame.r.column(i) * sign, false),
+                    Motion::RotGeneral(a) => (frame.r * a.into_inner(), false),
+                    Motion::Slide(a) => (frame.r * a, true),
+                };
+                axes[v] = axis;
+                prismatic[v] = slide;
+            }
+            t = apply_joint(&frame, s, q);
+        }
+        let tip = t.mul(&self.last_from_tip);
+        jac.fill(0.0);
+        for v in 0..self.vars.len() {
+            let a = axes[v];
+            if prismatic[v] {
+                jac.fixed_view_mut::<3, 1>(0, v).copy_from(&a);
+            } else {
+                jac.fixed_view_mut::<3, 1>(0, v)
+                    .copy_from(&a.cross(&(tip.t - origins[v])));
+                jac.fixed_view_mut::<3, 1>(3, v).copy_from(&a);
+            }
+        }
+        tip
+    }
+}
+
+#[inline]
+fn apply_joint(frame: &Rt, s: &Segment, q: &[f64]) -> Rt {
+    let value = s.multiplier * q.get(s.dof).copied().unwrap_or(0.0) + s.offset;
+    match s.motion {
+        Motion::RotAxis(i, sign) => {
+            let (sn, cs) = (sign * value).sin_cos();
+            Rt {
+                r: rotate_about(&frame.r, i, sn, cs),
+                t: frame.t,
+            }
+        }
+        Motion::RotGeneral(axis) => Rt {
+            r: frame.r * Rotation3::from_axis_angle(&axis, value).matrix(),
+            t: frame.t,
+        },
+        Motion::Slide(axis) => Rt {
+            r: frame.r,
+            t: frame.t + frame.r * (axis * value),
+        },
+    }
+}
+
+/// `r * Rot(axis i, angle)` for a coordinate axis: only two columns change.
+#[inline]
+fn rotate_about(r: &Matrix3<f64>, axis: usize, s: f64, c: f64) -> Matrix3<f64> {
+    let (a, b) = match axis {
+        0 => (1, 2),
+        1 => (2, 0),
+        _ => (0, 1),
+    };
+    let ca = r.column(a).into_owned();
+    let cb = r.column(b).into_owned();
+    let mut out = *r;
+    out.set_column(a, &(ca * c + cb * s));
+    out.set_column(b, &(cb * c - ca * s));
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testutil::kitchen;
+
+    #[test]
+    fn chain_fk_matches_world_fk() {
+        let scene = kitchen();
+        let st = scene.state("obstacles-dual", None).expect("state");
+        for arm in &scene.robot.arms {
+            let chain = Chain::new(&scene.robot.model, arm.tool, &arm.dofs).expect("chain");
+            let ours = chain.tip_pose(&st.robot).to_pose();
+            let theirs = scene.robot_link_poses(&st)[arm.tool.0];
+            assert!((ours.translation.vector - theirs.translation.vector).norm() < 1e-12);
+            assert!(ours.rotation.angle_to(&theirs.rotation) < 1e-12);
+        }
+    }
+
+    #[test]
+    fn jacobian_matches_finite_differences() {
+        let scene = kitchen();
+        let st = scene.state("obstacles-dual", None).expect("state");
+        let arm = &scene.robot.arms[0];
+        let mut vars = arm.dofs.clone();
+        vars.push(scene.robot.torso_dof);
+        let chain = Chain::new(&scene.robot.model, arm.tool, &vars).expect("chain");
+        let mut jac = Jacobian::zeros();
+        let q = st.robot.clone();
+        let p0 = chain.tip_pose_jacobian(&q, &mut jac);
+        let h = 1e-6;
+        for (c, &d) in vars.iter().enumerate() {
+            let mut q1 = q.clone();
+            q1[d] += h;
+            let p1 = chain.tip_pose(&q1).to_pose();
+            let p0 = p0.to_pose();
+            let dp = (p1.translation.vector - p0.translation.vector) / h;
+            let dr = (p1.rotation * p0.rotation.inverse()).scaled_axis() / h;
+            for r in 0..3 {
+                assert!((jac[(r, c)] - dp[r]).abs() < 1e-4, "linear {r},{c}");
+                assert!((jac[(r + 3, c)] - dr[r]).abs() < 1e-4, "angular {r},{c}");
+            }
+        }
+    }
+}

@@ -1,0 +1,339 @@
+//! Numerical inverse kinematics: Levenberg–Marquardt (adaptively damped least squares) on the
+//! tool pose, joint limits by clamping, random restarts, an optional acceptance test (collision).
+//!
+//! Why not an analytic solver: the PR2 arm has an IKFast solution, but the scene may bring any
+//! URDF; a damped Newton step on a compiled chain converges in a handful of iterations from a
+//! nearby seed and in a few dozen from a random one, well under the 50 µs budget.
+
+use nalgebra::{Matrix6, Rotation3, SVector, Vector6};
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+use world::kinematics::Rt;
+use world::{JointKind, Pose, Robot};
+
+use crate::chain::{Chain, Jacobian, MAX_VARS};
+use crate::failure::{Collided, IkFailure, MotionError};
+
+/// Settings of one IK call.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IkOptions {
+    /// Solve for the torso lift too (else it stays where the state has it).
+    pub use_torso: bool,
+    /// Attempts after the first (which starts at the given configuration).
+    pub restarts: usize,
+    /// Damped Newton iterations per attempt.
+    pub iterations: usize,
+    /// Largest accepted position error, metres.
+    pub position_tolerance: f64,
+    /// Largest accepted rotation error, radians.
+    pub rotation_tolerance: f64,
+    /// Reject solutions in collision (the caller's acceptance test does the checking).
+    pub check_collisions: bool,
+}
+
+impl Default for IkOptions {
+    fn default() -> Self {
+        IkOptions {
+            use_torso: true,
+            restarts: 40,
+            iterations: 80,
+            position_tolerance: 1e-4,
+            rotation_tolerance: 1e-3,
+            check_collisions: true,
+        }
+    }
+}
+
+/// A solver for one arm's tool frame (with or without the torso), reusable across calls.
+#[derive(Debug, Clone)]
+pub struct IkSolver {
+    chain: Chain,
+    lower: [f64; MAX_VARS],
+    upper: [f64; MAX_VARS],
+    continuous: [bool; MAX_VARS],
+    n: usize,
+}
+
+impl IkSolver {
+    /// A solver for arm `arm` (index into `robot.arms`); `use_torso` adds the torso lift.
+    pub fn new(robot: &Robot, arm: usize, use_torso: bool) -> Result<IkSolver, MotionError> {
+        let a = robot.arms.get(arm).ok_or_else(|| {
+            MotionError::Input(format!(
+                "arm index {arm} does not exist (the robot has {})",
+                robot.arms.len()
+            ))
+        })?;
+        let mut vars = a.dofs.clone();
+        if use_torso {
+            vars.push(robot.torso_dof);
+        }
+        let chain = Chain::new(&robot.model, a.tool, &vars)?;
+        let mut lower = [0.0; MAX_VARS];
+        let mut upper = [0.0; MAX_VARS];
+        let mut continuous = [false; MAX_VARS];
+        for (i, &d) in vars.iter().enumerate() {
+            let j = robot.model.joint(robot.model.dofs[d]);
+            continuous[i] = j.kind == JointKind::Continuous || !j.lower.is_finite();
+            lower[i] = j.lower;
+            upper[i] = j.upper;
+        }
+        Ok(IkSolver {
+            chain,
+            lower,
+            upper,
+            continuous,
+            n: vars.len(),
+        })
+    }
+
+    /// The configuration indices the solver changes.
+    pub fn vars(&self) -> &[usize] {
+        self.chain.vars()
+    }
+
+    /// The tool pose at robot configuration `q`.
+    pub fn tool_pose(&self, q: &[f64]) -> Pose {
+        self.chain.tip_pose(q).to_pose()
+    }
+
+    /// Solves for `world_from_tool`, starting from `q` (full robot configuration) and writing
+    /// the solution into it. `accept` vets each converged solution (say, a collision check) and
+    /// returns what it hit when it rejects one. On failure `q` holds its original values.
+    pub fn solve(
+        &self,
+        q: &mut [f64],
+        world_from_tool: &Pose,
+        opts: &IkOptions,
+        rng: &mut ChaCha8Rng,
+        mut accept: impl FnMut(&[f64]) -> Result<(), Collided>,
+    ) -> Result<(), IkFailure> {
+        let target = Rt::from_pose(world_from_tool);
+        let vars = self.chain.vars();
+        let mut seed = [0.0; MAX_VARS];
+        for (i, &d) in vars.iter().enumerate() {
+            seed[i] = q.get(d).copied().ok_or_else(|| {
+                MotionError::Input(format!(
+                    "configuration has {} values, index {d} was needed",
+                    q.len()
+                ))
+            })?;
+        }
+        let original = seed;
+        let mut best = (f64::INFINITY, f64::INFINITY);
+        let mut collided = Collided::new();
+        let mut any_in_collision = false;
+        for attempt in 0..=opts.restarts {
+            if attempt > 0 {
+                for i in 0..self.n {
+                    let v = if self.continuous[i] {
+                        original[i] + rng.random_range(-std::f64::consts::PI..std::f64::consts::PI)
+                    } else {
+                        rng.random_range(self.lower[i]..=self.upper[i])
+                    };
+                    q[vars[i]] = v;
+                }
+            } else {
+                for i in 0..self.n {
+                    q[vars[i]] = seed[i].clamp(self.lower[i], self.upper[i]);
+                }
+            }
+            let (pe, re) = self.descend(q, &target, opts);
+            if pe < best.0 {
+                best = (pe, re);
+            }
+            if pe > opts.position_tolerance || re > opts.rotation_tolerance {
+                continue;
+            }
+            // Continuous joints: the equivalent angle nearest the seed, so paths don't spin.
+            for i in 0..self.n {
+                if self.continuous[i] {
+                    q[vars[i]] = nearest_angle(q[vars[i]], original[i]);
+                }
+            }
+            match accept(q) {
+                Ok(()) => return Ok(()),
+                Err(hit) => {
+                    any_in_collision = true;
+                    collided.merge(&hit);
+                }
+            }
+        }
+        for i in 0..self.n {
+            q[vars[i]] = original[i];
+        }
+        if any_in_collision {
+            Err(IkFailure::InCollision { collided })
+        } else {
+            Err(IkFailure::Unreachable {
+                position_error: best.0,
+                rotation_error: best.1,
+                restarts: opts.restarts,
+            })
+        }
+    }
+
+    /// Damped least squares from the values in `q`; returns the final (position, rotation) error.
+    fn descend(&self, q: &mut [f64], target: &Rt, opts: &IkOptions) -> (f64, f64) {
+        let vars = self.chain.vars();
+        let n = self.n;
+        let mut jac = Jacobian::zeros();
+        let mut e = error(&self.chain.tip_pose_jacobian(q, &mut jac), target);
+        let mut cost = e.norm_squared();
+        let mut lambda = 1e-3;
+        let mut x = [0.0; MAX_VARS];
+        for i in 0..n {
+            x[i] = q[vars[i]];
+        }
+        let mut trial_jac = Jacobian::zeros();
+        for _ in 0..opts.iterations {
+            if e.fixed_rows::<3>(0).norm() <= opts.position_tolerance
+                && e.fixed_rows::<3>(3).norm() <= opts.rotation_tolerance
+            {
+                break;
+            }
+            let jjt: Matrix6<f64> = jac * jac.transpose() + Matrix6::identity() * (lambda * lambda);
+            let Some(chol) = jjt.cholesky() else {
+                lambda *= 10.0;
+                continue;
+            };
+            let y = chol.solve(&e);
+            let mut dq: SVector<f64, MAX_VARS> = jac.transpose() * y;
+            // Keep a single step from flinging the arm across its range.
+            let largest = dq.amax();
+            if largest > 0.5 {
+                dq *= 0.5 / largest;
+            }
+            let mut trial = x;
+            for i in 0..n {
+                let v = x[i] + dq[i];
+                trial[i] = if self.continuous[i] {
+                    v
+                } else {
+                    v.clamp(self.lower[i], self.upper[i])
+                };
+                q[vars[i]] = trial[i];
+            }
+            let e_trial = error(&self.chain.tip_pose_jacobian(q, &mut trial_jac), target);
+            let c = e_trial.norm_squared();
+            if c < cost {
+                x = trial;
+                e = e_trial;
+                cost = c;
+                std::mem::swap(&mut jac, &mut trial_jac);
+                lambda = (lambda * 0.2).max(1e-6);
+            } else {
+                lambda *= 8.0;
+                if lambda > 1e2 {
+                    break;
+                }
+            }
+        }
+        for i in 0..n {
+            q[vars[i]] = x[i];
+        }
+        (e.fixed_rows::<3>(0).norm(), e.fixed_rows::<3>(3).norm())
+    }
+}
+
+/// Target minus current: position difference, then the rotation vector taking current to target.
+fn error(current: &Rt, target: &Rt) -> Vector6<f64> {
+    let dp = target.t - current.t;
+    let dr = Rotation3::from_matrix_unchecked(target.r * current.r.transpose()).scaled_axis();
+    Vector6::new(dp.x, dp.y, dp.z, dr.x, dr.y, dr.z)
+}
+
+/// `a` shifted by whole turns to lie within π of `reference`.
+pub fn nearest_angle(a: f64, reference: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    let d = (a - reference + PI).rem_euclid(TAU) - PI;
+    reference + d
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testutil::kitchen;
+    use rand::SeedableRng;
+
+    #[test]
+    fn solves_a_reachable_pose_to_a_tenth_of_a_millimetre() {
+        let scene = kitchen();
+        let st = scene.state("obstacles-dual", None).expect("state");
+        let solver = IkSolver::new(&scene.robot, 0, true).expect("solver");
+        // A target produced by FK at a random in-limit configuration is reachable by construction.
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut solved = 0;
+        for _ in 0..20 {
+            let mut q = st.robot.clone();
+            for (i, &d) in solver.vars().iter().enumerate() {
+                q[d] = if solver.continuous[i] {
+                    rng.random_range(-3.0..3.0)
+                } else {
+                    rng.random_range(solver.lower[i]..=solver.upper[i])
+                };
+            }
+            let target = solver.tool_pose(&q);
+            let mut sol = st.robot.clone();
+            let opts = IkOptions::default();
+            if solver
+                .solve(&mut sol, &target, &opts, &mut rng, |_| Ok(()))
+                .is_ok()
+            {
+                let got = solver.tool_pose(&sol);
+                assert!((got.translation.vector - target.translation.vector).norm() < 1e-4);
+                assert!(got.rotation.angle_to(&target.rotation) < 1e-3);
+                scene.robot.model.check_configuration(&sol).expect("limits");
+                solved += 1;
+            }
+        }
+        assert!(solved >= 19, "solved {solved} of 20");
+    }
+
+    #[test]
+    fn unreachable_target_reports_the_miss() {
+        let scene = kitchen();
+        let st = scene.state("obstacles-dual", None).expect("state");
+        let solver = IkSolver::new(&scene.robot, 0, true).expect("solver");
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let far = Pose::translation(st.robot[0] + 5.0, st.robot[1], 1.0);
+        let mut q = st.robot.clone();
+        let opts = IkOptions {
+            restarts: 3,
+            ..IkOptions::default()
+        };
+        match solver.solve(&mut q, &far, &opts, &mut rng, |_| Ok(())) {
+            Err(IkFailure::Unreachable { position_error, .. }) => assert!(position_error > 3.0),
+            other => panic!("expected Unreachable, got {other:?}"),
+        }
+        assert_eq!(q, st.robot, "a failed solve leaves the configuration alone");
+    }
+
+    #[test]
+    fn rejected_solutions_report_what_they_hit() {
+        let scene = kitchen();
+        let st = scene.state("obstacles-dual", None).expect("state");
+        let solver = IkSolver::new(&scene.robot, 0, false).expect("solver");
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let target = solver.tool_pose(&st.robot);
+        let mut q = st.robot.clone();
+        let opts = IkOptions {
+            restarts: 2,
+            ..IkOptions::default()
+        };
+        let err = solver
+            .solve(&mut q, &target, &opts, &mut rng, |_| {
+                let mut c = Collided::new();
+                c.add("fridge-door");
+                Err(c)
+            })
+            .expect_err("every solution rejected");
+        assert!(err.collided().contains("fridge-door"));
+    }
+
+    #[test]
+    fn nearest_angle_wraps() {
+        let a = nearest_angle(7.0, 0.5);
+        assert!((a - (7.0 - std::f64::consts::TAU)).abs() < 1e-12);
+        assert!((nearest_angle(-3.0, 3.0) - (-3.0 + std::f64::consts::TAU)).abs() < 1e-12);
+    }
+}

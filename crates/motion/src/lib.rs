@@ -1,0 +1,23 @@
+//! Motion for the kitchen TAMP streams: inverse kinematics, grasps, placements, base poses,
+//! RRT-Connect motion planning, articulated (door, knob, faucet) motions, collision tests and a
+//! dense trajectory validator.
+//!
+//! Every function takes the static [`world::Scene`] and the changing [`world::WorldState`]
+//! explicitly, and every random choice comes from a caller's [`rand_chacha::ChaCha8Rng`]: the
+//! same seed gives the same samples. Every failure says why and names the movable or
+//! articulated objects it hit ([`Collided`]), which the TAMP solver turns into the paper's O_c.
+//!
+//! Hand-written parts and why: the compiled kinematic chain ([`chain`]) because world's
+//! Jacobian allocates and evaluates the whole tree; numerical IK ([`ik`]) because the scene may
+//! bring any URDF (no IKFast); RRT-Connect ([`rrt`]) because no maintained Rust crate plans
+//! over a caller's allocation-free validity test with bisection-ordered edge checks.
+
+pub mod chain;
+pub mod failure;
+pub mod ik;
+
+#[cfg(test)]
+pub(crate) mod testutil;
+
+pub use failure::{Collided, IkFailure, MotionError, PlanFailure, SampleFailure};
+pub use ik::{IkOptions, IkSolver};

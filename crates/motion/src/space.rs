@@ -1,0 +1,177 @@
+//! A joint space to plan in: limits, which dimensions wrap around (continuous joints, base
+//! yaw), and the resolution edges are checked at.
+//!
+//! Distances are measured in *resolution steps*: dimension `i` contributes `Δ_i / res_i`, so a
+//! distance of 1 is one collision check along an edge, whatever mixes of metres and radians the
+//! space holds.
+
+use std::f64::consts::{PI, TAU};
+
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+
+/// Edge-check resolution of arm, torso and base-yaw joints: 2 degrees.
+pub const ANGLE_RESOLUTION: f64 = 2.0 * PI / 180.0;
+/// Edge-check resolution of base translation and prismatic joints: 1 cm.
+pub const LINEAR_RESOLUTION: f64 = 0.01;
+
+/// Limits, wrap-around and resolution of each dimension.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointSpace {
+    /// Lower limit per dimension (for wrapping dimensions: where sampling starts).
+    pub lower: Vec<f64>,
+    /// Upper limit per dimension.
+    pub upper: Vec<f64>,
+    /// Wrapping dimensions take the short way round and have no limits.
+    pub wrap: Vec<bool>,
+    /// Largest change per dimension between two consecutive checked states.
+    pub resolution: Vec<f64>,
+}
+
+impl JointSpace {
+    /// Number of dimensions.
+    pub fn dim(&self) -> usize {
+        self.lower.len()
+    }
+
+    /// Signed difference `b - a` in dimension `i` (the short way round when wrapping).
+    #[inline]
+    pub fn delta(&self, i: usize, a: f64, b: f64) -> f64 {
+        let d = b - a;
+        if self.wrap[i] {
+            (d + PI).rem_euclid(TAU) - PI
+        } else {
+            d
+        }
+    }
+
+    /// Distance in resolution steps.
+    #[inline]
+    pub fn distance(&self, a: &[f64], b: &[f64]) -> f64 {
+        let mut s = 0.0;
+        for i in 0..a.len() {
+            let d = self.delta(i, a[i], b[i]) / self.resolution[i];
+            s += d * d;
+        }
+        s.sqrt()
+    }
+
+    /// Number of intervals an edge from `a` to `b` is checked in (at least 1).
+    #[inline]
+    pub fn intervals(&self, a: &[f64], b: &[f64]) -> usize {
+        let mut m: f64 = 0.0;
+        for i in 0..a.len() {
+            m = m.max((self.delta(i, a[i], b[i]) / self.resolution[i]).abs());
+        }
+        (m.ceil() as usize).max(1)
+    }
+
+    /// `a + t (b - a)` into `out` (the short way round when wrapping).
+    #[inline]
+    pub fn interpolate(&self, a: &[f64], b: &[f64], t: f64, out: &mut [f64]) {
+        for i in 0..a.len() {
+            out[i] = a[i] + t * self.delta(i, a[i], b[i]);
+        }
+    }
+
+    /// A uniform sample into `out`.
+    pub fn sample(&self, rng: &mut ChaCha8Rng, out: &mut [f64]) {
+        for i in 0..out.len() {
+            out[i] = if self.wrap[i] {
+                rng.random_range(-PI..PI)
+            } else if self.upper[i] > self.lower[i] {
+                rng.random_range(self.lower[i]..=self.upper[i])
+            } else {
+                self.lower[i]
+            };
+        }
+    }
+
+    /// True when every non-wrapping value is within its limits.
+    pub fn within_limits(&self, q: &[f64]) -> bool {
+        q.iter().enumerate().all(|(i, &v)| {
+            v.is_finite() && (self.wrap[i] || (v >= self.lower[i] - 1e-9 && v <= self.upper[i] + 1e-9))
+        })
+    }
+
+    /// Checks the edge `a → b` at the space's resolution in bisection order (midpoint first,
+    /// then quarter points...), so a blocked edge is usually found after a few checks. The end
+    /// points are not checked. `buf` must have [`JointSpace::dim`] entries.
+    pub fn edge_valid(
+        &self,
+        a: &[f64],
+        b: &[f64],
+        buf: &mut [f64],
+        valid: &mut impl FnMut(&[f64]) -> bool,
+    ) -> Result<(), ()> {
+        let n = self.intervals(a, b);
+        let mut stride = n.next_power_of_two();
+        // Odd multiples of each stride, coarse to fine: every index 1..n-1 exactly once.
+        while stride > 1 {
+            let half = stride / 2;
+            let mut k = half;
+            while k < n {
+                self.interpolate(a, b, k as f64 / n as f64, buf);
+                if !valid(buf) {
+                    return Err(());
+                }
+                k += stride;
+            }
+            stride = half;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn space() -> JointSpace {
+        JointSpace {
+            lower: vec![-1.0, -PI],
+            upper: vec![1.0, PI],
+            wrap: vec![false, true],
+            resolution: vec![0.1, 0.1],
+        }
+    }
+
+    #[test]
+    fn wrapping_takes_the_short_way() {
+        let s = space();
+        let d = s.delta(1, 3.0, -3.0);
+        assert!((d - (TAU - 6.0)).abs() < 1e-12);
+        let mut out = [0.0; 2];
+        s.interpolate(&[0.0, 3.0], &[0.0, -3.0], 0.5, &mut out);
+        assert!((out[1] - (3.0 + (TAU - 6.0) / 2.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn edge_check_visits_every_interior_point_once_coarse_first() {
+        let s = space();
+        let mut seen = Vec::new();
+        let mut buf = [0.0; 2];
+        let r = s.edge_valid(&[0.0, 0.0], &[0.7, 0.0], &mut buf, &mut |q| {
+            seen.push((q[0] * 10.0).round() as i32);
+            true
+        });
+        assert!(r.is_ok());
+        assert_eq!(seen[0], 4, "midpoint-ish first: {seen:?}");
+        let mut sorted = seen.clone();
+        sorted.sort();
+        assert_eq!(sorted, vec![1, 2, 3, 4, 5, 6]);
+    }
+
+    #[test]
+    fn edge_check_stops_at_the_first_blocked_point() {
+        let s = space();
+        let mut calls = 0;
+        let mut buf = [0.0; 2];
+        let r = s.edge_valid(&[0.0, 0.0], &[1.0, 0.0], &mut buf, &mut |q| {
+            calls += 1;
+            q[0] < 0.45
+        });
+        assert!(r.is_err());
+        assert!(calls <= 2, "{calls}");
+    }
+}
