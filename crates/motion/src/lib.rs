@@ -15,9 +15,13 @@
 pub mod chain;
 pub mod failure;
 pub mod ik;
+pub mod rrt;
+pub mod space;
 
 #[cfg(test)]
 pub(crate) mod testutil;
 
 pub use failure::{Collided, IkFailure, MotionError, PlanFailure, SampleFailure};
 pub use ik::{IkOptions, IkSolver};
+pub use rrt::{Rrt, RrtOptions, RrtStats};
+pub use space::JointSpace;

@@ -1,0 +1,503 @@
+//! RRT-Connect (Kuffner & LaValle 2000) over a [`JointSpace`] and a caller's validity test,
+//! with shortcutting and a redundant-vertex pass.
+//!
+//! The validity test is a plain `FnMut(&[f64]) -> bool` (world's early-exit collision check
+//! behind it); the planner keeps its trees in flat buffers it reuses, checks every edge in
+//! bisection order at the space's resolution, tries the straight line first, and remembers a
+//! few of the configurations it found invalid so that a failed call can name what blocked it.
+
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+
+use crate::space::JointSpace;
+
+/// Settings of one planning call.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RrtOptions {
+    /// Tree extensions per attempt.
+    pub iterations: usize,
+    /// Attempts (fresh trees) before giving up.
+    pub restarts: usize,
+    /// Largest extension, in resolution steps (see [`JointSpace::distance`]).
+    pub range: f64,
+    /// Random shortcut attempts on a found path.
+    pub shortcuts: usize,
+    /// How many invalid configurations to keep for naming the blockers on failure.
+    pub keep_invalid: usize,
+}
+
+impl Default for RrtOptions {
+    fn default() -> Self {
+        RrtOptions {
+            iterations: 3000,
+            restarts: 2,
+            range: 25.0,
+            shortcuts: 60,
+            keep_invalid: 24,
+        }
+    }
+}
+
+/// Counters of one call, for benchmarks and the failure report.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct RrtStats {
+    /// Extensions tried.
+    pub iterations: usize,
+    /// Attempts started.
+    pub restarts: usize,
+    /// Validity tests called.
+    pub checks: usize,
+    /// Tree nodes at the end.
+    pub nodes: usize,
+}
+
+/// What a failed call leaves for the caller to explain.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RrtFailure {
+    /// Counters.
+    pub stats: RrtStats,
+    /// A few configurations found invalid on the way (for naming the blockers).
+    pub invalid: Vec<Vec<f64>>,
+}
+
+/// One tree: nodes stored flat (`dim` values each) with parent indices.
+#[derive(Debug, Default)]
+struct Tree {
+    q: Vec<f64>,
+    parent: Vec<u32>,
+}
+
+impl Tree {
+    fn reset(&mut self, root: &[f64]) {
+        self.q.clear();
+        self.parent.clear();
+        self.q.extend_from_slice(root);
+        self.parent.push(u32::MAX);
+    }
+
+    fn len(&self) -> usize {
+        self.parent.len()
+    }
+
+    fn node(&self, i: usize, dim: usize) -> &[f64] {
+        &self.q[i * dim..(i + 1) * dim]
+    }
+
+    fn push(&mut self, q: &[f64], parent: usize) -> usize {
+        self.q.extend_from_slice(q);
+        self.parent.push(parent as u32);
+        self.parent.len() - 1
+    }
+
+    fn nearest(&self, space: &JointSpace, q: &[f64]) -> usize {
+        let dim = q.len();
+        let mut best = (f64::INFINITY, 0);
+        for i in 0..self.len() {
+            let n = self.node(i, dim);
+            let mut s = 0.0;
+            for k in 0..dim {
+                let d = space.delta(k, n[k], q[k]) / space.resolution[k];
+                s += d * d;
+                if s >= best.0 {
+                    break;
+                }
+            }
+            if s < best.0 {
+                best = (s, i);
+            }
+        }
+        best.1
+    }
+
+    /// Root-to-node path.
+    fn path_to(&self, mut i: usize, dim: usize) -> Vec<Vec<f64>> {
+        let mut out = Vec::new();
+        loop {
+            out.push(self.node(i, dim).to_vec());
+            let p = self.parent[i];
+            if p == u32::MAX {
+                break;
+            }
+            i = p as usize;
+        }
+        out.reverse();
+        out
+    }
+}
+
+/// Reusable buffers of the planner: keep one per thread to plan without allocating.
+#[derive(Debug, Default)]
+pub struct Rrt {
+    a: Tree,
+    b: Tree,
+    target: Vec<f64>,
+    new: Vec<f64>,
+    buf: Vec<f64>,
+    invalid: Vec<Vec<f64>>,
+    seen_invalid: usize,
+}
+
+/// The validity test with its counters and the keeper of invalid samples.
+struct Checker<'v, V> {
+    valid: &'v mut V,
+    checks: usize,
+}
+
+impl<V: FnMut(&[f64]) -> bool> Checker<'_, V> {
+    fn check(&mut self, q: &[f64]) -> bool {
+        self.checks += 1;
+        (self.valid)(q)
+    }
+}
+
+enum Extend {
+    Reached(usize),
+    Advanced(usize),
+    Trapped,
+}
+
+impl Rrt {
+    /// Fresh buffers.
+    pub fn new() -> Rrt {
+        Rrt::default()
+    }
+
+    /// Plans from `start` to `goal` (both assumed valid; check them first to report which is
+    /// not). Returns the waypoints, start and goal included, shortcut.
+    pub fn plan(
+        &mut self,
+        space: &JointSpace,
+        start: &[f64],
+        goal: &[f64],
+        opts: &RrtOptions,
+        rng: &mut ChaCha8Rng,
+        valid: &mut impl FnMut(&[f64]) -> bool,
+    ) -> Result<(Vec<Vec<f64>>, RrtStats), RrtFailure> {
+        let dim = space.dim();
+        self.target.resize(dim, 0.0);
+        self.new.resize(dim, 0.0);
+        self.buf.resize(dim, 0.0);
+        self.invalid.clear();
+        self.seen_invalid = 0;
+        let mut stats = RrtStats::default();
+        let mut checker = Checker { valid, checks: 0 };
+
+        // The straight line first: many kitchen motions need nothing more.
+        if self.edge(space, start, goal, &mut checker, opts, rng) {
+            stats.checks = checker.checks;
+            stats.nodes = 2;
+            return Ok((vec![start.to_vec(), goal.to_vec()], stats));
+        }
+        for attempt in 0..opts.restarts.max(1) {
+            stats.restarts = attempt + 1;
+            self.a.reset(start);
+            self.b.reset(goal);
+            let mut a_is_start = true;
+            for _ in 0..opts.iterations {
+                stats.iterations += 1;
+                let mut target = std::mem::take(&mut self.target);
+                space.sample(rng, &mut target);
+                let found = match self.extend(true, space, &target, &mut checker, opts, rng) {
+                    Extend::Trapped => None,
+                    Extend::Advanced(i) | Extend::Reached(i) => {
+                        let q = self.a.node(i, dim).to_vec();
+                        match self.connect(space, &q, &mut checker, opts, rng) {
+                            Some(j) => Some((i, j)),
+                            None => None,
+                        }
+                    }
+                };
+                self.target = target;
+                if let Some((i, j)) = found {
+                    let mut from_a = self.a.path_to(i, dim);
+                    let mut from_b = self.b.path_to(j, dim);
+                    from_b.reverse();
+                    // The two ends hold the same configuration: drop one.
+                    from_b.remove(0);
+                    from_a.extend(from_b);
+                    if !a_is_start {
+                        from_a.reverse();
+                    }
+                    stats.nodes = self.a.len() + self.b.len();
+                    let path = self.shortcut(space, from_a, &mut checker, opts, rng);
+                    stats.checks = checker.checks;
+                    return Ok((path, stats));
+                }
+                std::mem::swap(&mut self.a, &mut self.b);
+                a_is_start = !a_is_start;
+            }
+        }
+        stats.checks = checker.checks;
+        stats.nodes = self.a.len() + self.b.len();
+        Err(RrtFailure {
+            stats,
+            invalid: std::mem::take(&mut self.invalid),
+        })
+    }
+
+    /// Remembers an invalid configuration (reservoir sampling keeps a uniform few).
+    fn keep_invalid(&mut self, q: &[f64], opts: &RrtOptions, rng: &mut ChaCha8Rng) {
+        self.seen_invalid += 1;
+        if self.invalid.len() < opts.keep_invalid {
+            self.invalid.push(q.to_vec());
+        } else if opts.keep_invalid > 0 {
+            let k = rng.random_range(0..self.seen_invalid);
+            if k < opts.keep_invalid {
+                self.invalid[k] = q.to_vec();
+            }
+        }
+    }
+
+    fn edge<V: FnMut(&[f64]) -> bool>(
+        &mut self,
+        space: &JointSpace,
+        a: &[f64],
+        b: &[f64],
+        checker: &mut Checker<'_, V>,
+        opts: &RrtOptions,
+        rng: &mut ChaCha8Rng,
+    ) -> bool {
+        let mut buf = std::mem::take(&mut self.buf);
+        let ok = space
+            .edge_valid(a, b, &mut buf, &mut |q| checker.check(q))
+            .is_ok();
+        if !ok {
+            self.keep_invalid(&buf, opts, rng);
+        }
+        self.buf = buf;
+        ok
+    }
+
+    /// One step of tree `a` (or `b`) toward `target`.
+    fn extend<V: FnMut(&[f64]) -> bool>(
+        &mut self,
+        use_a: bool,
+        space: &JointSpace,
+        target: &[f64],
+        checker: &mut Checker<'_, V>,
+        opts: &RrtOptions,
+        rng: &mut ChaCha8Rng,
+    ) -> Extend {
+        let dim = space.dim();
+        let tree = if use_a { &self.a } else { &self.b };
+        let near = tree.nearest(space, target);
+        let from = tree.node(near, dim).to_vec();
+        let d = space.distance(&from, target);
+        let reached = d <= opts.range;
+        let mut new = std::mem::take(&mut self.new);
+        if reached {
+            new.copy_from_slice(target);
+        } else {
+            space.interpolate(&from, target, opts.range / d, &mut new);
+        }
+        let ok = checker.check(&new);
+        if !ok {
+            self.keep_invalid(&new, opts, rng);
+        }
+        let result = if ok && self.edge(space, &from, &new, checker, opts, rng) {
+            let tree = if use_a { &mut self.a } else { &mut self.b };
+            let i = tree.push(&new, near);
+            if reached {
+                Extend::Reached(i)
+            } else {
+                Extend::Advanced(i)
+            }
+        } else {
+            Extend::Trapped
+        };
+        self.new = new;
+        result
+    }
+
+    /// Grows tree `b` toward `q` until it gets there (returns the node) or is blocked.
+    fn connect<V: FnMut(&[f64]) -> bool>(
+        &mut self,
+        space: &JointSpace,
+        q: &[f64],
+        checker: &mut Checker<'_, V>,
+        opts: &RrtOptions,
+        rng: &mut ChaCha8Rng,
+    ) -> Option<usize> {
+        loop {
+            match self.extend(false, space, q, checker, opts, rng) {
+                Extend::Reached(i) => return Some(i),
+                Extend::Advanced(_) => continue,
+                Extend::Trapped => return None,
+            }
+        }
+    }
+
+    /// Random shortcuts between points on the path (not only its vertices), then a greedy pass
+    /// that drops every vertex the straight line can skip.
+    fn shortcut<V: FnMut(&[f64]) -> bool>(
+        &mut self,
+        space: &JointSpace,
+        mut path: Vec<Vec<f64>>,
+        checker: &mut Checker<'_, V>,
+        opts: &RrtOptions,
+        rng: &mut ChaCha8Rng,
+    ) -> Vec<Vec<f64>> {
+        let dim = space.dim();
+        for _ in 0..opts.shortcuts {
+            if path.len() < 3 {
+                break;
+            }
+            let n = path.len() - 1;
+            let i = rng.random_range(0..n);
+            let j = rng.random_range(0..n);
+            let (i, j) = (i.min(j), i.max(j));
+            if j <= i {
+                continue;
+            }
+            let (ti, tj) = (rng.random_range(0.0..1.0), rng.random_range(0.0..1.0));
+            let mut p = vec![0.0; dim];
+            let mut r = vec![0.0; dim];
+            space.interpolate(&path[i], &path[i + 1], ti, &mut p);
+            space.interpolate(&path[j], &path[j + 1], tj, &mut r);
+            let old = space.distance(&p, &path[i + 1])
+                + (i + 1..j)
+                    .map(|k| space.distance(&path[k], &path[k + 1]))
+                    .sum::<f64>()
+                + space.distance(&path[j], &r);
+            if space.distance(&p, &r) >= old - 1e-9 {
+                continue;
+            }
+            if self.edge(space, &p, &r, checker, opts, rng) {
+                let mut next = Vec::with_capacity(path.len());
+                next.extend_from_slice(&path[..=i]);
+                next.push(p);
+                next.push(r);
+                next.extend_from_slice(&path[j + 1..]);
+                path = next;
+            }
+        }
+        // Greedy: from each kept vertex jump to the farthest one the straight line reaches.
+        let mut out = vec![path[0].clone()];
+        let mut at = 0;
+        while at < path.len() - 1 {
+            let mut next = at + 1;
+            for k in (at + 2..path.len()).rev() {
+                if self.edge(space, &path[at], &path[k], checker, opts, rng) {
+                    next = k;
+                    break;
+                }
+            }
+            out.push(path[next].clone());
+            at = next;
+        }
+        out
+    }
+}
+
+/// Length of a path in resolution steps.
+pub fn path_length(space: &JointSpace, path: &[Vec<f64>]) -> f64 {
+    path.windows(2).map(|w| space.distance(&w[0], &w[1])).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    /// A unit square with a wall at x = 0.5 leaving a gap near y = 0.9.
+    fn wall(q: &[f64]) -> bool {
+        !((q[0] - 0.5).abs() < 0.05 && q[1] < 0.85)
+    }
+
+    fn square() -> JointSpace {
+        JointSpace {
+            lower: vec![0.0, 0.0],
+            upper: vec![1.0, 1.0],
+            wrap: vec![false, false],
+            resolution: vec![0.01, 0.01],
+        }
+    }
+
+    fn check_path(space: &JointSpace, path: &[Vec<f64>]) {
+        let mut buf = vec![0.0; 2];
+        for w in path.windows(2) {
+            assert!(wall(&w[0]) && wall(&w[1]));
+            assert!(space.edge_valid(&w[0], &w[1], &mut buf, &mut wall).is_ok());
+        }
+    }
+
+    #[test]
+    fn finds_the_gap_and_every_edge_is_valid() {
+        let space = square();
+        let mut rrt = Rrt::new();
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let (path, stats) = rrt
+            .plan(
+                &space,
+                &[0.1, 0.1],
+                &[0.9, 0.1],
+                &RrtOptions::default(),
+                &mut rng,
+                &mut wall,
+            )
+            .expect("path");
+        assert_eq!(path[0], vec![0.1, 0.1]);
+        assert_eq!(path.last(), Some(&vec![0.9, 0.1]));
+        check_path(&space, &path);
+        assert!(path.iter().any(|q| q[1] > 0.8), "goes through the gap");
+        assert!(stats.checks > 0);
+        // Shortcut: close to the best possible length (about 2 × 0.8 + 0.8).
+        assert!(path_length(&space, &path) < 300.0);
+    }
+
+    #[test]
+    fn straight_line_when_free() {
+        let space = square();
+        let mut rrt = Rrt::new();
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let (path, _) = rrt
+            .plan(
+                &space,
+                &[0.1, 0.1],
+                &[0.3, 0.9],
+                &RrtOptions::default(),
+                &mut rng,
+                &mut wall,
+            )
+            .expect("path");
+        assert_eq!(path.len(), 2);
+    }
+
+    #[test]
+    fn blocked_goal_region_fails_with_invalid_samples() {
+        let space = square();
+        let mut rrt = Rrt::new();
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let mut closed = |q: &[f64]| (q[0] - 0.5).abs() >= 0.05;
+        let opts = RrtOptions {
+            iterations: 200,
+            restarts: 1,
+            ..RrtOptions::default()
+        };
+        let err = rrt
+            .plan(&space, &[0.1, 0.5], &[0.9, 0.5], &opts, &mut rng, &mut closed)
+            .expect_err("no path through a closed wall");
+        assert!(!err.invalid.is_empty());
+        assert!(err.invalid.iter().all(|q| (q[0] - 0.5).abs() < 0.05));
+    }
+
+    #[test]
+    fn same_seed_same_path() {
+        let space = square();
+        let run = |seed| {
+            let mut rrt = Rrt::new();
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            rrt.plan(
+                &space,
+                &[0.1, 0.1],
+                &[0.9, 0.1],
+                &RrtOptions::default(),
+                &mut rng,
+                &mut wall,
+            )
+            .expect("path")
+            .0
+        };
+        assert_eq!(run(11), run(11));
+    }
+}
