@@ -13,15 +13,19 @@
 //! over a caller's allocation-free validity test with bisection-ordered edge checks.
 
 pub mod chain;
+pub mod env;
 pub mod failure;
 pub mod ik;
 pub mod rrt;
 pub mod space;
+pub mod trajectory;
 
 #[cfg(test)]
 pub(crate) mod testutil;
 
+pub use env::Env;
 pub use failure::{Collided, IkFailure, MotionError, PlanFailure, SampleFailure};
 pub use ik::{IkOptions, IkSolver};
 pub use rrt::{Rrt, RrtOptions, RrtStats};
 pub use space::JointSpace;
+pub use trajectory::{Attachment, DrivenJoint, Sequence, Step, Trajectory, TrajectoryKind};

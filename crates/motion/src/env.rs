@@ -1,0 +1,172 @@
+//! [`Env`]: one scene in one world state with its compiled collision checker — the
+//! `(&Scene, &WorldState)` pair every sampler and planner works on, compiled once.
+//!
+//! Compiling world's [`CollisionWorld`] costs far more than a query, so a caller that draws
+//! many samples in one state (a TAMP stream) builds one `Env` and passes it to each call;
+//! after the state changes (an object moved, a door turned, something grasped) it calls
+//! [`Env::set_state`], which refreshes only what changed.
+
+use world::collision::Scratch;
+use world::{CollisionWorld, Scene, WorldState};
+
+use crate::failure::{Collided, MotionError};
+
+/// A scene, a world state and the collision checker compiled for them.
+#[derive(Debug, Clone)]
+pub struct Env<'s> {
+    /// The static scene.
+    pub scene: &'s Scene,
+    state: WorldState,
+    world: CollisionWorld,
+    scratch: Scratch,
+    /// Robot configuration buffer the sub-space validity tests write into.
+    q: Vec<f64>,
+}
+
+impl<'s> Env<'s> {
+    /// Compiles the checker for `state`.
+    pub fn new(scene: &'s Scene, state: &WorldState) -> Result<Env<'s>, MotionError> {
+        if state.scene != scene.name {
+            return Err(MotionError::Input(format!(
+                "world state is of scene `{}`, not `{}`",
+                state.scene, scene.name
+            )));
+        }
+        if state.poses.len() != scene.bodies.len() || state.held.len() != scene.robot.arms.len() {
+            return Err(MotionError::Input(format!(
+                "world state does not fit scene `{}` ({} poses for {} bodies)",
+                scene.name,
+                state.poses.len(),
+                scene.bodies.len()
+            )));
+        }
+        let world = CollisionWorld::new(scene, state)?;
+        let scratch = world.scratch();
+        Ok(Env {
+            scene,
+            state: state.clone(),
+            world,
+            scratch,
+            q: state.robot.clone(),
+        })
+    }
+
+    /// The current world state.
+    pub fn state(&self) -> &WorldState {
+        &self.state
+    }
+
+    /// Replaces the world state and brings the checker up to date.
+    pub fn set_state(&mut self, state: &WorldState) {
+        self.state.clone_from(state);
+        self.world.sync(self.scene, &self.state);
+        self.q.clone_from(&self.state.robot);
+    }
+
+    /// Changes the state in place with `f`, then refreshes the checker.
+    pub fn update(&mut self, f: impl FnOnce(&Scene, &mut WorldState)) {
+        f(self.scene, &mut self.state);
+        self.world.sync(self.scene, &self.state);
+        self.q.clone_from(&self.state.robot);
+    }
+
+    /// Leaves a body out of every check (e.g. the object being grasped, while approaching it).
+    pub fn set_ignored(&mut self, body: usize, ignored: bool) {
+        self.world.set_ignored(body, ignored);
+    }
+
+    /// True when the robot at `q` (with what it holds) touches nothing and not itself.
+    #[inline]
+    pub fn robot_valid(&mut self, q: &[f64]) -> bool {
+        !self.world.robot_collides(q, &mut self.scratch)
+            && !self.world.self_collides(q, &mut self.scratch)
+    }
+
+    /// The robot configuration buffer, for sub-space tests: write a few entries, then call
+    /// [`Env::buffer_valid`].
+    pub fn buffer(&mut self) -> &mut [f64] {
+        &mut self.q
+    }
+
+    /// [`Env::robot_valid`] at the buffer's configuration.
+    #[inline]
+    pub fn buffer_valid(&mut self) -> bool {
+        !self.world.robot_collides(&self.q, &mut self.scratch)
+            && !self.world.self_collides(&self.q, &mut self.scratch)
+    }
+
+    /// Validity of the configuration whose `dofs` entries are `values` (others from the buffer).
+    #[inline]
+    pub fn sub_valid(&mut self, dofs: &[usize], values: &[f64]) -> bool {
+        for (&d, &v) in dofs.iter().zip(values) {
+            self.q[d] = v;
+        }
+        self.buffer_valid()
+    }
+
+    /// Resets the buffer to `q`.
+    pub fn set_buffer(&mut self, q: &[f64]) {
+        self.q.clear();
+        self.q.extend_from_slice(q);
+    }
+
+    /// What the robot at `q` hits: movable and articulated planning objects, one count each.
+    /// Static furniture and self-contact are not objects the planner can do anything about,
+    /// so they do not appear (see [`Env::obstacles`] for everything).
+    pub fn collided(&mut self, q: &[f64]) -> Collided {
+        let mut c = Collided::new();
+        let mut last = String::new();
+        for h in self.world.robot_collisions(q, &mut self.scratch) {
+            if h.planning_object && h.name != last {
+                c.add(&h.name);
+                last.clone_from(&h.name);
+            }
+        }
+        c
+    }
+
+    /// Every name the robot at `q` touches, furniture included, and `self` for self-contact.
+    pub fn obstacles(&mut self, q: &[f64]) -> Vec<String> {
+        let mut names: Vec<String> = self
+            .world
+            .robot_collisions(q, &mut self.scratch)
+            .into_iter()
+            .map(|h| h.name)
+            .collect();
+        if !self.world.self_collisions(q, &mut self.scratch).is_empty() {
+            names.push("self".into());
+        }
+        names.sort();
+        names.dedup();
+        names
+    }
+
+    /// The checker itself, for queries this type does not wrap.
+    pub fn collision_world(&self) -> &CollisionWorld {
+        &self.world
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testutil::kitchen;
+
+    #[test]
+    fn start_is_valid_and_the_closed_fridge_is_named() {
+        let scene = kitchen();
+        let st = scene.state("obstacles-dual", None).expect("state");
+        let mut env = Env::new(&scene, &st).expect("env");
+        assert!(env.robot_valid(&st.robot), "{:?}", env.obstacles(&st.robot));
+        let mut q = st.robot.clone();
+        for &d in &scene.robot.arms[0].dofs {
+            q[d] = 0.0;
+        }
+        scene
+            .robot
+            .set_base(&mut q, 1.45, 4.75, std::f64::consts::PI);
+        q[scene.robot.torso_dof] = 0.3;
+        assert!(!env.robot_valid(&q));
+        assert!(env.collided(&q).contains("fridge-door"), "{:?}", env.obstacles(&q));
+    }
+}
