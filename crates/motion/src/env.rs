@@ -9,7 +9,9 @@
 use world::collision::Scratch;
 use world::{CollisionWorld, Scene, WorldState};
 
+use crate::config::{BaseLimits, carry_configuration};
 use crate::failure::{Collided, MotionError};
+use crate::rrt::Rrt;
 
 /// A scene, a world state and the collision checker compiled for them.
 #[derive(Debug, Clone)]
@@ -21,6 +23,10 @@ pub struct Env<'s> {
     scratch: Scratch,
     /// Robot configuration buffer the sub-space validity tests write into.
     q: Vec<f64>,
+    carry: Vec<Vec<f64>>,
+    limits: BaseLimits,
+    /// The planner's reusable trees.
+    pub(crate) rrt: Rrt,
 }
 
 impl<'s> Env<'s> {
@@ -42,18 +48,34 @@ impl<'s> Env<'s> {
         }
         let world = CollisionWorld::new(scene, state)?;
         let scratch = world.scratch();
+        let carry = (0..scene.robot.arms.len())
+            .map(|a| carry_configuration(scene, a))
+            .collect::<Result<Vec<_>, _>>()?;
         Ok(Env {
             scene,
             state: state.clone(),
             world,
             scratch,
             q: state.robot.clone(),
+            carry,
+            limits: BaseLimits::of(scene, state),
+            rrt: Rrt::new(),
         })
     }
 
     /// The current world state.
     pub fn state(&self) -> &WorldState {
         &self.state
+    }
+
+    /// The carry configuration of arm `arm` (values of its joints).
+    pub fn carry(&self, arm: usize) -> &[f64] {
+        self.carry.get(arm).map_or(&[], |c| c.as_slice())
+    }
+
+    /// Where the base may go.
+    pub fn base_limits(&self) -> &BaseLimits {
+        &self.limits
     }
 
     /// Replaces the world state and brings the checker up to date.

@@ -13,9 +13,11 @@
 //! over a caller's allocation-free validity test with bisection-ordered edge checks.
 
 pub mod chain;
+pub mod config;
 pub mod env;
 pub mod failure;
 pub mod ik;
+pub mod plan;
 pub mod rrt;
 pub mod space;
 pub mod trajectory;
@@ -23,9 +25,11 @@ pub mod trajectory;
 #[cfg(test)]
 pub(crate) mod testutil;
 
+pub use config::{BaseConf, BaseLimits};
 pub use env::Env;
 pub use failure::{Collided, IkFailure, MotionError, PlanFailure, SampleFailure};
 pub use ik::{IkOptions, IkSolver};
+pub use plan::{plan_arm, plan_base, plan_base_arm};
 pub use rrt::{Rrt, RrtOptions, RrtStats};
 pub use space::JointSpace;
 pub use trajectory::{Attachment, DrivenJoint, Sequence, Step, Trajectory, TrajectoryKind};

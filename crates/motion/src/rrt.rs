@@ -61,7 +61,7 @@ pub struct RrtFailure {
 }
 
 /// One tree: nodes stored flat (`dim` values each) with parent indices.
-#[derive(Debug, Default)]
+#[derive(Debug, Clone, Default)]
 struct Tree {
     q: Vec<f64>,
     parent: Vec<u32>,
@@ -126,7 +126,7 @@ impl Tree {
 }
 
 /// Reusable buffers of the planner: keep one per thread to plan without allocating.
-#[derive(Debug, Default)]
+#[derive(Debug, Clone, Default)]
 pub struct Rrt {
     a: Tree,
     b: Tree,

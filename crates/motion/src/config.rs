@@ -1,0 +1,278 @@
+//! Robot configurations the domain relies on, and the joint spaces the planners search.
+//!
+//! - The *carry* configuration of an arm (gripper forward in front of the shoulder, elbow bent,
+//!   close to the body) starts and ends every manipulation, so arm configurations never enter
+//!   the symbolic state. It is solved once by IK from the tucked configuration.
+//! - A [`BaseConf`] is where the robot stands: base x, y, yaw and the torso height (the torso
+//!   moves with the base, so IK at a base conf is arm-only and the base conf fully describes
+//!   the stance a TAMP stream hands on).
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use world::{JointKind, Pose, Scene, Vec3, WorldState};
+
+use crate::failure::MotionError;
+use crate::ik::{IkOptions, IkSolver};
+use crate::space::{ANGLE_RESOLUTION, JointSpace, LINEAR_RESOLUTION};
+
+/// Where the robot stands: base pose and torso height.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BaseConf {
+    /// Base x, metres.
+    pub x: f64,
+    /// Base y, metres.
+    pub y: f64,
+    /// Base yaw, radians.
+    pub yaw: f64,
+    /// Torso lift, metres.
+    pub torso: f64,
+}
+
+impl BaseConf {
+    /// The stance of the robot in `state`.
+    pub fn of(scene: &Scene, state: &WorldState) -> BaseConf {
+        let b = scene.robot.base_dofs;
+        BaseConf {
+            x: state.robot[b[0]],
+            y: state.robot[b[1]],
+            yaw: state.robot[b[2]],
+            torso: state.robot[scene.robot.torso_dof],
+        }
+    }
+
+    /// Writes the stance into robot configuration `q`.
+    pub fn write(&self, scene: &Scene, q: &mut [f64]) {
+        scene.robot.set_base(q, self.x, self.y, self.yaw);
+        q[scene.robot.torso_dof] = self.torso;
+    }
+
+    /// As the values of [`base_dofs`].
+    pub fn values(&self) -> [f64; 4] {
+        [self.x, self.y, self.yaw, self.torso]
+    }
+
+    /// From the values of [`base_dofs`].
+    pub fn from_values(v: &[f64]) -> BaseConf {
+        let at = |i: usize| v.get(i).copied().unwrap_or(0.0);
+        BaseConf {
+            x: at(0),
+            y: at(1),
+            yaw: at(2),
+            torso: at(3),
+        }
+    }
+
+    /// `world_from_base` as a pose (yaw about z).
+    pub fn pose(&self) -> Pose {
+        Pose::new(Vec3::new(self.x, self.y, 0.0), Vec3::z() * self.yaw)
+    }
+}
+
+/// Configuration indices of a base motion: x, y, yaw, torso.
+pub fn base_dofs(scene: &Scene) -> [usize; 4] {
+    let b = scene.robot.base_dofs;
+    [b[0], b[1], b[2], scene.robot.torso_dof]
+}
+
+/// The index of the arm called `name`, checked against the variant's usable arms.
+pub fn arm_index(scene: &Scene, state: &WorldState, name: &str) -> Result<usize, MotionError> {
+    let i = scene.robot.arm_index(name)?;
+    if !state.usable_arms.iter().any(|a| a == name) {
+        return Err(MotionError::Input(format!(
+            "arm `{name}` is not usable in variant `{}` (usable: {})",
+            state.variant,
+            state.usable_arms.join(", ")
+        )));
+    }
+    Ok(i)
+}
+
+/// The tool's carry pose in the frame of the link the arm hangs from (the torso): 58 cm ahead,
+/// 30 cm out to the arm's side, 10 cm below the shoulder, gripper forward (the elbow bent
+/// near its limit: nearer the chest the PR2 wrist cannot get).
+fn carry_target(scene: &Scene, arm: usize) -> Result<Pose, MotionError> {
+    let robot = &scene.robot;
+    let a = &robot.arms[arm];
+    let m = &robot.model;
+    let first = m.joint(m.dofs[a.dofs[0]]);
+    // Which side: the sign of the shoulder's offset from the torso.
+    let side = first.parent_from_joint.translation.y.signum();
+    let side = if side == 0.0 { 1.0 } else { side };
+    Ok(Pose::translation(0.58, side * 0.3, -0.1))
+}
+
+/// The carry configuration of arm `arm` (values for its joints, shoulder first).
+pub fn carry_configuration(scene: &Scene, arm: usize) -> Result<Vec<f64>, MotionError> {
+    let robot = &scene.robot;
+    let a = robot
+        .arms
+        .get(arm)
+        .ok_or_else(|| MotionError::Input(format!("arm index {arm} does not exist")))?;
+    let m = &robot.model;
+    let mut q = robot.tucked_configuration();
+    let parent = m.joint(m.dofs[a.dofs[0]]).parent;
+    let world_from_parent = m
+        .relative_pose(&q, m.root, parent)
+        .ok_or_else(|| MotionError::Setup("arm is not attached to the robot root".into()))?;
+    let target = world_from_parent * carry_target(scene, arm)?;
+    let solver = IkSolver::new(robot, arm, false)?;
+    // The elbow-down, wrist-level solution nearest a bent-arm seed: deterministic.
+    for &d in &a.dofs {
+        let j = m.joint(m.dofs[d]);
+        q[d] = if j.lower.is_finite() {
+            0.0_f64.clamp(j.lower, j.upper)
+        } else {
+            0.0
+        };
+    }
+    let elbow = a.dofs[3];
+    let j = m.joint(m.dofs[elbow]);
+    q[elbow] = (-1.6_f64).clamp(j.lower, j.upper);
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    let opts = IkOptions {
+        use_torso: false,
+        restarts: 100,
+        ..IkOptions::default()
+    };
+    solver
+        .solve(&mut q, &target, &opts, &mut rng, |_| Ok(()))
+        .map_err(|e| MotionError::Setup(format!("no carry configuration for arm `{}`: {e}", a.name)))?;
+    Ok(a.dofs.iter().map(|&d| q[d]).collect())
+}
+
+/// The joint space of one arm (2° resolution; continuous joints wrap).
+pub fn arm_space(scene: &Scene, arm: usize) -> JointSpace {
+    let dofs = &scene.robot.arms[arm].dofs;
+    space_of(scene, dofs)
+}
+
+/// The base space: x, y within `limits` (min, max corners), yaw wrapping, torso in its limits.
+pub fn base_space(scene: &Scene, limits: &BaseLimits) -> JointSpace {
+    space_of(scene, &base_dofs(scene)).with_xy(limits)
+}
+
+/// Base and one arm: [`base_dofs`] followed by the arm's joints.
+pub fn base_arm_space(scene: &Scene, arm: usize, limits: &BaseLimits) -> JointSpace {
+    let mut dofs = base_dofs(scene).to_vec();
+    dofs.extend(&scene.robot.arms[arm].dofs);
+    space_of(scene, &dofs).with_xy(limits)
+}
+
+/// The joint space of `dofs` with the model's limits.
+pub fn space_of(scene: &Scene, dofs: &[usize]) -> JointSpace {
+    let m = &scene.robot.model;
+    let mut s = JointSpace {
+        lower: Vec::new(),
+        upper: Vec::new(),
+        wrap: Vec::new(),
+        resolution: Vec::new(),
+    };
+    for &d in dofs {
+        let j = m.joint(m.dofs[d]);
+        let wrap = j.kind == JointKind::Continuous || !j.lower.is_finite();
+        s.lower.push(if wrap { -std::f64::consts::PI } else { j.lower });
+        s.upper.push(if wrap { std::f64::consts::PI } else { j.upper });
+        s.wrap.push(wrap);
+        s.resolution.push(if j.kind == JointKind::Prismatic {
+            LINEAR_RESOLUTION
+        } else {
+            ANGLE_RESOLUTION
+        });
+    }
+    s
+}
+
+impl JointSpace {
+    /// Replaces the limits of the first two dimensions (base x, y) by `limits`.
+    fn with_xy(mut self, limits: &BaseLimits) -> JointSpace {
+        for i in 0..2 {
+            self.lower[i] = limits.min[i];
+            self.upper[i] = limits.max[i];
+        }
+        self
+    }
+}
+
+/// Where the base may go: an x, y box.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BaseLimits {
+    /// Lower x, y corner.
+    pub min: [f64; 2],
+    /// Upper x, y corner.
+    pub max: [f64; 2],
+}
+
+/// Margin around the furniture the base may use, metres.
+const BASE_MARGIN: f64 = 1.5;
+
+impl BaseLimits {
+    /// The box around every non-movable body, grown by 1.5 m: the scene file has no base limits
+    /// of its own, and the furniture footprint grown by a robot's length keeps the base search
+    /// in the room.
+    pub fn of(scene: &Scene, state: &WorldState) -> BaseLimits {
+        let mut b = world::Aabb::empty();
+        for (i, body) in scene.bodies.iter().enumerate() {
+            if !body.movable {
+                b = b.merged(&scene.body_aabb(state, i));
+            }
+        }
+        if b.is_empty() {
+            let p = BaseConf::of(scene, state);
+            return BaseLimits {
+                min: [p.x - BASE_MARGIN, p.y - BASE_MARGIN],
+                max: [p.x + BASE_MARGIN, p.y + BASE_MARGIN],
+            };
+        }
+        BaseLimits {
+            min: [b.min.x - BASE_MARGIN, b.min.y - BASE_MARGIN],
+            max: [b.max.x + BASE_MARGIN, b.max.y + BASE_MARGIN],
+        }
+    }
+
+    /// True when (x, y) is inside.
+    pub fn contains(&self, x: f64, y: f64) -> bool {
+        x >= self.min[0] && x <= self.max[0] && y >= self.min[1] && y <= self.max[1]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::env::Env;
+    use crate::testutil::kitchen;
+
+    #[test]
+    fn carry_is_collision_free_and_in_front_of_the_shoulder() {
+        let scene = kitchen();
+        let st = scene.state("obstacles-dual", None).expect("state");
+        let mut env = Env::new(&scene, &st).expect("env");
+        let mut q = st.robot.clone();
+        for arm in 0..scene.robot.arms.len() {
+            let c = carry_configuration(&scene, arm).expect("carry");
+            for (&d, &v) in scene.robot.arms[arm].dofs.iter().zip(&c) {
+                q[d] = v;
+            }
+        }
+        scene.robot.model.check_configuration(&q).expect("limits");
+        assert!(env.robot_valid(&q), "{:?}", env.obstacles(&q));
+        // Gripper forward: the tool x axis is the base's x axis.
+        let solver = IkSolver::new(&scene.robot, 0, false).expect("solver");
+        let tool = solver.tool_pose(&q);
+        let base = BaseConf::of(&scene, &st).pose();
+        let fwd = (base.inverse() * tool).rotation * Vec3::x();
+        assert!(fwd.x > 0.99, "{fwd:?}");
+    }
+
+    #[test]
+    fn base_limits_hold_the_start() {
+        let scene = kitchen();
+        let st = scene.state("obstacles-dual", None).expect("state");
+        let l = BaseLimits::of(&scene, &st);
+        let p = BaseConf::of(&scene, &st);
+        assert!(l.contains(p.x, p.y));
+        let s = base_space(&scene, &l);
+        assert_eq!(s.dim(), 4);
+        assert!(s.wrap[2] && !s.wrap[3]);
+    }
+}
