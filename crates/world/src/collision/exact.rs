@@ -42,7 +42,9 @@ pub fn robot_shapes(scene: &Scene, q: &[f64]) -> Vec<Placed> {
         .collect()
 }
 
-fn overlap(a: &[Placed], b: &[Placed]) -> Vec<(LinkId, LinkId)> {
+/// The touching pairs between two sets of placed primitives, as (owner in `a`, owner in `b`).
+// Public for crates/motion (grasp filtering: hand shapes against the object's own shapes).
+pub fn overlap(a: &[Placed], b: &[Placed]) -> Vec<(LinkId, LinkId)> {
     let mut out = Vec::new();
     for (la, sa, pa) in a {
         let ba = sa.aabb(pa);
