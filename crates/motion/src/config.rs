@@ -88,9 +88,10 @@ pub fn arm_index(scene: &Scene, state: &WorldState, name: &str) -> Result<usize,
     Ok(i)
 }
 
-/// The tool's carry pose in the frame of the link the arm hangs from (the torso): 58 cm ahead,
-/// 30 cm out to the arm's side, 10 cm below the shoulder, gripper forward (the elbow bent
-/// near its limit: nearer the chest the PR2 wrist cannot get).
+/// The tool's carry pose in the frame of the link the arm hangs from (the torso): 52 cm ahead,
+/// 30 cm out to the arm's side, 22 cm above the shoulder, gripper forward. High, so that what
+/// the hand holds clears counters and stove when the robot stands at them; the elbow is bent
+/// near its limit (nearer the chest the PR2 wrist cannot get).
 fn carry_target(scene: &Scene, arm: usize) -> Result<Pose, MotionError> {
     let robot = &scene.robot;
     let a = &robot.arms[arm];
@@ -99,7 +100,7 @@ fn carry_target(scene: &Scene, arm: usize) -> Result<Pose, MotionError> {
     // Which side: the sign of the shoulder's offset from the torso.
     let side = first.parent_from_joint.translation.y.signum();
     let side = if side == 0.0 { 1.0 } else { side };
-    Ok(Pose::translation(0.58, side * 0.3, -0.1))
+    Ok(Pose::translation(0.52, side * 0.3, 0.22))
 }
 
 /// The carry configuration of arm `arm` (values for its joints, shoulder first).
@@ -139,6 +140,27 @@ pub fn carry_configuration(scene: &Scene, arm: usize) -> Result<Vec<f64>, Motion
         .solve(&mut q, &target, &opts, &mut rng, |_| Ok(()))
         .map_err(|e| MotionError::Setup(format!("no carry configuration for arm `{}`: {e}", a.name)))?;
     Ok(a.dofs.iter().map(|&d| q[d]).collect())
+}
+
+/// The arm configuration between actions: usable arms at carry (what they hold stays in the
+/// hand), arms the variant does not use tucked. Writes into `q`.
+pub fn canonical_arms(
+    scene: &Scene,
+    state: &WorldState,
+    carry: &[Vec<f64>],
+    q: &mut [f64],
+) {
+    for (i, a) in scene.robot.arms.iter().enumerate() {
+        let usable = state.usable_arms.iter().any(|u| u == &a.name);
+        let values = if usable {
+            carry.get(i).map_or(a.tucked.as_slice(), |c| c.as_slice())
+        } else {
+            a.tucked.as_slice()
+        };
+        for (&d, &v) in a.dofs.iter().zip(values) {
+            q[d] = v;
+        }
+    }
 }
 
 /// The joint space of one arm (2° resolution; continuous joints wrap).
@@ -262,6 +284,19 @@ mod tests {
         let base = BaseConf::of(&scene, &st).pose();
         let fwd = (base.inverse() * tool).rotation * Vec3::x();
         assert!(fwd.x > 0.99, "{fwd:?}");
+    }
+
+    #[test]
+    fn canonical_arms_are_collision_free_in_every_variant() {
+        let scene = kitchen();
+        for v in &scene.variants {
+            let st = scene.state(v, None).expect("state");
+            let mut env = Env::new(&scene, &st).expect("env");
+            let carry: Vec<Vec<f64>> = (0..2).map(|a| env.carry(a).to_vec()).collect();
+            let mut q = st.robot.clone();
+            canonical_arms(&scene, &st, &carry, &mut q);
+            assert!(env.robot_valid(&q), "{v}: {:?}", env.obstacles(&q));
+        }
     }
 
     #[test]

@@ -73,6 +73,18 @@ impl<'s> Env<'s> {
         self.carry.get(arm).map_or(&[], |c| c.as_slice())
     }
 
+    /// Every carry configuration, indexed like the robot's arms.
+    pub fn carries(&self) -> &[Vec<f64>] {
+        &self.carry
+    }
+
+    /// `q` with the arms as they are between actions ([`crate::config::canonical_arms`]).
+    pub fn canonical(&self, q: &[f64]) -> Vec<f64> {
+        let mut out = q.to_vec();
+        crate::config::canonical_arms(self.scene, &self.state, &self.carry, &mut out);
+        out
+    }
+
     /// Where the base may go.
     pub fn base_limits(&self) -> &BaseLimits {
         &self.limits

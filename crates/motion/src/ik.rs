@@ -57,6 +57,13 @@ pub struct IkSolver {
 impl IkSolver {
     /// A solver for arm `arm` (index into `robot.arms`); `use_torso` adds the torso lift.
     pub fn new(robot: &Robot, arm: usize, use_torso: bool) -> Result<IkSolver, MotionError> {
+        let extra: &[usize] = if use_torso { &[robot.torso_dof] } else { &[] };
+        Self::with_extra(robot, arm, extra)
+    }
+
+    /// A solver for arm `arm` that may also move the configuration indices `extra` (torso,
+    /// base x, y, yaw: whole-body steps such as following a door's arc).
+    pub fn with_extra(robot: &Robot, arm: usize, extra: &[usize]) -> Result<IkSolver, MotionError> {
         let a = robot.arms.get(arm).ok_or_else(|| {
             MotionError::Input(format!(
                 "arm index {arm} does not exist (the robot has {})",
@@ -64,9 +71,7 @@ impl IkSolver {
             ))
         })?;
         let mut vars = a.dofs.clone();
-        if use_torso {
-            vars.push(robot.torso_dof);
-        }
+        vars.extend_from_slice(extra);
         let chain = Chain::new(&robot.model, a.tool, &vars)?;
         let mut lower = [0.0; MAX_VARS];
         let mut upper = [0.0; MAX_VARS];

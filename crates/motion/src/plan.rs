@@ -55,6 +55,7 @@ pub fn plan_dofs(
     let start: Vec<f64> = dofs.iter().map(|&d| full[d]).collect();
     env.set_buffer(&full);
     if !space.within_limits(goal) {
+        if std::env::var("MOTION_DEBUG").is_ok() { eprintln!("goal out of limits {goal:?} {space:?}"); }
         return Err(PlanFailure::InvalidGoal {
             collided: Collided::new(),
         });
@@ -67,6 +68,7 @@ pub fn plan_dofs(
     }
     if !env.sub_valid(dofs, goal) {
         let q = with(&full, dofs, goal);
+        if std::env::var("MOTION_DEBUG").is_ok() { eprintln!("goal hits {:?}", env.obstacles(&q)); }
         return Err(PlanFailure::InvalidGoal {
             collided: env.collided(&q),
         });

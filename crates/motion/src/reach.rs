@@ -1,0 +1,186 @@
+//! Collision-aware IK and inverse reachability (where to stand to reach a grasp).
+
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use world::Pose;
+
+use crate::config::BaseConf;
+use crate::env::Env;
+use crate::failure::{Collided, IkFailure, MotionError, SampleFailure};
+use crate::ik::{IkOptions, IkSolver};
+
+/// Inner and outer radius of the annulus the shoulder is placed in, around the grasp, metres.
+pub const REACH_ANNULUS: (f64, f64) = (0.3, 0.8);
+/// Largest deviation of the base's heading from facing the target, radians.
+pub const HEADING_NOISE: f64 = 0.5;
+/// Base poses given to IK by one inverse-reachability call.
+pub const REACH_ATTEMPTS: usize = 25;
+/// Base poses drawn (most fail the cheap collision and reach tests before any IK).
+pub const BASE_DRAWS: usize = 600;
+
+/// IK for arm `arm` to `world_from_tool` from the env's current robot configuration, rejecting
+/// solutions in collision when `opts.check_collisions`. Returns the whole robot configuration.
+pub fn ik(
+    env: &mut Env,
+    arm: usize,
+    world_from_tool: &Pose,
+    opts: &IkOptions,
+    rng: &mut ChaCha8Rng,
+) -> Result<Vec<f64>, IkFailure> {
+    let solver = IkSolver::new(&env.scene.robot, arm, opts.use_torso)?;
+    let mut q = env.state().robot.clone();
+    ik_from(env, &solver, &mut q, world_from_tool, opts, rng)?;
+    Ok(q)
+}
+
+/// [`ik`] with a given solver, seeded from (and writing into) `q`.
+pub fn ik_from(
+    env: &mut Env,
+    solver: &IkSolver,
+    q: &mut [f64],
+    world_from_tool: &Pose,
+    opts: &IkOptions,
+    rng: &mut ChaCha8Rng,
+) -> Result<(), IkFailure> {
+    let check = opts.check_collisions;
+    solver.solve(q, world_from_tool, opts, rng, |x| {
+        if !check || env.robot_valid(x) {
+            Ok(())
+        } else {
+            Err(env.collided(x))
+        }
+    })
+}
+
+/// A base conf from which an arm reaches a pre-grasp and a grasp, with both IK solutions.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Reach {
+    /// Where the robot stands.
+    pub base: BaseConf,
+    /// Arm joint values at the pre-grasp.
+    pub pregrasp: Vec<f64>,
+    /// Arm joint values at the grasp.
+    pub grasp: Vec<f64>,
+}
+
+/// Inverse reachability: base confs in an annulus around the grasp, facing it, inside the base
+/// limits and collision-free with the arms as they are, that admit collision-free IK for the
+/// pre-grasp and the grasp (`ignore` is left out of the grasp check: the body being grasped).
+pub fn sample_base_for(
+    env: &mut Env,
+    arm: usize,
+    world_from_pregrasp: &Pose,
+    world_from_grasp: &Pose,
+    ignore: Option<usize>,
+    rng: &mut ChaCha8Rng,
+) -> Result<Reach, SampleFailure> {
+    let scene = env.scene;
+    let robot = &scene.robot;
+    if arm >= robot.arms.len() {
+        return Err(MotionError::Input(format!("arm index {arm} does not exist")).into());
+    }
+    let solver = IkSolver::new(robot, arm, false)?;
+    let torso = robot.model.joint(robot.model.dofs[robot.torso_dof]);
+    let target = world_from_grasp.translation.vector;
+    let limits = *env.base_limits();
+    let opts = IkOptions {
+        use_torso: false,
+        restarts: 6,
+        ..IkOptions::default()
+    };
+    let mut collided = Collided::new();
+    let start = env.state().robot.clone();
+    let arm_dofs = robot.arms[arm].dofs.clone();
+    // The shoulder in the base frame (x, y), at the base origin.
+    let shoulder_offset = {
+        let m = &robot.model;
+        let mut q0 = start.clone();
+        robot.set_base(&mut q0, 0.0, 0.0, 0.0);
+        let j = m.joint(m.dofs[arm_dofs[1.min(arm_dofs.len() - 1)]]);
+        let poses = m.forward_kinematics(&q0, &Pose::identity());
+        (poses[j.parent.0] * j.parent_from_joint).translation.vector
+    };
+    let mut tried = 0;
+    for _ in 0..BASE_DRAWS {
+        if tried >= REACH_ATTEMPTS {
+            break;
+        }
+        // The annulus is around the arm's shoulder, not the base centre: the base stands back
+        // and to the side so that the shoulder faces the target.
+        let r = rng.random_range(REACH_ANNULUS.0..REACH_ANNULUS.1);
+        let a = rng.random_range(0.0..std::f64::consts::TAU);
+        let sx = target.x + r * a.cos();
+        let sy = target.y + r * a.sin();
+        let yaw = (target.y - sy).atan2(target.x - sx)
+            + rng.random_range(-HEADING_NOISE..HEADING_NOISE);
+        let (s, c) = yaw.sin_cos();
+        let x = sx - (c * shoulder_offset.x - s * shoulder_offset.y);
+        let y = sy - (s * shoulder_offset.x + c * shoulder_offset.y);
+        if !limits.contains(x, y) {
+            continue;
+        }
+        let base = BaseConf {
+            x,
+            y,
+            yaw,
+            torso: rng.random_range(torso.lower..=torso.upper),
+        };
+        let mut q = start.clone();
+        base.write(scene, &mut q);
+        // The manipulation starts with the arms at carry (or tucked when not used).
+        let q = env.canonical(&q);
+        if !env.robot_valid(&q) {
+            collided.merge(&env.collided(&q));
+            continue;
+        }
+        // Reach filter before any IK: the tool must be within the arm's span of the shoulder.
+        let shoulder = {
+            let m = &robot.model;
+            let j = m.joint(m.dofs[arm_dofs[0]]);
+            let poses = m.forward_kinematics(&q, &Pose::identity());
+            (poses[j.parent.0] * j.parent_from_joint).translation.vector
+        };
+        if (shoulder - target).norm() > 0.92 {
+            continue;
+        }
+        tried += 1;
+        let mut qp = q.clone();
+        let a = &robot.arms[arm];
+        for (&d, &v) in a.gripper_dofs.iter().zip(&a.gripper_open) {
+            qp[d] = v;
+        }
+        if let Err(e) = ik_from(env, &solver, &mut qp, world_from_pregrasp, &opts, rng) {
+            if std::env::var("MOTION_DEBUG").is_ok() { eprintln!("pre {base:?}: {e}"); }
+            collided.merge(&e.collided());
+            continue;
+        }
+        let mut qg = qp.clone();
+        let local = IkOptions {
+            restarts: 2,
+            ..opts.clone()
+        };
+        if let Some(b) = ignore {
+            env.set_ignored(b, true);
+        }
+        let g = ik_from(env, &solver, &mut qg, world_from_grasp, &local, rng);
+        if let Some(b) = ignore {
+            env.set_ignored(b, false);
+        }
+        if let Err(e) = g {
+            if std::env::var("MOTION_DEBUG").is_ok() { eprintln!("grasp {base:?}: {e}"); }
+            collided.merge(&e.collided());
+            continue;
+        }
+        return Ok(Reach {
+            base,
+            pregrasp: arm_dofs.iter().map(|&d| qp[d]).collect(),
+            grasp: arm_dofs.iter().map(|&d| qg[d]).collect(),
+        });
+    }
+    Err(SampleFailure::Exhausted {
+        what: "base pose reaching the grasp".into(),
+        attempts: tried,
+        collided,
+    })
+}
