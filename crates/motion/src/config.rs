@@ -229,9 +229,9 @@ pub struct BaseLimits {
 const BASE_MARGIN: f64 = 1.5;
 
 impl BaseLimits {
-    /// The box around every non-movable body, grown by 1.5 m: the scene file has no base limits
-    /// of its own, and the furniture footprint grown by a robot's length keeps the base search
-    /// in the room.
+    /// The box around every non-movable body, grown by 1.5 m, except that the base never goes
+    /// past the far side of the furniture from where the robot starts (the scene has no walls:
+    /// the kitchen's counters stand against one). The scene file has no base limits of its own.
     pub fn of(scene: &Scene, state: &WorldState) -> BaseLimits {
         let mut b = world::Aabb::empty();
         for (i, body) in scene.bodies.iter().enumerate() {
@@ -239,17 +239,27 @@ impl BaseLimits {
                 b = b.merged(&scene.body_aabb(state, i));
             }
         }
+        let p = BaseConf::of(scene, state);
         if b.is_empty() {
-            let p = BaseConf::of(scene, state);
             return BaseLimits {
                 min: [p.x - BASE_MARGIN, p.y - BASE_MARGIN],
                 max: [p.x + BASE_MARGIN, p.y + BASE_MARGIN],
             };
         }
-        BaseLimits {
-            min: [b.min.x - BASE_MARGIN, b.min.y - BASE_MARGIN],
-            max: [b.max.x + BASE_MARGIN, b.max.y + BASE_MARGIN],
+        let start = [p.x, p.y];
+        let (lo, hi) = ([b.min.x, b.min.y], [b.max.x, b.max.y]);
+        let mut out = BaseLimits {
+            min: [lo[0] - BASE_MARGIN, lo[1] - BASE_MARGIN],
+            max: [hi[0] + BASE_MARGIN, hi[1] + BASE_MARGIN],
+        };
+        for i in 0..2 {
+            if start[i] > hi[i] {
+                out.min[i] = lo[i];
+            } else if start[i] < lo[i] {
+                out.max[i] = hi[i];
+            }
         }
+        out
     }
 
     /// True when (x, y) is inside.

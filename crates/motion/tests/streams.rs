@@ -4,7 +4,10 @@
 
 use std::path::PathBuf;
 
-use motion::{BaseConf, Env, ManipOptions, SampleFailure, grasps, pick, sample_base_for};
+use motion::{
+    BaseConf, Env, ManipOptions, SampleFailure, grasps, handle_grasps, joint_open_target, pick,
+    plan_pull, sample_base_for,
+};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use world::{Scene, WorldState};
@@ -100,6 +103,47 @@ fn picking_from_the_closed_fridge_is_blocked_by_its_door() {
     );
 }
 
+/// Pulls `joint` open from its state's value with either arm, trying handle grasps and seeds.
+fn try_pull(env: &mut Env, joint: &str) -> Result<(motion::PullPlan, f64), SampleFailure> {
+    let scene = env.scene;
+    let from = scene.joint_value(env.state(), joint).expect("joint");
+    let mut last = None;
+    for seed in 0..3 {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let to = joint_open_target(scene, joint, from, &mut rng)?;
+        for g in handle_grasps(scene, joint)? {
+            for arm in 0..2 {
+                match plan_pull(env, arm, joint, from, to, &g, &mut rng) {
+                    Ok(p) => return Ok((p, to)),
+                    Err(e) => last = Some(e),
+                }
+            }
+        }
+    }
+    Err(last.expect("some attempt"))
+}
+
+#[test]
+fn pulling_a_cabinet_door_ends_at_the_asked_angle() {
+    let scene = kitchen();
+    let st = state(&scene, "obstacles-dual");
+    let mut env = Env::new(&scene, &st).expect("env");
+    let (plan, to) = try_pull(&mut env, "cabinet-left-door").expect("pull");
+    let got = scene.joint_value(&plan.end, "cabinet-left-door").expect("value");
+    assert!((got - to).abs() < 1e-9, "{got} vs {to}");
+    // Playing the sequence moves the door there too, and the hand was on the handle at the end
+    // of the arc.
+    let mut played = st.clone();
+    plan.sequence.apply(&scene, &mut played).expect("apply");
+    assert!((scene.joint_value(&played, "cabinet-left-door").expect("v") - to).abs() < 1e-9);
+    let arc = plan
+        .sequence
+        .trajectories()
+        .find(|t| t.driven.is_some())
+        .expect("arc");
+    assert_eq!(arc.driven.as_ref().map(|d| d.values.last().copied()), Some(Some(to)));
+}
+
 #[test]
 #[ignore]
 fn debug_chicken() {
@@ -121,5 +165,17 @@ fn debug_chicken() {
             let p = pick(&mut env, arm, &g, &r.base, &ManipOptions::default(), &mut rng);
             println!("   pick: {:?}", p.as_ref().map(|_| ()).map_err(|e| e.to_string()));
         }
+    }
+}
+
+#[test]
+#[ignore]
+fn debug_pulls() {
+    let scene = kitchen();
+    let st = state(&scene, "obstacles-dual");
+    let mut env = Env::new(&scene, &st).expect("env");
+    for j in ["fridge-door", "cabinet-left-door", "cabinet-right-door", "left-knob", "right-knob", "faucet-handle"] {
+        let r = try_pull(&mut env, j);
+        println!("{j}: {:?}", r.map(|(p, to)| (to, p.base_start, p.base_end)).map_err(|e| e.to_string()));
     }
 }

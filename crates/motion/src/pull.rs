@@ -1,0 +1,306 @@
+//! Articulated motions: target positions for opening and closing joints, and the pull that
+//! moves a door, knob or faucet handle with the hand on its handle (the domain's one
+//! grasp–pull–release action), the base following along when the arm alone cannot.
+//!
+//! The hand stays open around the handle while it pulls (a hook grasp): closing the fingers
+//! on a bar would only put them inside it in this geometric world.
+
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use world::{JointSemantic, Pose, Scene};
+
+use crate::config::{BaseConf, base_dofs};
+use crate::env::Env;
+use crate::failure::{Collided, MotionError, PlanFailure, SampleFailure};
+use crate::grasp::{Grasp, world_from_handle};
+use crate::ik::{IkOptions, IkSolver};
+use crate::manip::{arm_of, set_arm, set_gripper, with_gripper};
+use crate::plan::{attachments, plan_arm};
+use crate::reach::{ik_from, sample_base_for};
+use crate::trajectory::{DrivenJoint, Sequence, Step, Trajectory, TrajectoryKind};
+
+/// Fraction of a joint's range from closed beyond which it counts as open (turned on).
+pub const OPEN_FRACTION: f64 = 0.25;
+/// Distance from the closed position within which a joint counts as closed, radians or metres.
+pub const CLOSED_TOLERANCE: f64 = 0.02;
+/// Largest joint change between two waypoints of a pull: 2°.
+pub const PULL_STEP: f64 = 2.0 * std::f64::consts::PI / 180.0;
+
+/// (closed, open) positions and the kind of an articulated object.
+fn joint_range(scene: &Scene, joint: &str) -> Result<(f64, f64, JointSemantic), SampleFailure> {
+    let o = scene.object(joint)?;
+    let r = o.joint.ok_or_else(|| {
+        SampleFailure::NotApplicable(format!("`{joint}` is not an articulated object"))
+    })?;
+    Ok((r.closed, r.open, r.kind))
+}
+
+/// True when `value` counts as open (more than a quarter of the way from closed).
+pub fn is_open(scene: &Scene, joint: &str, value: f64) -> Result<bool, SampleFailure> {
+    let (closed, open, _) = joint_range(scene, joint)?;
+    Ok((value - closed) / (open - closed) > OPEN_FRACTION)
+}
+
+/// True when `value` counts as closed.
+pub fn is_closed(scene: &Scene, joint: &str, value: f64) -> Result<bool, SampleFailure> {
+    let (closed, _, _) = joint_range(scene, joint)?;
+    Ok((value - closed).abs() <= CLOSED_TOLERANCE)
+}
+
+/// An open position for `joint` reached from `from` (the `sample-joint-open` stream).
+///
+/// Doors open wide (70–100 % of their range) so the robot can reach past them. Knobs and the
+/// faucet handle turn just past the on threshold (26–30 % of the range): a handle turned far
+/// cannot be turned back by the same pull (the faucet pitfall of the published system).
+pub fn joint_open_target(
+    scene: &Scene,
+    joint: &str,
+    from: f64,
+    rng: &mut ChaCha8Rng,
+) -> Result<f64, SampleFailure> {
+    let (closed, open, kind) = joint_range(scene, joint)?;
+    let (lo, hi): (f64, f64) = match kind {
+        JointSemantic::Door => (0.7, 1.0),
+        JointSemantic::Knob | JointSemantic::Faucet => (0.26, 0.3),
+    };
+    let f0 = (from - closed) / (open - closed);
+    // Opening moves away from closed: at least a little past where it is.
+    let lo = lo.max(f0 + 0.05).min(1.0);
+    let hi = hi.max(lo);
+    let f = if hi > lo {
+        rng.random_range(lo..=hi)
+    } else {
+        lo
+    };
+    Ok(closed + f * (open - closed))
+}
+
+/// The closed position of `joint` (the `sample-joint-closed` stream).
+pub fn joint_closed_target(scene: &Scene, joint: &str) -> Result<f64, SampleFailure> {
+    Ok(joint_range(scene, joint)?.0)
+}
+
+/// A planned pull.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PullPlan {
+    /// The arm used.
+    pub arm: String,
+    /// Where the robot stands when it grasps the handle.
+    pub base_start: BaseConf,
+    /// Where it stands when it lets go.
+    pub base_end: BaseConf,
+    /// Carry → pre-grasp → grasp → along the arc → release → carry.
+    pub sequence: Sequence,
+    /// The world after it.
+    pub end: world::WorldState,
+}
+
+/// Pulls (or turns) `joint` from `from` to `to` with arm `arm` holding `grasp` (a handle
+/// grasp); samples where to stand.
+pub fn plan_pull(
+    env: &mut Env,
+    arm: usize,
+    joint: &str,
+    from: f64,
+    to: f64,
+    grasp: &Grasp,
+    rng: &mut ChaCha8Rng,
+) -> Result<PullPlan, SampleFailure> {
+    let scene = env.scene;
+    let o = scene.object(joint)?;
+    let role = o.joint.ok_or_else(|| {
+        SampleFailure::NotApplicable(format!("`{joint}` is not an articulated object"))
+    })?;
+    if grasp.object != joint {
+        return Err(MotionError::Input(format!(
+            "grasp is of `{}`, not of `{joint}`",
+            grasp.object
+        ))
+        .into());
+    }
+    if env.state().held.get(arm).is_some_and(|h| h.is_some()) {
+        return Err(SampleFailure::NotApplicable("the hand is not empty".into()));
+    }
+    let saved = env.state().clone();
+    let mut st = saved.clone();
+    scene.set_joint(&mut st, joint, from)?;
+    scene.set_joint(&mut st, joint, to)?;
+    scene.set_joint(&mut st, joint, from)?;
+    env.set_state(&st);
+    let tool_at = |st: &world::WorldState, v: f64| -> Result<Pose, SampleFailure> {
+        Ok(world_from_handle(scene, st, joint, v)? * grasp.hand_from_object.inverse())
+    };
+    let grasp_pose = tool_at(&st, from)?;
+    let pre_pose = grasp_pose * Pose::translation(-grasp.pregrasp_offset, 0.0, 0.0);
+    let result = (|| {
+        let reach = sample_base_for(env, arm, &pre_pose, &grasp_pose, None, rng)?;
+        pull_from(env, arm, joint, role.dof, from, to, grasp, &reach.base, rng)
+    })();
+    env.set_state(&saved);
+    result
+}
+
+#[allow(clippy::too_many_arguments)]
+fn pull_from(
+    env: &mut Env,
+    arm: usize,
+    joint: &str,
+    joint_dof: usize,
+    from: f64,
+    to: f64,
+    grasp: &Grasp,
+    base: &BaseConf,
+    rng: &mut ChaCha8Rng,
+) -> Result<PullPlan, SampleFailure> {
+    let scene = env.scene;
+    let robot = &scene.robot;
+    let solver = IkSolver::new(robot, arm, false)?;
+    let bdofs = base_dofs(scene);
+    let whole = IkSolver::with_extra(robot, arm, &bdofs[..3])?;
+    let mut st = env.state().clone();
+    base.write(scene, &mut st.robot);
+    st.robot = env.canonical(&st.robot);
+    env.set_state(&st);
+    let mut steps = Vec::new();
+    let opts = crate::manip::ManipOptions::default();
+    let tool_at = |st: &world::WorldState, v: f64| -> Result<Pose, SampleFailure> {
+        Ok(world_from_handle(scene, st, joint, v)? * grasp.hand_from_object.inverse())
+    };
+    let grasp_pose = tool_at(&st, from)?;
+    let pre_pose = grasp_pose * Pose::translation(-grasp.pregrasp_offset, 0.0, 0.0);
+
+    // Carry → pre-grasp (hand open) → grasp.
+    set_gripper(env, &mut st.robot, arm, true);
+    env.set_state(&st);
+    let mut q = st.robot.clone();
+    ik_from(env, &solver, &mut q, &pre_pose, &opts.ik, rng)?;
+    let pre = arm_of(env, &q, arm);
+    let t = plan_arm(env, arm, &pre, &opts.rrt, rng)?;
+    steps.push(Step::Move(with_gripper(env, t, arm, &st.robot)));
+    set_arm(env, &mut st.robot, arm, &pre);
+    env.set_state(&st);
+    let mut q = st.robot.clone();
+    let path =
+        crate::manip::cartesian(env, &solver, arm, &mut q, &grasp_pose, opts.cartesian_step, rng)?;
+    let dofs = robot.arms[arm].dofs.clone();
+    let t = Trajectory::new(scene, TrajectoryKind::Arm, &dofs, path, attachments(env));
+    steps.push(Step::Move(with_gripper(env, t, arm, &st.robot)));
+    st.robot = q;
+
+    // Along the arc: the arm alone while it can, arm and base when it cannot.
+    let n = (((to - from).abs() / PULL_STEP).ceil() as usize).max(8);
+    let mut arc_dofs: Vec<usize> = bdofs.to_vec();
+    arc_dofs.extend(&dofs);
+    let snapshot = |q: &[f64]| arc_dofs.iter().map(|&d| q[d]).collect::<Vec<f64>>();
+    let mut waypoints = vec![snapshot(&st.robot)];
+    let mut values = vec![from];
+    let local = IkOptions {
+        use_torso: false,
+        restarts: 0,
+        iterations: 150,
+        check_collisions: false,
+        ..IkOptions::default()
+    };
+    let limits = *env.base_limits();
+    for k in 1..=n {
+        let v = from + (to - from) * k as f64 / n as f64;
+        st.joints[joint_dof] = v;
+        env.set_state(&st);
+        let target = tool_at(&st, v)?;
+        let mut next = st.robot.clone();
+        let arm_only = solver.solve(&mut next, &target, &local, rng, |x| {
+            if env.robot_valid(x) {
+                Ok(())
+            } else {
+                Err(Collided::new())
+            }
+        });
+        if arm_only.is_err() {
+            next.clone_from(&st.robot);
+            if let Err(e) = whole.solve(&mut next, &target, &local, rng, |_| Ok(())) {
+                if std::env::var("MOTION_DEBUG").is_ok() {
+                    eprintln!("arc step {k}/{n} at {v}: {e}");
+                }
+                return Err(e.into());
+            }
+            let b = BaseConf::of(scene, &world::WorldState {
+                robot: next.clone(),
+                ..st.clone()
+            });
+            if !limits.contains(b.x, b.y) || !env.robot_valid(&next) {
+                return Err(PlanFailure::NoPath {
+                    iterations: k,
+                    restarts: 0,
+                    collided: env.collided(&next),
+                }
+                .into());
+            }
+        }
+        st.robot = next;
+        waypoints.push(snapshot(&st.robot));
+        values.push(v);
+    }
+    let kind = if waypoints
+        .iter()
+        .all(|w| w[..4].iter().zip(&waypoints[0][..4]).all(|(a, b)| (a - b).abs() < 1e-9))
+    {
+        TrajectoryKind::Arm
+    } else {
+        TrajectoryKind::BaseArm
+    };
+    let mut t = Trajectory::new(scene, kind, &arc_dofs, waypoints, attachments(env));
+    t.driven = Some(DrivenJoint {
+        object: joint.to_string(),
+        values,
+    });
+    steps.push(Step::Move(with_gripper(env, t, arm, &st.robot)));
+    let base_end = BaseConf::of(scene, &st);
+
+    // Release: back off along the approach, close the hand, back to carry.
+    env.set_state(&st);
+    let end_grasp = tool_at(&st, to)?;
+    let back = end_grasp * Pose::translation(-grasp.pregrasp_offset, 0.0, 0.0);
+    let mut q = st.robot.clone();
+    let path = crate::manip::cartesian(env, &solver, arm, &mut q, &back, opts.cartesian_step, rng)?;
+    let t = Trajectory::new(scene, TrajectoryKind::Arm, &dofs, path, attachments(env));
+    steps.push(Step::Move(with_gripper(env, t, arm, &st.robot)));
+    st.robot = q;
+    set_gripper(env, &mut st.robot, arm, false);
+    env.set_state(&st);
+    let carry = env.carry(arm).to_vec();
+    let t = plan_arm(env, arm, &carry, &opts.rrt, rng)?;
+    steps.push(Step::Move(with_gripper(env, t, arm, &st.robot)));
+    set_arm(env, &mut st.robot, arm, &carry);
+    Ok(PullPlan {
+        arm: robot.arms[arm].name.clone(),
+        base_start: *base,
+        base_end,
+        sequence: Sequence { steps },
+        end: st,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testutil::kitchen;
+    use rand::SeedableRng;
+
+    #[test]
+    fn open_targets_follow_the_kind() {
+        let scene = kitchen();
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        for _ in 0..20 {
+            let door = joint_open_target(&scene, "fridge-door", 0.0, &mut rng).expect("door");
+            assert!(door >= 0.7 * 1.75 - 1e-9 && door <= 1.75 + 1e-9, "{door}");
+            assert!(is_open(&scene, "fridge-door", door).expect("open"));
+            let faucet = joint_open_target(&scene, "faucet-handle", 0.0, &mut rng).expect("f");
+            assert!((0.26 * 1.57..=0.3 * 1.57 + 1e-9).contains(&faucet), "{faucet}");
+            assert!(is_open(&scene, "faucet-handle", faucet).expect("open"));
+        }
+        let closed = joint_closed_target(&scene, "left-knob").expect("closed");
+        assert!(is_closed(&scene, "left-knob", closed).expect("closed"));
+        assert!(joint_open_target(&scene, "pot-lid", 0.0, &mut rng).is_err());
+    }
+}
