@@ -116,6 +116,12 @@ impl<'s> Env<'s> {
             && !self.world.self_collides(q, &mut self.scratch)
     }
 
+    /// True when the robot at `q` (with what it holds) touches nothing; self-contact not tested.
+    #[inline]
+    pub fn robot_env_free(&mut self, q: &[f64]) -> bool {
+        !self.world.robot_collides(q, &mut self.scratch)
+    }
+
     /// The robot configuration buffer, for sub-space tests: write a few entries, then call
     /// [`Env::buffer_valid`].
     pub fn buffer(&mut self) -> &mut [f64] {

@@ -26,6 +26,7 @@ pub mod reach;
 pub mod rrt;
 pub mod space;
 pub mod trajectory;
+pub mod validate;
 
 #[cfg(test)]
 pub(crate) mod testutil;
@@ -36,10 +37,13 @@ pub use failure::{Collided, IkFailure, MotionError, PlanFailure, SampleFailure};
 pub use grasp::{Grasp, GraspKind, grasps, handle_grasps};
 pub use ik::{IkOptions, IkSolver};
 pub use placement::{PlaceKind, Placement, sample_placement, sample_sprinkle_pose};
-pub use manip::{ManipOptions, Manipulation, pick, place, sprinkle};
+pub use manip::{ManipOptions, Manipulation, pick, place, ready, sprinkle};
 pub use plan::{plan_arm, plan_base, plan_base_arm};
 pub use pull::{PullPlan, joint_closed_target, joint_open_target, plan_pull};
 pub use reach::{Reach, ik, sample_base_for};
 pub use rrt::{Rrt, RrtOptions, RrtStats};
 pub use space::JointSpace;
+pub use validate::{
+    Violation, apply, test_pose_pose, test_traj_pose, validate, validate_in, validate_trajectory,
+};
 pub use trajectory::{Attachment, DrivenJoint, Sequence, Step, Trajectory, TrajectoryKind};

@@ -61,10 +61,37 @@ pub struct Manipulation {
     pub arm: String,
     /// Where the robot stands throughout.
     pub base: BaseConf,
+    /// The robot configuration it starts from (at `base`, arms canonical).
+    pub start: Vec<f64>,
     /// The motions and grasp events.
     pub sequence: Sequence,
     /// The world after it (arm back at carry, object attached or released).
     pub end: WorldState,
+}
+
+/// Moves the arms of the env's robot, where it stands, to their canonical configuration
+/// (usable arms at carry, the others tucked): once at the start of an episode, since scenes
+/// start with the arms tucked. Empty when they are there already.
+pub fn ready(env: &mut Env, rng: &mut ChaCha8Rng) -> Result<Sequence, PlanFailure> {
+    let saved = env.state().clone();
+    let goal = env.canonical(&saved.robot);
+    let mut st = saved.clone();
+    let mut steps = Vec::new();
+    let result = (|| {
+        for arm in 0..env.scene.robot.arms.len() {
+            let target = arm_of(env, &goal, arm);
+            if arm_of(env, &st.robot, arm) == target {
+                continue;
+            }
+            env.set_state(&st);
+            let t = plan_arm(env, arm, &target, &RrtOptions::default(), rng)?;
+            set_arm(env, &mut st.robot, arm, &target);
+            steps.push(Step::Move(t));
+        }
+        Ok(())
+    })();
+    env.set_state(&saved);
+    result.map(|()| Sequence { steps })
 }
 
 /// Sets arm `arm` of `q` to `values`.
@@ -128,7 +155,7 @@ pub(crate) fn cartesian(
         ..IkOptions::default()
     };
     let dofs = env.scene.robot.arms[arm].dofs.clone();
-    let space = crate::config::arm_space(env.scene, arm);
+    let space = crate::config::arm_space(env.scene, arm).refined(crate::space::FINAL_REFINEMENT);
     let mut out = vec![arm_of(env, q, arm)];
     let mut buf = vec![0.0; dofs.len()];
     for k in 1..=n {
@@ -153,7 +180,7 @@ pub(crate) fn cartesian(
         let next = arm_of(env, q, arm);
         let prev = out.last().cloned().unwrap_or_default();
         // A jump means IK found another branch: not a straight line any more.
-        if space.distance(&prev, &next) > 10.0 * (1.0 + step / 0.01) {
+        if space.distance(&prev, &next) > 20.0 * (1.0 + step / 0.01) {
             return Err(IkFailure::Unreachable {
                 position_error: 0.0,
                 rotation_error: 0.0,
@@ -280,12 +307,17 @@ fn guarded(
     body: impl FnOnce(&mut Env, &mut Run) -> Result<(), SampleFailure>,
 ) -> Result<Manipulation, SampleFailure> {
     let saved = env.state().clone();
-    let result = Run::start(env, arm, base).and_then(|mut run| body(env, &mut run).map(|()| run));
+    let mut start = Vec::new();
+    let result = Run::start(env, arm, base).and_then(|mut run| {
+        start.clone_from(&run.st.robot);
+        body(env, &mut run).map(|()| run)
+    });
     env.set_state(&saved);
     let run = result?;
     Ok(Manipulation {
         arm: env.scene.robot.arms[arm].name.clone(),
         base: *base,
+        start,
         sequence: Sequence { steps: run.steps },
         end: run.st,
     })
@@ -426,7 +458,7 @@ pub fn sprinkle(
         run.free(env, &pour_q, &opts.rrt, rng)?;
         // Shake: the wrist flexes a little each way and comes back.
         let wrist = pour_q.len().saturating_sub(2);
-        let space = crate::config::arm_space(scene, arm);
+        let space = crate::config::arm_space(scene, arm).refined(crate::space::FINAL_REFINEMENT);
         let mut shake = vec![pour_q.clone()];
         for d in [0.15, -0.15, 0.0] {
             let mut w = pour_q.clone();

@@ -1,8 +1,9 @@
 //! Collision-free joint-space motions: one arm, the base (with the torso), or base and arm,
 //! by RRT-Connect against the [`Env`]'s checker, held objects moving with their hands.
 //!
-//! Edges and paths are checked every 2° of any revolute joint and every 1 cm of base
-//! translation or torso lift (see [`crate::space`]), whichever comes first.
+//! Tree edges are checked every 2° of any revolute joint and every 1 cm of base translation or
+//! torso lift (see [`crate::space`]), whichever comes first; the returned path again every
+//! 1° / 5 mm, as the executor's validator does.
 
 use rand_chacha::ChaCha8Rng;
 
@@ -73,19 +74,45 @@ pub fn plan_dofs(
             collided: env.collided(&q),
         });
     }
+    let fine = space.refined(crate::space::FINAL_REFINEMENT);
     let mut rrt = std::mem::take(&mut env.rrt);
-    let result = rrt.plan(space, &start, goal, opts, rng, &mut |x| env.sub_valid(dofs, x));
+    let mut blocked = Collided::new();
+    let mut result = None;
+    // A path the coarse tree checks passed but the fine check does not is planned again.
+    for _ in 0..FINE_RETRIES {
+        match rrt.plan(space, &start, goal, opts, rng, &mut |x| env.sub_valid(dofs, x)) {
+            Ok((path, stats)) => {
+                let mut buf = vec![0.0; dofs.len()];
+                let bad = path.windows(2).find_map(|w| {
+                    fine.edge_valid(&w[0], &w[1], &mut buf, &mut |x| env.sub_valid(dofs, x))
+                        .err()
+                        .map(|()| buf.clone())
+                });
+                match bad {
+                    None => {
+                        result = Some(Ok((path, stats)));
+                        break;
+                    }
+                    Some(x) => blocked.merge(&env.collided(&with(&full, dofs, &x))),
+                }
+            }
+            Err(f) => {
+                result = Some(Err(f));
+                break;
+            }
+        }
+    }
     env.rrt = rrt;
     match result {
-        Ok((path, stats)) => {
+        Some(Ok((path, stats))) => {
             let attached = attachments(env);
             Ok((
                 Trajectory::new(env.scene, kind, dofs, path, attached),
                 stats,
             ))
         }
-        Err(f) => {
-            let mut collided = Collided::new();
+        Some(Err(f)) => {
+            let mut collided = blocked;
             for x in &f.invalid {
                 collided.merge(&env.collided(&with(&full, dofs, x)));
             }
@@ -95,8 +122,16 @@ pub fn plan_dofs(
                 collided,
             })
         }
+        None => Err(PlanFailure::NoPath {
+            iterations: 0,
+            restarts: FINE_RETRIES,
+            collided: blocked,
+        }),
     }
 }
+
+/// Plans tried when returned paths keep failing the fine check.
+const FINE_RETRIES: usize = 3;
 
 /// `q` with `dofs` set to `values`.
 pub(crate) fn with(q: &[f64], dofs: &[usize], values: &[f64]) -> Vec<f64> {

@@ -90,6 +90,8 @@ pub struct PullPlan {
     pub base_start: BaseConf,
     /// Where it stands when it lets go.
     pub base_end: BaseConf,
+    /// The robot configuration it starts from (at `base_start`, arms canonical).
+    pub start: Vec<f64>,
     /// Carry → pre-grasp → grasp → along the arc → release → carry.
     pub sequence: Sequence,
     /// The world after it.
@@ -162,6 +164,7 @@ fn pull_from(
     base.write(scene, &mut st.robot);
     st.robot = env.canonical(&st.robot);
     env.set_state(&st);
+    let start = st.robot.clone();
     let mut steps = Vec::new();
     let opts = crate::manip::ManipOptions::default();
     let tool_at = |st: &world::WorldState, v: f64| -> Result<Pose, SampleFailure> {
@@ -276,6 +279,7 @@ fn pull_from(
         arm: robot.arms[arm].name.clone(),
         base_start: *base,
         base_end,
+        start,
         sequence: Sequence { steps },
         end: st,
     })

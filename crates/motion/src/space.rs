@@ -1,6 +1,10 @@
 //! A joint space to plan in: limits, which dimensions wrap around (continuous joints, base
 //! yaw), and the resolution edges are checked at.
 //!
+//! Tree edges are checked at [`ANGLE_RESOLUTION`] / [`LINEAR_RESOLUTION`]; a path the planner
+//! returns is checked again at twice that density ([`FINAL_REFINEMENT`]), the density the
+//! executor's validator uses, so a plan never fails the executor's check for resolution alone.
+//!
 //! Distances are measured in *resolution steps*: dimension `i` contributes `Δ_i / res_i`, so a
 //! distance of 1 is one collision check along an edge, whatever mixes of metres and radians the
 //! space holds.
@@ -14,6 +18,8 @@ use rand_chacha::ChaCha8Rng;
 pub const ANGLE_RESOLUTION: f64 = 2.0 * PI / 180.0;
 /// Edge-check resolution of base translation and prismatic joints: 1 cm.
 pub const LINEAR_RESOLUTION: f64 = 0.01;
+/// Returned paths (and the validator) are checked this many times more finely: 1° / 5 mm.
+pub const FINAL_REFINEMENT: f64 = 2.0;
 
 /// Limits, wrap-around and resolution of each dimension.
 #[derive(Debug, Clone, PartialEq)]
@@ -29,6 +35,15 @@ pub struct JointSpace {
 }
 
 impl JointSpace {
+    /// The same space checked `factor` times more finely.
+    pub fn refined(&self, factor: f64) -> JointSpace {
+        let mut s = self.clone();
+        for r in &mut s.resolution {
+            *r /= factor;
+        }
+        s
+    }
+
     /// Number of dimensions.
     pub fn dim(&self) -> usize {
         self.lower.len()

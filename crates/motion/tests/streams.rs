@@ -84,8 +84,24 @@ fn picking_the_lid_from_the_counter_puts_the_gripper_on_it() {
         assert!((m.end.robot[d] - v).abs() < 1e-9);
     }
     assert_eq!(BaseConf::of(&scene, &m.end), reach.base);
+    // The executor's dense check passes, and the motion runs into a salt shaker put in its way.
+    let mut at_base = st.clone();
+    at_base.robot.clone_from(&m.start);
+    let end = motion::validate(&scene, &at_base, &m.sequence).expect("dense check");
+    assert_eq!(scene.held_by(&end, arm), Some("pot-lid"));
+    let mut env2 = Env::new(&scene, &st).expect("env");
+    let hand = m.sequence.trajectories().nth(1).expect("approach");
+    let mid = hand.configuration_at(&st.robot, hand.waypoints.len() / 2);
+    let mut s_mid = st.clone();
+    s_mid.robot = mid;
+    let in_the_way = scene.tool_pose(&s_mid, arm) * world::Pose::translation(0.0, 0.0, -0.04);
+    let blocked = motion::test_traj_pose(&mut env2, &m.sequence, "salt-shaker", &in_the_way)
+        .expect_err("shaker in the way");
+    assert!(blocked.contains("salt-shaker"));
+    let shaker = scene.body_index("salt-shaker").expect("shaker");
+    assert!(motion::test_traj_pose(&mut env2, &m.sequence, "salt-shaker", &st.poses[shaker]).is_ok());
     // Playing the sequence gives the same end state.
-    let mut played = st.clone();
+    let mut played = at_base.clone();
     m.sequence.apply(&scene, &mut played).expect("apply");
     assert_eq!(scene.held_by(&played, arm), Some("pot-lid"));
 }
@@ -133,7 +149,11 @@ fn pulling_a_cabinet_door_ends_at_the_asked_angle() {
     assert!((got - to).abs() < 1e-9, "{got} vs {to}");
     // Playing the sequence moves the door there too, and the hand was on the handle at the end
     // of the arc.
-    let mut played = st.clone();
+    let mut at_base = st.clone();
+    at_base.robot.clone_from(&plan.start);
+    let end = motion::validate(&scene, &at_base, &plan.sequence).expect("dense check");
+    assert!((scene.joint_value(&end, "cabinet-left-door").expect("v") - to).abs() < 1e-9);
+    let mut played = at_base.clone();
     plan.sequence.apply(&scene, &mut played).expect("apply");
     assert!((scene.joint_value(&played, "cabinet-left-door").expect("v") - to).abs() < 1e-9);
     let arc = plan
