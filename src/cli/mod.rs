@@ -1,5 +1,6 @@
 //! Command-line surface: one module per sub-command group.
 
+mod motion;
 mod pddl;
 mod scene;
 
@@ -26,6 +27,9 @@ enum Command {
     /// The PDDL task planner on its own: solve or validate PDDL files.
     #[command(subcommand)]
     Pddl(pddl::PddlCommand),
+    /// The motion layer on its own: benchmark IK and motion planning.
+    #[command(subcommand)]
+    Motion(motion::MotionCommand),
 }
 
 /// Runs the parsed command line.
@@ -33,5 +37,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Scene(cmd) => scene::run(cmd),
         Command::Pddl(cmd) => pddl::run(cmd),
+        Command::Motion(cmd) => motion::run(cmd),
     }
 }

@@ -12,6 +12,7 @@
 //! bring any URDF (no IKFast); RRT-Connect ([`rrt`]) because no maintained Rust crate plans
 //! over a caller's allocation-free validity test with bisection-ordered edge checks.
 
+pub mod bench;
 pub mod chain;
 pub mod config;
 pub mod env;

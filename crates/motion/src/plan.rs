@@ -74,17 +74,21 @@ pub fn plan_dofs(
             collided: env.collided(&q),
         });
     }
-    let fine = space.refined(crate::space::FINAL_REFINEMENT);
     let mut rrt = std::mem::take(&mut env.rrt);
     let mut blocked = Collided::new();
     let mut result = None;
-    // A path the coarse tree checks passed but the fine check does not is planned again.
+    // Every edge of a returned path was checked at the coarse resolution; checking the
+    // midpoints too gives the fine one (FINAL_REFINEMENT = 2). A path that fails is planned
+    // again.
     for _ in 0..FINE_RETRIES {
         match rrt.plan(space, &start, goal, opts, rng, &mut |x| env.sub_valid(dofs, x)) {
             Ok((path, stats)) => {
                 let mut buf = vec![0.0; dofs.len()];
                 let bad = path.windows(2).find_map(|w| {
-                    fine.edge_valid(&w[0], &w[1], &mut buf, &mut |x| env.sub_valid(dofs, x))
+                    space
+                        .edge_midpoints_valid(&w[0], &w[1], &mut buf, &mut |x| {
+                            env.sub_valid(dofs, x)
+                        })
                         .err()
                         .map(|()| buf.clone())
                 });
@@ -105,6 +109,9 @@ pub fn plan_dofs(
     env.rrt = rrt;
     match result {
         Some(Ok((path, stats))) => {
+            if std::env::var("MOTION_STATS").is_ok() {
+                eprintln!("plan stats {stats:?} path {}", path.len());
+            }
             let attached = attachments(env);
             Ok((
                 Trajectory::new(env.scene, kind, dofs, path, attached),

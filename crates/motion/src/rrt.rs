@@ -338,7 +338,9 @@ impl Rrt {
         rng: &mut ChaCha8Rng,
     ) -> Vec<Vec<f64>> {
         let dim = space.dim();
-        for _ in 0..opts.shortcuts {
+        // Short paths need few attempts: a handful per vertex, at most `opts.shortcuts`.
+        let attempts = opts.shortcuts.min(8 * path.len());
+        for _ in 0..attempts {
             if path.len() < 3 {
                 break;
             }

@@ -138,6 +138,39 @@ impl JointSpace {
     }
 }
 
+impl JointSpace {
+    /// The second pass of a path check at twice the density: the midpoints of the intervals
+    /// [`JointSpace::edge_valid`] checked (those end points were checked already), coarse to
+    /// fine.
+    pub fn edge_midpoints_valid(
+        &self,
+        a: &[f64],
+        b: &[f64],
+        buf: &mut [f64],
+        valid: &mut impl FnMut(&[f64]) -> bool,
+    ) -> Result<(), ()> {
+        let n = self.intervals(a, b);
+        let m = n.next_power_of_two();
+        // Interval k's midpoint is (2k + 1) / 2n; visit k in bit-reversed order.
+        let bits = m.trailing_zeros();
+        for i in 0..m {
+            let k = if bits == 0 {
+                0
+            } else {
+                i.reverse_bits() >> (usize::BITS - bits)
+            };
+            if k >= n {
+                continue;
+            }
+            self.interpolate(a, b, (2 * k + 1) as f64 / (2 * n) as f64, buf);
+            if !valid(buf) {
+                return Err(());
+            }
+        }
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -175,6 +208,20 @@ mod tests {
         let mut sorted = seen.clone();
         sorted.sort();
         assert_eq!(sorted, vec![1, 2, 3, 4, 5, 6]);
+    }
+
+    #[test]
+    fn midpoints_pass_visits_each_midpoint_once() {
+        let s = space();
+        let mut seen = Vec::new();
+        let mut buf = [0.0; 2];
+        let r = s.edge_midpoints_valid(&[0.0, 0.0], &[0.5, 0.0], &mut buf, &mut |q| {
+            seen.push((q[0] * 100.0).round() as i32);
+            true
+        });
+        assert!(r.is_ok());
+        seen.sort();
+        assert_eq!(seen, vec![5, 15, 25, 35, 45]);
     }
 
     #[test]
