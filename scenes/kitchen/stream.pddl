@@ -73,21 +73,24 @@
     :outputs (?g)
     :certified (HandleGrasp ?j ?g))
 
+  ; A target position is paired with the position it is reached from (JointTarget), so pulls
+  ; are planned for those pairs only, not for every pair of positions. Only a closed joint is
+  ; opened and only an opened one closed: no pull that leaves the joint as it was.
   (:stream sample-joint-open
     :inputs (?j ?x1)
-    :domain (Position ?j ?x1)
+    :domain (IsClosedPosition ?j ?x1)
     :outputs (?x2)
-    :certified (and (Position ?j ?x2) (IsOpenedPosition ?j ?x2)))
+    :certified (and (Position ?j ?x2) (IsOpenedPosition ?j ?x2) (JointTarget ?j ?x1 ?x2)))
 
   (:stream sample-joint-closed
     :inputs (?j ?x1)
-    :domain (Position ?j ?x1)
+    :domain (IsOpenedPosition ?j ?x1)
     :outputs (?x2)
-    :certified (and (Position ?j ?x2) (IsClosedPosition ?j ?x2)))
+    :certified (and (Position ?j ?x2) (IsClosedPosition ?j ?x2) (JointTarget ?j ?x1 ?x2)))
 
   (:stream inverse-kinematics-pull
     :inputs (?a ?j ?x1 ?x2 ?g)
-    :domain (and (Controllable ?a) (Position ?j ?x1) (Position ?j ?x2) (HandleGrasp ?j ?g))
+    :domain (and (Controllable ?a) (JointTarget ?j ?x1 ?x2) (HandleGrasp ?j ?g))
     :fluents (AtPose AtGrasp AtPosition)
     :outputs (?q1 ?q2 ?t)
     :certified (and (BConf ?q1) (BConf ?q2) (ATraj ?t)

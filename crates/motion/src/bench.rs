@@ -91,7 +91,11 @@ fn timed<T>(f: impl FnOnce() -> T) -> (T, f64) {
 /// A tool orientation whose +x (approach) is `approach`, fingers closing horizontally.
 fn tool_rotation(approach: Vec3) -> UnitQuaternion<f64> {
     let x = approach.normalize();
-    let helper = if x.z.abs() > 0.9 { Vec3::y() } else { Vec3::z() };
+    let helper = if x.z.abs() > 0.9 {
+        Vec3::y()
+    } else {
+        Vec3::z()
+    };
     let y = helper.cross(&x).normalize();
     let z = x.cross(&y);
     UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(Matrix3::from_columns(
@@ -137,7 +141,12 @@ fn reach_goals(
         ..IkOptions::default()
     };
     if std::env::var("MOTION_DEBUG").is_ok() {
-        eprintln!("{}: stance valid {} {:?}", spec.name, env.robot_valid(&st.robot), env.obstacles(&st.robot));
+        eprintln!(
+            "{}: stance valid {} {:?}",
+            spec.name,
+            env.robot_valid(&st.robot),
+            env.obstacles(&st.robot)
+        );
     }
     let rot = tool_rotation(spec.approach);
     let mut out = Vec::new();
@@ -158,7 +167,12 @@ fn reach_goals(
             let mut q = st.robot.clone();
             let r = ik_from(env, &solver, &mut q, &target, &opts, rng);
             if std::env::var("MOTION_DEBUG").is_ok() && out.is_empty() {
-                eprintln!("  {} arm {arm} {:?}: {:?}", spec.name, p, r.as_ref().err().map(|e| e.to_string()));
+                eprintln!(
+                    "  {} arm {arm} {:?}: {:?}",
+                    spec.name,
+                    p,
+                    r.as_ref().err().map(|e| e.to_string())
+                );
             }
             if r.is_ok() {
                 let goal: Vec<f64> = scene.robot.arms[arm].dofs.iter().map(|&d| q[d]).collect();
@@ -269,10 +283,16 @@ pub fn run(scene: &Scene, trials: usize) -> Result<BenchReport, MotionError> {
         },
     ];
     let mut rrt = RrtOptions::default();
-    if let Some(v) = std::env::var("MOTION_SHORTCUTS").ok().and_then(|v| v.parse().ok()) {
+    if let Some(v) = std::env::var("MOTION_SHORTCUTS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
         rrt.shortcuts = v;
     }
-    if let Some(v) = std::env::var("MOTION_RANGE").ok().and_then(|v| v.parse().ok()) {
+    if let Some(v) = std::env::var("MOTION_RANGE")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
         rrt.range = v;
     }
     let mut cabinet_goals = Vec::new();
@@ -356,14 +376,20 @@ pub fn run(scene: &Scene, trials: usize) -> Result<BenchReport, MotionError> {
     // Door pulls and knob turns from closed, stance sampled inside the timed call.
     {
         let mut env = Env::new(scene, &obstacles)?;
-        let joints = ["cabinet-left-door", "cabinet-right-door", "left-knob", "right-knob"];
+        let joints = [
+            "cabinet-left-door",
+            "cabinet-right-door",
+            "left-knob",
+            "right-knob",
+        ];
         let mut times = Vec::new();
         let mut ok = 0;
         for t in 0..trials {
             let joint = joints[t % joints.len()];
             let from = scene.joint_value(&obstacles, joint)?;
             let mut rng = ChaCha8Rng::seed_from_u64(t as u64);
-            let grasps = handle_grasps(scene, joint).map_err(|e| MotionError::Setup(e.to_string()))?;
+            let grasps =
+                handle_grasps(scene, joint).map_err(|e| MotionError::Setup(e.to_string()))?;
             let (r, ms) = timed(|| {
                 let to = joint_open_target(scene, joint, from, &mut rng)?;
                 let mut last = None;

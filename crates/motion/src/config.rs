@@ -138,18 +138,15 @@ pub fn carry_configuration(scene: &Scene, arm: usize) -> Result<Vec<f64>, Motion
     };
     solver
         .solve(&mut q, &target, &opts, &mut rng, |_| Ok(()))
-        .map_err(|e| MotionError::Setup(format!("no carry configuration for arm `{}`: {e}", a.name)))?;
+        .map_err(|e| {
+            MotionError::Setup(format!("no carry configuration for arm `{}`: {e}", a.name))
+        })?;
     Ok(a.dofs.iter().map(|&d| q[d]).collect())
 }
 
 /// The arm configuration between actions: usable arms at carry (what they hold stays in the
 /// hand), arms the variant does not use tucked. Writes into `q`.
-pub fn canonical_arms(
-    scene: &Scene,
-    state: &WorldState,
-    carry: &[Vec<f64>],
-    q: &mut [f64],
-) {
+pub fn canonical_arms(scene: &Scene, state: &WorldState, carry: &[Vec<f64>], q: &mut [f64]) {
     for (i, a) in scene.robot.arms.iter().enumerate() {
         let usable = state.usable_arms.iter().any(|u| u == &a.name);
         let values = if usable {
@@ -193,8 +190,10 @@ pub fn space_of(scene: &Scene, dofs: &[usize]) -> JointSpace {
     for &d in dofs {
         let j = m.joint(m.dofs[d]);
         let wrap = j.kind == JointKind::Continuous || !j.lower.is_finite();
-        s.lower.push(if wrap { -std::f64::consts::PI } else { j.lower });
-        s.upper.push(if wrap { std::f64::consts::PI } else { j.upper });
+        s.lower
+            .push(if wrap { -std::f64::consts::PI } else { j.lower });
+        s.upper
+            .push(if wrap { std::f64::consts::PI } else { j.upper });
         s.wrap.push(wrap);
         s.resolution.push(if j.kind == JointKind::Prismatic {
             LINEAR_RESOLUTION

@@ -184,8 +184,15 @@ fn pull_from(
     set_arm(env, &mut st.robot, arm, &pre);
     env.set_state(&st);
     let mut q = st.robot.clone();
-    let path =
-        crate::manip::cartesian(env, &solver, arm, &mut q, &grasp_pose, opts.cartesian_step, rng)?;
+    let path = crate::manip::cartesian(
+        env,
+        &solver,
+        arm,
+        &mut q,
+        &grasp_pose,
+        opts.cartesian_step,
+        rng,
+    )?;
     let dofs = robot.arms[arm].dofs.clone();
     let t = Trajectory::new(scene, TrajectoryKind::Arm, &dofs, path, attachments(env));
     steps.push(Step::Move(with_gripper(env, t, arm, &st.robot)));
@@ -227,10 +234,13 @@ fn pull_from(
                 }
                 return Err(e.into());
             }
-            let b = BaseConf::of(scene, &world::WorldState {
-                robot: next.clone(),
-                ..st.clone()
-            });
+            let b = BaseConf::of(
+                scene,
+                &world::WorldState {
+                    robot: next.clone(),
+                    ..st.clone()
+                },
+            );
             if !limits.contains(b.x, b.y) || !env.robot_valid(&next) {
                 return Err(PlanFailure::NoPath {
                     iterations: k,
@@ -244,10 +254,12 @@ fn pull_from(
         waypoints.push(snapshot(&st.robot));
         values.push(v);
     }
-    let kind = if waypoints
-        .iter()
-        .all(|w| w[..4].iter().zip(&waypoints[0][..4]).all(|(a, b)| (a - b).abs() < 1e-9))
-    {
+    let kind = if waypoints.iter().all(|w| {
+        w[..4]
+            .iter()
+            .zip(&waypoints[0][..4])
+            .all(|(a, b)| (a - b).abs() < 1e-9)
+    }) {
         TrajectoryKind::Arm
     } else {
         TrajectoryKind::BaseArm
@@ -300,7 +312,10 @@ mod tests {
             assert!(door >= 0.7 * 1.75 - 1e-9 && door <= 1.75 + 1e-9, "{door}");
             assert!(is_open(&scene, "fridge-door", door).expect("open"));
             let faucet = joint_open_target(&scene, "faucet-handle", 0.0, &mut rng).expect("f");
-            assert!((0.26 * 1.57..=0.3 * 1.57 + 1e-9).contains(&faucet), "{faucet}");
+            assert!(
+                (0.26 * 1.57..=0.3 * 1.57 + 1e-9).contains(&faucet),
+                "{faucet}"
+            );
             assert!(is_open(&scene, "faucet-handle", faucet).expect("open"));
         }
         let closed = joint_closed_target(&scene, "left-knob").expect("closed");

@@ -112,8 +112,8 @@ pub fn sample_base_for(
         let a = rng.random_range(0.0..std::f64::consts::TAU);
         let sx = target.x + r * a.cos();
         let sy = target.y + r * a.sin();
-        let yaw = (target.y - sy).atan2(target.x - sx)
-            + rng.random_range(-HEADING_NOISE..HEADING_NOISE);
+        let yaw =
+            (target.y - sy).atan2(target.x - sx) + rng.random_range(-HEADING_NOISE..HEADING_NOISE);
         let (s, c) = yaw.sin_cos();
         let x = sx - (c * shoulder_offset.x - s * shoulder_offset.y);
         let y = sy - (s * shoulder_offset.x + c * shoulder_offset.y);
@@ -151,7 +151,9 @@ pub fn sample_base_for(
             qp[d] = v;
         }
         if let Err(e) = ik_from(env, &solver, &mut qp, world_from_pregrasp, &opts, rng) {
-            if std::env::var("MOTION_DEBUG").is_ok() { eprintln!("pre {base:?}: {e}"); }
+            if std::env::var("MOTION_DEBUG").is_ok() {
+                eprintln!("pre {base:?}: {e}");
+            }
             collided.merge(&e.collided());
             continue;
         }
@@ -168,7 +170,9 @@ pub fn sample_base_for(
             env.set_ignored(b, false);
         }
         if let Err(e) = g {
-            if std::env::var("MOTION_DEBUG").is_ok() { eprintln!("grasp {base:?}: {e}"); }
+            if std::env::var("MOTION_DEBUG").is_ok() {
+                eprintln!("grasp {base:?}: {e}");
+            }
             collided.merge(&e.collided());
             continue;
         }

@@ -477,7 +477,14 @@ mod tests {
             ..RrtOptions::default()
         };
         let err = rrt
-            .plan(&space, &[0.1, 0.5], &[0.9, 0.5], &opts, &mut rng, &mut closed)
+            .plan(
+                &space,
+                &[0.1, 0.5],
+                &[0.9, 0.5],
+                &opts,
+                &mut rng,
+                &mut closed,
+            )
             .expect_err("no path through a closed wall");
         assert!(!err.invalid.is_empty());
         assert!(err.invalid.iter().all(|q| (q[0] - 0.5).abs() < 0.05));

@@ -105,7 +105,8 @@ impl JointSpace {
     /// True when every non-wrapping value is within its limits.
     pub fn within_limits(&self, q: &[f64]) -> bool {
         q.iter().enumerate().all(|(i, &v)| {
-            v.is_finite() && (self.wrap[i] || (v >= self.lower[i] - 1e-9 && v <= self.upper[i] + 1e-9))
+            v.is_finite()
+                && (self.wrap[i] || (v >= self.lower[i] - 1e-9 && v <= self.upper[i] + 1e-9))
         })
     }
 

@@ -191,7 +191,15 @@ impl Trajectory {
     /// Attachments are not changed: a [`Sequence`] does that.
     pub fn apply(&self, scene: &Scene, state: &mut WorldState) -> Result<(), MotionError> {
         self.check(scene)?;
-        let q = self.configuration_at(&state.robot, self.waypoints.len() - 1);
+        let mut q = self.configuration_at(&state.robot, self.waypoints.len() - 1);
+        // Planners unwrap angles of continuous joints (the base turns the short way); the
+        // state keeps them in (-pi, pi] so later plans and limit checks see one value per angle.
+        let m = &scene.robot.model;
+        for (d, v) in q.iter_mut().enumerate() {
+            if m.joint(m.dofs[d]).kind == world::JointKind::Continuous {
+                *v = wrap_angle(*v);
+            }
+        }
         scene.set_robot_configuration(state, &q)?;
         if let Some(d) = &self.driven
             && let Some(&v) = d.values.last()
@@ -280,4 +288,11 @@ mod tests {
         t.apply(&scene, &mut st2).expect("apply");
         assert!((st2.robot[dofs[0]] - st.robot[dofs[0]] - 0.5).abs() < 1e-12);
     }
+}
+
+/// An angle in (-pi, pi].
+pub fn wrap_angle(a: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    let w = (a + PI).rem_euclid(TAU) - PI;
+    if w <= -PI { w + TAU } else { w }
 }

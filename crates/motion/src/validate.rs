@@ -73,6 +73,16 @@ impl From<world::Error> for Violation {
 /// Largest change between two densely checked states, in tree-resolution steps.
 const DENSE: f64 = 1.0 / crate::space::FINAL_REFINEMENT;
 
+/// Where a trajectory may start or end in contact: the lift right after a grasp starts with the
+/// object still resting on its support, and the lowering right before a release ends with it
+/// resting there. The planners check those straight lines from their first step away (one
+/// `cartesian_step`), so the first (last) interval is not checked here either.
+#[derive(Debug, Clone, Copy, Default)]
+struct Resting {
+    start: bool,
+    end: bool,
+}
+
 /// Checks one trajectory from `state` (whose hands are set from its attachments); `allowed` is
 /// a body the hand may touch.
 fn check_trajectory(
@@ -81,6 +91,7 @@ fn check_trajectory(
     t: &Trajectory,
     step: usize,
     allowed: Option<usize>,
+    resting: Resting,
 ) -> Result<(), Violation> {
     let scene = env.scene;
     t.check(scene)?;
@@ -90,7 +101,12 @@ fn check_trajectory(
         let j = m.joint(m.dofs[d]);
         let start = t.waypoints[0][i];
         let gripper = scene.robot.arms.iter().any(|a| a.gripper_dofs.contains(&d));
-        if !gripper && (start - state.robot[d]).abs() > 1e-6 {
+        let gap = if j.kind == world::JointKind::Continuous {
+            crate::trajectory::wrap_angle(start - state.robot[d])
+        } else {
+            start - state.robot[d]
+        };
+        if !gripper && gap.abs() > 1e-6 {
             return Err(Violation::Discontinuity {
                 step,
                 joint: j.name.clone(),
@@ -124,9 +140,11 @@ fn check_trajectory(
     }
     let driven = match &t.driven {
         Some(d) => Some((
-            scene.object(&d.object)?.joint.map(|r| r.dof).ok_or_else(|| {
-                MotionError::Input(format!("`{}` is not articulated", d.object))
-            })?,
+            scene
+                .object(&d.object)?
+                .joint
+                .map(|r| r.dof)
+                .ok_or_else(|| MotionError::Input(format!("`{}` is not articulated", d.object)))?,
             &d.values,
         )),
         None => None,
@@ -139,7 +157,11 @@ fn check_trajectory(
     let mut q = st.robot.clone();
     let mut buf = vec![0.0; t.dofs.len()];
     let mut result = Ok(());
+    let last = t.waypoints.len().saturating_sub(1);
     'outer: for k in 0..t.waypoints.len() {
+        if (resting.start && k <= 1) || (resting.end && k == last && k > 0) {
+            continue;
+        }
         let (a, b) = if k == 0 {
             (&t.waypoints[0], &t.waypoints[0])
         } else {
@@ -193,6 +215,7 @@ fn allowance(scene: &Scene, seq: &Sequence, i: usize) -> Option<usize> {
     if let Some(Step::Attach(a)) = seq.steps.get(i + 1) {
         return scene.object(&a.object).ok().map(|o| o.body);
     }
+
     if i > 0
         && let Some(Step::Detach { object, .. }) = seq.steps.get(i - 1)
     {
@@ -203,7 +226,11 @@ fn allowance(scene: &Scene, seq: &Sequence, i: usize) -> Option<usize> {
 
 /// Checks a whole sequence densely from `state` (see the module docs) and returns the state it
 /// ends in.
-pub fn validate(scene: &Scene, state: &WorldState, seq: &Sequence) -> Result<WorldState, Violation> {
+pub fn validate(
+    scene: &Scene,
+    state: &WorldState,
+    seq: &Sequence,
+) -> Result<WorldState, Violation> {
     let mut env = Env::new(scene, state)?;
     validate_in(&mut env, seq)
 }
@@ -215,7 +242,11 @@ pub fn validate_in(env: &mut Env, seq: &Sequence) -> Result<WorldState, Violatio
     for (i, s) in seq.steps.iter().enumerate() {
         match s {
             Step::Move(t) => {
-                check_trajectory(env, &st, t, i, allowance(scene, seq, i))?;
+                let resting = Resting {
+                    start: i > 0 && matches!(seq.steps.get(i - 1), Some(Step::Attach(_))),
+                    end: matches!(seq.steps.get(i + 1), Some(Step::Detach { .. })),
+                };
+                check_trajectory(env, &st, t, i, allowance(scene, seq, i), resting)?;
                 t.apply(scene, &mut st)?;
             }
             Step::Attach(a) => {
@@ -237,7 +268,7 @@ pub fn validate_trajectory(
     t: &Trajectory,
 ) -> Result<(), Violation> {
     let mut env = Env::new(scene, state)?;
-    check_trajectory(&mut env, state, t, 0, None)
+    check_trajectory(&mut env, state, t, 0, None, Resting::default())
 }
 
 /// Moves `state` along a sequence without checking it.
@@ -272,12 +303,7 @@ pub fn test_pose_pose(
 
 /// `test-cfree-traj-pose`: checks every trajectory of `seq` against `o2` at `p2` only (other
 /// bodies are the planner's business); `Err` names `o2` with the number of colliding states.
-pub fn test_traj_pose(
-    env: &mut Env,
-    seq: &Sequence,
-    o2: &str,
-    p2: &Pose,
-) -> Result<(), Collided> {
+pub fn test_traj_pose(env: &mut Env, seq: &Sequence, o2: &str, p2: &Pose) -> Result<(), Collided> {
     let scene = env.scene;
     let Ok(o) = scene.object(o2) else {
         return Ok(());
@@ -286,7 +312,9 @@ pub fn test_traj_pose(
     let saved = env.state().clone();
     let mut st = saved.clone();
     // What the trajectory carries cannot be in its own way.
-    let carried = seq.trajectories().any(|t| t.attached.iter().any(|a| a.object == o2));
+    let carried = seq
+        .trajectories()
+        .any(|t| t.attached.iter().any(|a| a.object == o2));
     if carried || st.held.iter().flatten().any(|h| h.body == body) {
         return Ok(());
     }

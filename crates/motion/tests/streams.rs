@@ -38,7 +38,14 @@ fn try_pick(
             Some(body),
             &mut rng,
         ) {
-            Ok(reach) => match pick(env, arm, &g, &reach.base, &ManipOptions::default(), &mut rng) {
+            Ok(reach) => match pick(
+                env,
+                arm,
+                &g,
+                &reach.base,
+                &ManipOptions::default(),
+                &mut rng,
+            ) {
                 Ok(m) => return Ok((m, g, reach)),
                 Err(e) => last = Some(e),
             },
@@ -99,7 +106,9 @@ fn picking_the_lid_from_the_counter_puts_the_gripper_on_it() {
         .expect_err("shaker in the way");
     assert!(blocked.contains("salt-shaker"));
     let shaker = scene.body_index("salt-shaker").expect("shaker");
-    assert!(motion::test_traj_pose(&mut env2, &m.sequence, "salt-shaker", &st.poses[shaker]).is_ok());
+    assert!(
+        motion::test_traj_pose(&mut env2, &m.sequence, "salt-shaker", &st.poses[shaker]).is_ok()
+    );
     // Playing the sequence gives the same end state.
     let mut played = at_base.clone();
     m.sequence.apply(&scene, &mut played).expect("apply");
@@ -145,7 +154,9 @@ fn pulling_a_cabinet_door_ends_at_the_asked_angle() {
     let st = state(&scene, "obstacles-dual");
     let mut env = Env::new(&scene, &st).expect("env");
     let (plan, to) = try_pull(&mut env, "cabinet-left-door").expect("pull");
-    let got = scene.joint_value(&plan.end, "cabinet-left-door").expect("value");
+    let got = scene
+        .joint_value(&plan.end, "cabinet-left-door")
+        .expect("value");
     assert!((got - to).abs() < 1e-9, "{got} vs {to}");
     // Playing the sequence moves the door there too, and the hand was on the handle at the end
     // of the arc.
@@ -161,7 +172,10 @@ fn pulling_a_cabinet_door_ends_at_the_asked_angle() {
         .trajectories()
         .find(|t| t.driven.is_some())
         .expect("arc");
-    assert_eq!(arc.driven.as_ref().map(|d| d.values.last().copied()), Some(Some(to)));
+    assert_eq!(
+        arc.driven.as_ref().map(|d| d.values.last().copied()),
+        Some(Some(to))
+    );
 }
 
 #[test]
@@ -169,21 +183,53 @@ fn pulling_a_cabinet_door_ends_at_the_asked_angle() {
 fn debug_chicken() {
     let scene = kitchen();
     let mut st = state(&scene, "easy-dual");
-    let door: f64 = std::env::var("DOOR").ok().and_then(|d| d.parse().ok()).unwrap_or(1.45);
+    let door: f64 = std::env::var("DOOR")
+        .ok()
+        .and_then(|d| d.parse().ok())
+        .unwrap_or(1.45);
     scene.set_joint(&mut st, "fridge-door", door).unwrap();
-    let arm: usize = std::env::var("ARM").ok().and_then(|d| d.parse().ok()).unwrap_or(1);
+    let arm: usize = std::env::var("ARM")
+        .ok()
+        .and_then(|d| d.parse().ok())
+        .unwrap_or(1);
     let mut env = Env::new(&scene, &st).expect("env");
     let obj = std::env::var("OBJ").unwrap_or("chicken-leg".into());
     let body = scene.body_index(&obj).expect("body");
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let wo = st.poses[body];
-    println!("chicken at {:?} fridge door {}", wo.translation.vector, scene.joint_value(&st, "fridge-door").unwrap());
+    println!(
+        "chicken at {:?} fridge door {}",
+        wo.translation.vector,
+        scene.joint_value(&st, "fridge-door").unwrap()
+    );
     for g in grasps(&scene, &obj).unwrap() {
-        let r = sample_base_for(&mut env, arm, &g.world_from_pregrasp(&wo), &g.world_from_tool(&wo), Some(body), &mut rng);
-        println!("{:?} approach {:?}: {:?}", g.kind, g.approach(&wo), r.as_ref().map(|r| r.base).map_err(|e| e.to_string()));
+        let r = sample_base_for(
+            &mut env,
+            arm,
+            &g.world_from_pregrasp(&wo),
+            &g.world_from_tool(&wo),
+            Some(body),
+            &mut rng,
+        );
+        println!(
+            "{:?} approach {:?}: {:?}",
+            g.kind,
+            g.approach(&wo),
+            r.as_ref().map(|r| r.base).map_err(|e| e.to_string())
+        );
         if let Ok(r) = r {
-            let p = pick(&mut env, arm, &g, &r.base, &ManipOptions::default(), &mut rng);
-            println!("   pick: {:?}", p.as_ref().map(|_| ()).map_err(|e| e.to_string()));
+            let p = pick(
+                &mut env,
+                arm,
+                &g,
+                &r.base,
+                &ManipOptions::default(),
+                &mut rng,
+            );
+            println!(
+                "   pick: {:?}",
+                p.as_ref().map(|_| ()).map_err(|e| e.to_string())
+            );
         }
     }
 }
@@ -194,8 +240,19 @@ fn debug_pulls() {
     let scene = kitchen();
     let st = state(&scene, "obstacles-dual");
     let mut env = Env::new(&scene, &st).expect("env");
-    for j in ["fridge-door", "cabinet-left-door", "cabinet-right-door", "left-knob", "right-knob", "faucet-handle"] {
+    for j in [
+        "fridge-door",
+        "cabinet-left-door",
+        "cabinet-right-door",
+        "left-knob",
+        "right-knob",
+        "faucet-handle",
+    ] {
         let r = try_pull(&mut env, j);
-        println!("{j}: {:?}", r.map(|(p, to)| (to, p.base_start, p.base_end)).map_err(|e| e.to_string()));
+        println!(
+            "{j}: {:?}",
+            r.map(|(p, to)| (to, p.base_start, p.base_end))
+                .map_err(|e| e.to_string())
+        );
     }
 }

@@ -14,6 +14,7 @@
 //! by the caller. Everything random flows from [`Settings::seed`].
 
 mod error;
+pub mod kitchen;
 mod learn;
 mod optimistic;
 mod problem;

@@ -329,6 +329,31 @@ impl<'a, S: Samplers> Refiner<'a, S> {
                 reason: "a step rests on facts no stream certifies".into(),
                 ..Default::default()
             })?;
+        if tracing::enabled!(tracing::Level::TRACE) {
+            for t in &agenda {
+                match t {
+                    Task::Bind {
+                        instance,
+                        at,
+                        owner,
+                    } => {
+                        let inst = &self.opt.instances[*instance as usize];
+                        let ins: Vec<&str> = inst
+                            .inputs
+                            .iter()
+                            .map(|&o| self.opt.names[o as usize].as_str())
+                            .collect();
+                        tracing::trace!(
+                            "bind {} {:?} at {at} for {owner}",
+                            self.streams[inst.stream].name,
+                            ins
+                        );
+                    }
+                    Task::Test { instance, at } => tracing::trace!("test {instance} at {at}"),
+                    Task::Apply { step } => tracing::trace!("apply {step}"),
+                }
+            }
+        }
         let mut states = vec![None; plan.len() + 1];
         states[0] = Some(self.initial.clone());
         let binds = agenda
@@ -612,10 +637,12 @@ impl<'a, S: Samplers> Refiner<'a, S> {
                 return None;
             }
             let mut rng = entry.rng.clone();
+            let attempt = entry.calls;
             self.stats.samples += 1;
             let result = {
                 let inputs = materialise(self.opt, &self.values, &key.1);
-                self.samplers.sample(&name, &inputs, state, &mut rng)
+                self.samplers
+                    .sample(&name, &inputs, state, attempt, &mut rng)
             };
             let entry = self.cache.get_mut(key)?;
             entry.rng = rng;

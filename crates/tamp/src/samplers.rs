@@ -73,12 +73,14 @@ pub trait Samplers {
     /// objects, the robot): equal digests mean a fluent stream's samples can be reused.
     fn digest(&self, state: &Self::State) -> u64;
 
-    /// The next candidate outputs of `stream` for `inputs` in `state`.
+    /// The next candidate outputs of `stream` for `inputs` in `state`; `attempt` counts the
+    /// calls made for this instance before (0 first), so finite generators can walk a list.
     fn sample(
         &mut self,
         stream: &str,
         inputs: &[Input<'_, Self::Value>],
         state: &Self::State,
+        attempt: u32,
         rng: &mut ChaCha8Rng,
     ) -> Result<Vec<Self::Value>, StreamFailure>;
 

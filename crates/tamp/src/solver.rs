@@ -178,9 +178,11 @@ impl Solver {
                     Err(f) => {
                         tracing::debug!(
                             skeleton = stats.skeletons,
+                            steps = ?plan.steps(&ground),
                             step = f.step,
                             stream = %f.stream,
                             reason = %f.reason,
+                            collided = ?f.collided,
                             "skeleton failed"
                         );
                         let aborted = f.aborted;

@@ -56,6 +56,7 @@ impl Samplers for Line {
         stream: &str,
         inputs: &[Input<'_, V>],
         s: &World,
+        _attempt: u32,
         rng: &mut ChaCha8Rng,
     ) -> Result<Vec<V>, StreamFailure> {
         self.calls += 1;

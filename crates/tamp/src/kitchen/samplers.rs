@@ -1,0 +1,406 @@
+//! The kitchen's samplers: each stream of `scenes/kitchen/stream.pddl` mapped onto crates/motion.
+
+use std::hash::{Hash, Hasher};
+
+use motion::{BaseConf, Env, ManipOptions, PlaceKind, Placement, SampleFailure};
+use rand_chacha::ChaCha8Rng;
+use world::{Pose, Scene, WorldState};
+
+use super::KValue;
+use crate::samplers::{Input, Samplers, StreamFailure, TestOutcome};
+
+/// The samplers over one scene.
+pub struct KitchenSamplers<'s> {
+    scene: &'s Scene,
+    opts: ManipOptions,
+    env: Option<Env<'s>>,
+}
+
+impl<'s> KitchenSamplers<'s> {
+    /// Samplers for `scene` with the manipulation planners' settings.
+    pub fn new(scene: &'s Scene, opts: ManipOptions) -> Self {
+        KitchenSamplers {
+            scene,
+            opts,
+            env: None,
+        }
+    }
+
+    /// The collision world, synchronised with `state` (the planners move its state around, so
+    /// it is set before every call).
+    fn env(&mut self, state: &WorldState) -> Result<&mut Env<'s>, StreamFailure> {
+        match &mut self.env {
+            Some(env) => env.set_state(state),
+            None => {
+                let env = Env::new(self.scene, state).map_err(|e| StreamFailure {
+                    reason: e.to_string(),
+                    exhausted: true,
+                    ..Default::default()
+                })?;
+                self.env = Some(env);
+            }
+        }
+        self.env
+            .as_mut()
+            .ok_or_else(|| StreamFailure::new("no collision world"))
+    }
+
+    /// Only movable and articulated planning objects count as O_c.
+    fn failure(&self, what: &str, e: &SampleFailure) -> StreamFailure {
+        let mut f = StreamFailure::new(format!("{what}: {e}"));
+        for (name, n) in &e.collided().0 {
+            let counts = self
+                .scene
+                .objects
+                .iter()
+                .any(|o| &o.name == name && (o.roles.movable || o.joint.is_some()));
+            if counts {
+                f.collided.insert(name.clone(), *n);
+            }
+        }
+        f.exhausted = matches!(
+            e,
+            SampleFailure::NotApplicable(_) | SampleFailure::Invalid(_)
+        );
+        f
+    }
+
+    fn arm(&self, name: &str) -> Result<usize, StreamFailure> {
+        self.scene
+            .robot
+            .arms
+            .iter()
+            .position(|a| a.name == name)
+            .ok_or_else(|| exhausted(format!("`{name}` is not an arm of the robot")))
+    }
+
+    /// Where a pose value puts its object now: placements relative to a movable target follow it.
+    fn world_pose(&self, state: &WorldState, p: &Placement) -> Pose {
+        match (&p.target_from_object, self.scene.object(&p.target)) {
+            (Some(rel), Ok(t)) => state.poses[t.body] * rel,
+            _ => p.world_from_object,
+        }
+    }
+}
+
+fn exhausted(reason: impl Into<String>) -> StreamFailure {
+    StreamFailure {
+        reason: reason.into(),
+        exhausted: true,
+        ..Default::default()
+    }
+}
+
+fn obj<'a>(i: &[Input<'a, KValue>], k: usize) -> Result<&'a str, StreamFailure> {
+    i.get(k)
+        .and_then(|x| x.object())
+        .ok_or_else(|| exhausted(format!("argument {} must be an object", k + 1)))
+}
+
+fn val<'a>(i: &[Input<'a, KValue>], k: usize) -> Result<&'a KValue, StreamFailure> {
+    i.get(k)
+        .and_then(|x| x.value())
+        .ok_or_else(|| exhausted(format!("argument {} must be a value", k + 1)))
+}
+
+fn pose<'a>(i: &[Input<'a, KValue>], k: usize) -> Result<&'a Placement, StreamFailure> {
+    match val(i, k)? {
+        KValue::Pose(p) => Ok(p),
+        other => Err(exhausted(format!(
+            "argument {} is {}, not a pose",
+            k + 1,
+            other.kind()
+        ))),
+    }
+}
+
+fn grasp<'a>(i: &[Input<'a, KValue>], k: usize) -> Result<&'a motion::Grasp, StreamFailure> {
+    match val(i, k)? {
+        KValue::Grasp(g) => Ok(g),
+        other => Err(exhausted(format!(
+            "argument {} is {}, not a grasp",
+            k + 1,
+            other.kind()
+        ))),
+    }
+}
+
+fn base<'a>(i: &[Input<'a, KValue>], k: usize) -> Result<&'a BaseConf, StreamFailure> {
+    match val(i, k)? {
+        KValue::Base(b) => Ok(b),
+        other => Err(exhausted(format!(
+            "argument {} is {}, not a base configuration",
+            k + 1,
+            other.kind()
+        ))),
+    }
+}
+
+fn position(i: &[Input<'_, KValue>], k: usize) -> Result<f64, StreamFailure> {
+    match val(i, k)? {
+        KValue::Position(x) => Ok(*x),
+        other => Err(exhausted(format!(
+            "argument {} is {}, not a joint position",
+            k + 1,
+            other.kind()
+        ))),
+    }
+}
+
+fn hash_f64<H: Hasher>(h: &mut H, x: f64) {
+    // Quantised to 0.1 mm / 0.1 mrad so states that differ by rounding share samples.
+    ((x * 1e4).round() as i64).hash(h);
+}
+
+impl Samplers for KitchenSamplers<'_> {
+    type Value = KValue;
+    type State = WorldState;
+
+    fn digest(&self, s: &WorldState) -> u64 {
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        for p in &s.poses {
+            for x in p.translation.vector.iter().chain(p.rotation.coords.iter()) {
+                hash_f64(&mut h, *x);
+            }
+        }
+        for x in s.joints.iter().chain(&s.robot) {
+            hash_f64(&mut h, *x);
+        }
+        for held in &s.held {
+            match held {
+                Some(hd) => {
+                    hd.body.hash(&mut h);
+                    for x in hd.hand_from_object.translation.vector.iter() {
+                        hash_f64(&mut h, *x);
+                    }
+                }
+                None => usize::MAX.hash(&mut h),
+            }
+        }
+        h.finish()
+    }
+
+    fn sample(
+        &mut self,
+        stream: &str,
+        i: &[Input<'_, KValue>],
+        state: &WorldState,
+        attempt: u32,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<Vec<KValue>, StreamFailure> {
+        let scene = self.scene;
+        match stream {
+            "sample-grasp" => {
+                let o = obj(i, 0)?;
+                let all = motion::grasps(scene, o).map_err(|e| self.failure("grasps", &e))?;
+                all.get(attempt as usize)
+                    .cloned()
+                    .map(|g| vec![KValue::Grasp(g)])
+                    .ok_or_else(|| {
+                        exhausted(format!("no more grasps of {o} ({} in all)", all.len()))
+                    })
+            }
+            "sample-handle-grasp" => {
+                let j = obj(i, 0)?;
+                let all = motion::handle_grasps(scene, j)
+                    .map_err(|e| self.failure("handle grasps", &e))?;
+                all.get(attempt as usize)
+                    .cloned()
+                    .map(|g| vec![KValue::Grasp(g)])
+                    .ok_or_else(|| exhausted(format!("no more handle grasps of {j}")))
+            }
+            "sample-pose-on" | "sample-pose-in" => {
+                let (o, r) = (obj(i, 0)?, obj(i, 1)?);
+                let kind = if stream == "sample-pose-on" {
+                    PlaceKind::On
+                } else {
+                    PlaceKind::In
+                };
+                motion::sample_placement(scene, state, o, r, kind, rng)
+                    .map(|p| vec![KValue::Pose(p)])
+                    .map_err(|e| {
+                        self.failure(
+                            &format!(
+                                "placing {o} {} {r}",
+                                if kind == PlaceKind::On { "on" } else { "in" }
+                            ),
+                            &e,
+                        )
+                    })
+            }
+            "sample-pose-sprinkle" => {
+                let (o, r) = (obj(i, 0)?, obj(i, 1)?);
+                motion::sample_sprinkle_pose(scene, state, o, r, rng)
+                    .map(|p| {
+                        vec![KValue::Pose(Placement {
+                            object: o.to_string(),
+                            target: r.to_string(),
+                            kind: PlaceKind::On,
+                            world_from_object: p,
+                            target_from_object: None,
+                        })]
+                    })
+                    .map_err(|e| self.failure(&format!("sprinkling {o} over {r}"), &e))
+            }
+            "inverse-reachability" => {
+                let arm = self.arm(obj(i, 0)?)?;
+                let o = obj(i, 1)?;
+                let w = self.world_pose(state, pose(i, 2)?);
+                let g = grasp(i, 3)?;
+                let body = scene.object(o).map(|x| x.body).ok();
+                let (pre, at) = (g.world_from_pregrasp(&w), g.world_from_tool(&w));
+                let env = self.env(state)?;
+                let r = motion::sample_base_for(env, arm, &pre, &at, body, rng);
+                r.map(|r| vec![KValue::Base(r.base)])
+                    .map_err(|e| self.failure(&format!("standing to reach {o}"), &e))
+            }
+            "inverse-kinematics" => {
+                let arm = self.arm(obj(i, 0)?)?;
+                let o = obj(i, 1)?;
+                let w = self.world_pose(state, pose(i, 2)?);
+                let g = grasp(i, 3)?.clone();
+                let b = *base(i, 4)?;
+                let holding = scene.held_by(state, arm) == Some(o);
+                let opts = self.opts.clone();
+                let env = self.env(state)?;
+                let r = if holding {
+                    motion::place(env, arm, &w, &b, &opts, rng)
+                } else {
+                    motion::pick(env, arm, &g, &b, &opts, rng)
+                };
+                let what = if holding {
+                    format!("placing {o}")
+                } else {
+                    format!("picking {o}")
+                };
+                r.map(|m| vec![KValue::Manipulation(Box::new(m))])
+                    .map_err(|e| self.failure(&what, &e))
+            }
+            "plan-sprinkle" => {
+                let arm = self.arm(obj(i, 0)?)?;
+                let o = obj(i, 1)?;
+                let w = self.world_pose(state, pose(i, 3)?);
+                let b = *base(i, 5)?;
+                let opts = self.opts.clone();
+                let env = self.env(state)?;
+                motion::sprinkle(env, arm, &w, &b, &opts, rng)
+                    .map(|m| vec![KValue::Manipulation(Box::new(m))])
+                    .map_err(|e| self.failure(&format!("sprinkling {o}"), &e))
+            }
+            "plan-base-motion" => {
+                let to = *base(i, 1)?;
+                let rrt = self.opts.rrt.clone();
+                let env = self.env(state)?;
+                motion::plan_base(env, &to, &rrt, rng)
+                    .map(|t| vec![KValue::BaseMotion(Box::new(t))])
+                    .map_err(|e| self.failure("moving the base", &SampleFailure::Plan(e)))
+            }
+            "sample-joint-open" => {
+                let j = obj(i, 0)?;
+                let from = position(i, 1)?;
+                motion::joint_open_target(scene, j, from, rng)
+                    .map(|x| vec![KValue::Position(x)])
+                    .map_err(|e| self.failure(&format!("opening {j}"), &e))
+            }
+            "sample-joint-closed" => {
+                let j = obj(i, 0)?;
+                if attempt > 0 {
+                    return Err(exhausted(format!("{j} has one closed position")));
+                }
+                motion::joint_closed_target(scene, j)
+                    .map(|x| vec![KValue::Position(x)])
+                    .map_err(|e| self.failure(&format!("closing {j}"), &e))
+            }
+            "inverse-kinematics-pull" => {
+                let arm = self.arm(obj(i, 0)?)?;
+                let j = obj(i, 1)?;
+                let (from, to) = (position(i, 2)?, position(i, 3)?);
+                let g = grasp(i, 4)?.clone();
+                let env = self.env(state)?;
+                motion::plan_pull(env, arm, j, from, to, &g, rng)
+                    .map(|p| {
+                        vec![
+                            KValue::Base(p.base_start),
+                            KValue::Base(p.base_end),
+                            KValue::Pull(Box::new(p)),
+                        ]
+                    })
+                    .map_err(|e| self.failure(&format!("moving {j}"), &e))
+            }
+            other => Err(exhausted(format!("no sampler for stream `{other}`"))),
+        }
+    }
+
+    fn test(&mut self, stream: &str, i: &[Input<'_, KValue>], state: &WorldState) -> TestOutcome {
+        let fail = |who: &str| TestOutcome {
+            pass: false,
+            collided: vec![who.to_string()],
+        };
+        match stream {
+            "test-cfree-pose-pose" => {
+                let (Ok(o), Ok(p), Ok(o2), Ok(p2)) = (obj(i, 0), pose(i, 1), obj(i, 2), pose(i, 3))
+                else {
+                    return TestOutcome::default();
+                };
+                let (w, w2) = (self.world_pose(state, p), self.world_pose(state, p2));
+                match motion::test_pose_pose(self.scene, state, o, &w, o2, &w2) {
+                    Ok(true) => TestOutcome {
+                        pass: true,
+                        collided: vec![],
+                    },
+                    _ => fail(o2),
+                }
+            }
+            "test-cfree-traj-pose" => {
+                let (Ok(t), Ok(o2), Ok(p2)) = (val(i, 0), obj(i, 1), pose(i, 2)) else {
+                    return TestOutcome::default();
+                };
+                let Some(seq) = t.sequence() else {
+                    return TestOutcome::default();
+                };
+                let seq = seq.clone();
+                let w2 = self.world_pose(state, p2);
+                let Ok(env) = self.env(state) else {
+                    return TestOutcome::default();
+                };
+                match motion::test_traj_pose(env, &seq, o2, &w2) {
+                    Ok(()) => TestOutcome {
+                        pass: true,
+                        collided: vec![],
+                    },
+                    Err(_) => fail(o2),
+                }
+            }
+            _ => TestOutcome::default(),
+        }
+    }
+
+    fn apply(
+        &mut self,
+        action: &str,
+        args: &[Input<'_, KValue>],
+        state: &mut WorldState,
+    ) -> Result<(), String> {
+        // The trajectory is the last value argument of every kitchen action.
+        let traj = args
+            .iter()
+            .rev()
+            .find_map(|a| {
+                a.value()
+                    .filter(|v| v.sequence().is_some() || matches!(v, KValue::BaseMotion(_)))
+            })
+            .ok_or_else(|| format!("{action} has no trajectory argument"))?;
+        match traj {
+            KValue::BaseMotion(t) => t.apply(self.scene, state).map_err(|e| e.to_string()),
+            KValue::Manipulation(m) => {
+                *state = m.end.clone();
+                Ok(())
+            }
+            KValue::Pull(p) => {
+                *state = p.end.clone();
+                Ok(())
+            }
+            other => Err(format!("{action}: {} is not a trajectory", other.kind())),
+        }
+    }
+}
