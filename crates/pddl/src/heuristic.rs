@@ -61,6 +61,58 @@ struct Unary {
     op: u32,
 }
 
+/// Priority queue of propositions: buckets for small costs (last in, first out within a
+/// bucket, like Fast Downward's bucket queue, which decides ties between equally cheap
+/// supporters), a heap for large ones.
+#[derive(Debug, Clone, Default)]
+struct BucketQueue {
+    buckets: Vec<Vec<u32>>,
+    current: usize,
+    len: usize,
+    big: BinaryHeap<Reverse<(u32, u64, u32)>>,
+    seq: u64,
+}
+
+const MAX_BUCKET: u32 = 4096;
+
+impl BucketQueue {
+    fn clear(&mut self) {
+        for b in &mut self.buckets {
+            b.clear();
+        }
+        self.current = 0;
+        self.len = 0;
+        self.big.clear();
+    }
+
+    fn push(&mut self, cost: u32, prop: u32) {
+        if cost < MAX_BUCKET {
+            let c = cost as usize;
+            if self.buckets.len() <= c {
+                self.buckets.resize_with(c + 1, Vec::new);
+            }
+            self.buckets[c].push(prop);
+            self.current = self.current.min(c);
+            self.len += 1;
+        } else {
+            self.seq += 1;
+            self.big.push(Reverse((cost, u64::MAX - self.seq, prop)));
+        }
+    }
+
+    fn pop(&mut self) -> Option<(u32, u32)> {
+        if self.len > 0 {
+            while self.buckets[self.current].is_empty() {
+                self.current += 1;
+            }
+            self.len -= 1;
+            let p = self.buckets[self.current].pop()?;
+            return Some((self.current as u32, p));
+        }
+        self.big.pop().map(|Reverse((c, _, p))| (c, p))
+    }
+}
+
 /// A delete-relaxation heuristic for one ground task.
 #[derive(Debug, Clone)]
 pub struct Relaxed {
@@ -80,7 +132,7 @@ pub struct Relaxed {
     supporter: Vec<u32>,
     unsat: Vec<u32>,
     op_cost: Vec<u32>,
-    heap: BinaryHeap<Reverse<(u32, u32)>>,
+    heap: BucketQueue,
     marked: Vec<bool>,
     marked_ops: Vec<u32>,
     op_in_plan: Vec<bool>,
@@ -211,12 +263,17 @@ impl Relaxed {
             supporter: vec![NO_OP; num_props],
             unsat: vec![0; nu],
             op_cost: vec![0; nu],
-            heap: BinaryHeap::new(),
+            heap: BucketQueue::default(),
             marked: vec![false; num_props],
             marked_ops: Vec::new(),
             op_in_plan: vec![false; task.ops.len()],
             stack: Vec::new(),
         }
+    }
+
+    /// Operators of the relaxed plan found by the last h_FF evaluation.
+    pub fn relaxed_plan_ops(&self) -> &[u32] {
+        &self.marked_ops
     }
 
     /// The kind of estimate computed.
@@ -245,14 +302,14 @@ impl Relaxed {
         for a in 0..self.num_atoms {
             if test(state, a) {
                 self.cost[a as usize] = 0;
-                self.heap.push(Reverse((0, a)));
+                self.heap.push(0, a);
             }
         }
         for &a in &self.neg_atoms {
             if !test(state, a) {
                 let p = self.neg_prop[a as usize];
                 self.cost[p as usize] = 0;
-                self.heap.push(Reverse((0, p)));
+                self.heap.push(0, p);
             }
         }
         for (i, u) in self.unary.iter().enumerate() {
@@ -263,7 +320,7 @@ impl Relaxed {
                 if u.base < self.cost[e] {
                     self.cost[e] = u.base;
                     self.supporter[e] = i as u32;
-                    self.heap.push(Reverse((u.base, u.eff)));
+                    self.heap.push(u.base, u.eff);
                 }
             }
         }
@@ -279,9 +336,7 @@ impl Relaxed {
             goal_flag[g as usize] = self.cost[g as usize] != 0;
         }
         while goals_left > 0 {
-            let Some(Reverse((c, p))) = self.heap.pop() else {
-                break;
-            };
+            let Some((c, p)) = self.heap.pop() else { break };
             if c > self.cost[p as usize] {
                 continue;
             }
@@ -311,7 +366,7 @@ impl Relaxed {
                     if v < self.cost[eff] {
                         self.cost[eff] = v;
                         self.supporter[eff] = ui as u32;
-                        self.heap.push(Reverse((v, eff as u32)));
+                        self.heap.push(v, eff as u32);
                     }
                 }
             }
@@ -342,6 +397,9 @@ impl Relaxed {
     ) -> u32 {
         if let Some(p) = preferred.as_deref_mut() {
             p.clear();
+        }
+        for o in self.marked_ops.drain(..) {
+            self.op_in_plan[o as usize] = false;
         }
         self.stack.clear();
         self.stack.extend(self.goal.iter().copied());
@@ -376,9 +434,6 @@ impl Relaxed {
         }
         for p in marked_props {
             self.marked[p as usize] = false;
-        }
-        for o in self.marked_ops.drain(..) {
-            self.op_in_plan[o as usize] = false;
         }
         h
     }

@@ -117,7 +117,8 @@ pub fn read_all(file: &str, text: &str) -> Result<Vec<SExpr>, ParseError> {
                 sym.extend(c.to_lowercase());
                 let mut width = 1u32;
                 while let Some(&d) = chars.peek() {
-                    if d.is_whitespace() || d == '(' || d == ')' || d == ';' {
+                    // As in Fast Downward's reader, `?` always starts a new token: `(p?x)`.
+                    if d.is_whitespace() || d == '(' || d == ')' || d == ';' || d == '?' {
                         break;
                     }
                     sym.extend(d.to_lowercase());

@@ -1,0 +1,78 @@
+//! Plans one PDDL problem and prints the time spent in each phase:
+//! `cargo run --release -p pddl --example plan -- DOMAIN PROBLEM [K]`.
+
+use std::path::Path;
+use std::time::Instant;
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    if args.len() < 3 {
+        eprintln!("usage: plan DOMAIN PROBLEM [K]");
+        std::process::exit(2);
+    }
+    let t0 = Instant::now();
+    let task = match pddl::Task::from_files(Path::new(&args[1]), Path::new(&args[2])) {
+        Ok(t) => t,
+        Err(e) => {
+            eprintln!("{e}");
+            std::process::exit(2);
+        }
+    };
+    let t1 = Instant::now();
+    let g = match task.ground() {
+        Ok(g) => g,
+        Err(e) => {
+            eprintln!("{e}");
+            std::process::exit(2);
+        }
+    };
+    let t2 = Instant::now();
+    println!(
+        "parse {:.3}s ground {:.3}s: {} atoms ({} fluent), {} ops, {} axioms",
+        (t1 - t0).as_secs_f64(),
+        (t2 - t1).as_secs_f64(),
+        g.atoms.len(),
+        g.num_fluents,
+        g.ops.len(),
+        g.axioms.len()
+    );
+    for kind in [
+        pddl::HeuristicKind::Max,
+        pddl::HeuristicKind::Add,
+        pddl::HeuristicKind::Ff,
+    ] {
+        let mut h = pddl::heuristic::Relaxed::new(&g, kind, pddl::CostType::One);
+        let mut pref = Vec::new();
+        let v = h.eval(&g, &g.init, Some(&mut pref));
+        println!("h{kind:?}(init) = {v}, {} preferred", pref.len());
+    }
+    match args.get(3).and_then(|k| k.parse::<usize>().ok()) {
+        Some(k) => {
+            let r = pddl::top_k(
+                &g,
+                &pddl::TopKOptions {
+                    k,
+                    ..Default::default()
+                },
+            );
+            let costs: Vec<u64> = r.plans.iter().map(|p| p.cost).collect();
+            println!("top-{k}: costs {costs:?}, {:?}", r.stats);
+        }
+        None => {
+            let mut opts = pddl::SearchOptions::default();
+            let cfg = std::env::var("PDDL_CFG").unwrap_or_default();
+            opts.lazy = !cfg.contains("eager");
+            opts.preferred = !cfg.contains("nopref");
+            let r = pddl::search(&g, &opts);
+            match &r.outcome {
+                pddl::Outcome::Plan(p) => println!(
+                    "plan: {} steps, cost {}, {:?}",
+                    p.ops.len(),
+                    p.cost,
+                    r.stats
+                ),
+                o => println!("{o:?} {:?}", r.stats),
+            }
+        }
+    }
+}
