@@ -27,12 +27,14 @@ pub use ground::{GroundAtom, GroundTask, Op};
 pub use parse::{parse_domain, parse_problem, parse_stream_file};
 pub use task::{Task, parse_formula, read_file};
 pub mod heuristic;
+pub mod reach;
 pub mod search;
 pub mod successor;
 pub mod topk;
 pub mod validate;
 
 pub use heuristic::{CostType, HeuristicKind};
+pub use reach::{ContinuousSpec, Reachability, check_reachable, discrete_domain};
 pub use search::{Outcome, Plan, SearchOptions, SearchResult, Stats, Strategy, search};
 pub use topk::{TopKOptions, TopKResult, top_k};
 pub use validate::{PlanStep, Validation, parse_plan, validate};

@@ -290,7 +290,17 @@ impl<'t> World<'t> {
         let Some(v) = vs.get(i) else {
             return self.holds(body, env);
         };
-        for o in self.of_types(&v.types) {
+        let values = match exists
+            .then(|| self.candidates(&v.name, body, env))
+            .flatten()
+        {
+            Some(c) => c
+                .into_iter()
+                .filter(|o| self.has_type(o, &v.types))
+                .collect(),
+            None => self.of_types(&v.types),
+        };
+        for o in values {
             env.push((v.name.clone(), o));
             let r = self.quantify(vs, i + 1, body, env, exists);
             env.pop();
@@ -299,6 +309,59 @@ impl<'t> World<'t> {
             }
         }
         !exists
+    }
+
+    /// Values `v` can take for `f` to hold, read off a positive atom of `f`'s conjunctive
+    /// part that mentions `v` (matched against the current facts); `None` when there is none.
+    fn candidates(&self, v: &str, f: &Formula, env: &[(String, String)]) -> Option<Vec<String>> {
+        match f {
+            Formula::And(xs) => xs.iter().find_map(|x| self.candidates(v, x, env)),
+            Formula::Exists(vs, b) if !vs.iter().any(|q| q.name == v) => self.candidates(v, b, env),
+            Formula::Atom(a) if a.args.iter().any(|t| matches!(t, Term::Var(x) if x == v)) => {
+                let source = if self.derived_preds.contains(&a.pred) {
+                    &self.derived
+                } else {
+                    &self.facts
+                };
+                let bound = |t: &Term| match t {
+                    Term::Const(c) => Some(c.clone()),
+                    Term::Var(x) => env
+                        .iter()
+                        .rev()
+                        .find(|(n, _)| n == x)
+                        .map(|(_, o)| o.clone()),
+                };
+                let pattern: Vec<Option<String>> = a
+                    .args
+                    .iter()
+                    .map(|t| {
+                        if matches!(t, Term::Var(x) if x == v) {
+                            None
+                        } else {
+                            bound(t)
+                        }
+                    })
+                    .collect();
+                let pos = a
+                    .args
+                    .iter()
+                    .position(|t| matches!(t, Term::Var(x) if x == v))?;
+                let mut out: Vec<String> = source
+                    .iter()
+                    .filter(|(p, args)| *p == a.pred && args.len() == pattern.len())
+                    .filter(|(_, args)| {
+                        args.iter()
+                            .zip(&pattern)
+                            .all(|(x, want)| want.as_ref().is_none_or(|w| w == x))
+                    })
+                    .map(|(_, args)| args[pos].clone())
+                    .collect();
+                out.sort();
+                out.dedup();
+                Some(out)
+            }
+            _ => None,
+        }
     }
 
     /// The first false conjunct of `f` under `env`, instantiated, or `None` if `f` holds.
@@ -421,24 +484,8 @@ impl<'t> World<'t> {
                             _ => p.types.clone(),
                         })
                         .collect();
-                    let domains: Vec<Vec<String>> =
-                        types.iter().map(|t| self.of_types(t)).collect();
-                    let mut tuple = Vec::new();
-                    self.enumerate(&domains, &mut tuple, &mut |w, t| {
-                        let key = (ax.pred.clone(), t.to_vec());
-                        if w.derived.contains(&key) {
-                            return;
-                        }
-                        let mut env: Vec<(String, String)> = ax
-                            .params
-                            .iter()
-                            .map(|p| p.name.clone())
-                            .zip(t.iter().cloned())
-                            .collect();
-                        if w.holds(&ax.body, &mut env) {
-                            new.push(key);
-                        }
-                    });
+                    let mut env: Vec<(String, String)> = Vec::new();
+                    self.heads(ax, &types, &mut env, &mut new);
                 }
                 if new.is_empty() {
                     break;
@@ -448,20 +495,37 @@ impl<'t> World<'t> {
         }
     }
 
-    fn enumerate(
+    /// Adds every new head instance of `ax` whose body holds, binding the head variables one
+    /// by one (restricted to values some positive body atom allows).
+    fn heads(
         &self,
-        domains: &[Vec<String>],
-        tuple: &mut Vec<String>,
-        f: &mut dyn FnMut(&Self, &[String]),
+        ax: &crate::ast::Axiom,
+        types: &[Vec<String>],
+        env: &mut Vec<(String, String)>,
+        new: &mut Vec<Fact>,
     ) {
-        if tuple.len() == domains.len() {
-            f(self, tuple);
+        let i = env.len();
+        let Some(p) = ax.params.get(i) else {
+            let key = (
+                ax.pred.clone(),
+                env.iter().map(|(_, o)| o.clone()).collect(),
+            );
+            if !self.derived.contains(&key) && self.holds(&ax.body, env) {
+                new.push(key);
+            }
             return;
-        }
-        for o in &domains[tuple.len()] {
-            tuple.push(o.clone());
-            self.enumerate(domains, tuple, f);
-            tuple.pop();
+        };
+        let values = match self.candidates(&p.name, &ax.body, env) {
+            Some(c) => c
+                .into_iter()
+                .filter(|o| self.has_type(o, &types[i]))
+                .collect(),
+            None => self.of_types(&types[i]),
+        };
+        for o in values {
+            env.push((p.name.clone(), o));
+            self.heads(ax, types, env, new);
+            env.pop();
         }
     }
 }
