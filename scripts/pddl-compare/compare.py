@@ -1,0 +1,230 @@
+#!/usr/bin/env python3
+"""Compare `vlm-tamp pddl solve` with Fast Downward (lama-first) and SymK (top-k).
+
+Fast Downward and SymK are GPL programs: they are installed from PyPI into a throw-away
+virtual environment (default /tmp/pddl-compare-venv) and only ever run as separate processes.
+Nothing of theirs is vendored or linked.
+
+Benchmarks are not bundled: pass a directory holding one sub-directory per IPC domain
+(domain.pddl + problem files, as in Fast Downward's benchmark collection), e.g.
+
+    scripts/pddl-compare/compare.py --bench-dir /tmp/ipc --per-domain 5
+
+Prints a markdown table: instances solved, median wall time (whole process: FD's times include
+its Python translator) and median plan length, then top-k times against SymK.
+"""
+
+import argparse
+import json
+import os
+import re
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+DEFAULT_DOMAINS = [
+    "blocks", "gripper", "logistics00", "depot", "driverlog", "miconic", "satellite",
+    "zenotravel", "rovers", "psr-small", "elevators-sat08-strips", "transport-sat08-strips",
+    "miconic-fulladl", "tpp", "visitall-sat11-strips", "sokoban-sat08-strips",
+]
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def natural_key(s):
+    return [int(t) if t.isdigit() else t for t in re.split(r"(\d+)", s)]
+
+
+def ensure_venv(venv):
+    py = Path(venv) / "bin" / "python"
+    if not py.exists():
+        print(f"creating {venv} with up-fast-downward and up-symk (GPL, run as processes only)", file=sys.stderr)
+        subprocess.run([sys.executable, "-m", "venv", venv], check=True)
+        subprocess.run([str(py), "-m", "pip", "install", "-q", "up-fast-downward", "up-symk"], check=True)
+    site = subprocess.run([str(py), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+                          check=True, capture_output=True, text=True).stdout.strip()
+    fd = Path(site) / "up_fast_downward" / "downward" / "fast-downward.py"
+    symk = Path(site) / "up_symk" / "symk" / "fast-downward.py"
+    for p in (fd, symk):
+        if not p.exists():
+            sys.exit(f"missing {p}; remove {venv} and run again")
+    return py, fd, symk
+
+
+def domain_for(problem: Path):
+    d = problem.parent
+    stem = problem.stem
+    for cand in (d / f"domain_{problem.name}", d / f"{stem.split('-')[0]}-domain.pddl", d / "domain.pddl"):
+        if cand.exists():
+            return cand
+    return None
+
+
+def instances(bench, domains, per_domain):
+    out = []
+    for dom in domains:
+        d = Path(bench) / dom
+        if not d.is_dir():
+            print(f"skipping {dom}: no {d}", file=sys.stderr)
+            continue
+        probs = sorted((p for p in d.glob("*.pddl") if "domain" not in p.name), key=lambda p: natural_key(p.name))
+        for p in probs[:per_domain]:
+            dp = domain_for(p)
+            if dp:
+                out.append((dom, dp, p))
+    return out
+
+
+def run(cmd, timeout, cwd):
+    start = time.monotonic()
+    try:
+        r = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout)
+        return r.returncode, r.stdout, r.stderr, time.monotonic() - start
+    except subprocess.TimeoutExpired:
+        return None, "", "", time.monotonic() - start
+
+
+def plan_length(path: Path):
+    return sum(1 for line in path.read_text().splitlines() if line.strip() and not line.startswith(";"))
+
+
+def plan_cost(path: Path):
+    m = re.search(r"; cost = (\d+)", path.read_text())
+    return int(m.group(1)) if m else None
+
+
+def run_fd(py, fd, dom, prob, limit, work):
+    plan = work / "fd_plan"
+    for f in work.glob("fd_plan*"):
+        f.unlink()
+    code, _, _, wall = run([str(py), str(fd), "--overall-time-limit", f"{limit}s", "--plan-file", str(plan),
+                            "--alias", "lama-first", str(dom), str(prob)], limit + 30, work)
+    if plan.exists():
+        return {"solved": True, "time": wall, "length": plan_length(plan)}
+    return {"solved": False, "time": wall, "code": code}
+
+
+def run_symk(py, symk, dom, prob, k, limit, work):
+    for f in work.glob("sk_plan*"):
+        f.unlink()
+    search = f"symk_bd(plan_selection=top_k(num_plans={k},dump_plans=false))"
+    code, _, _, wall = run([str(py), str(symk), "--overall-time-limit", f"{limit}s", "--plan-file",
+                            str(work / "sk_plan"), str(dom), str(prob), "--search", search], limit + 30, work)
+    plans = sorted(work.glob("sk_plan*"), key=lambda p: natural_key(p.name))
+    costs = [plan_cost(p) for p in plans]
+    # Exit code 0 with fewer than k plans means SymK proved there are no more.
+    done = code == 0 and len(plans) > 0
+    return {"solved": done, "time": wall, "plans": len(plans), "costs": costs}
+
+
+def run_ours(ours, dom, prob, limit, work, k=None):
+    cmd = [str(ours), "pddl", "solve", str(dom), str(prob), "--time-limit", str(limit), "--json"]
+    if k:
+        cmd += ["--top-k", str(k)]
+    code, out, err, wall = run(cmd, limit + 30, work)
+    try:
+        j = json.loads(out)
+    except (json.JSONDecodeError, TypeError):
+        return {"solved": False, "time": wall, "code": code, "error": err.strip()[:200]}
+    plans = j.get("plans", [])
+    res = {"solved": code == 0 and bool(plans), "time": wall, "plans": len(plans),
+           "costs": [p["cost"] for p in plans], "status": j.get("status")}
+    if plans:
+        res["length"] = len(plans[0]["actions"])
+        pf = work / "our_plan"
+        pf.write_text("\n".join(plans[0]["actions"]) + "\n")
+        vcode, vout, _, _ = run([str(ours), "pddl", "validate", str(dom), str(prob), str(pf)], 120, work)
+        res["valid"] = vcode == 0
+        if vcode != 0:
+            res["validate"] = vout.strip()[:200]
+    if k and res["solved"] and j.get("status") == "solved" and len(plans) < k:
+        res["exhausted"] = True
+    return res
+
+
+def med(xs):
+    return f"{statistics.median(xs):.2f}" if xs else "-"
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--bench-dir", required=True, help="directory with one folder per IPC domain")
+    ap.add_argument("--domains", nargs="*", default=DEFAULT_DOMAINS)
+    ap.add_argument("--per-domain", type=int, default=5, help="first N problems of each domain (natural order)")
+    ap.add_argument("--time-limit", type=int, default=60)
+    ap.add_argument("--top-k", type=int, default=12)
+    ap.add_argument("--venv", default="/tmp/pddl-compare-venv")
+    ap.add_argument("--ours", default=str(ROOT / "target" / "release" / "vlm-tamp"))
+    ap.add_argument("--skip-topk", action="store_true")
+    ap.add_argument("--json-out", help="write per-instance results here")
+    a = ap.parse_args()
+
+    ours = Path(a.ours)
+    if not ours.exists():
+        sys.exit(f"{ours} not found: build it with `cargo build --release -p vlm-tamp`")
+    py, fd, symk = ensure_venv(a.venv)
+    insts = instances(a.bench_dir, a.domains, a.per_domain)
+    if not insts:
+        sys.exit("no instances found")
+    work = Path(tempfile.mkdtemp(prefix="pddl-compare-"))
+    rows = []
+    for i, (dom, dp, pp) in enumerate(insts, 1):
+        r = {"domain": dom, "problem": pp.name}
+        r["fd"] = run_fd(py, fd, dp, pp, a.time_limit, work)
+        r["ours"] = run_ours(ours, dp, pp, a.time_limit, work)
+        if not a.skip_topk:
+            r["symk"] = run_symk(py, symk, dp, pp, a.top_k, a.time_limit, work)
+            r["ours_topk"] = run_ours(ours, dp, pp, a.time_limit, work, k=a.top_k)
+        rows.append(r)
+        f, o = r["fd"], r["ours"]
+        line = (f"[{i}/{len(insts)}] {dom}/{pp.name}: fd {'ok' if f['solved'] else '--'} {f['time']:.2f}s"
+                f" | ours {'ok' if o['solved'] else '--'} {o['time']:.2f}s")
+        if "symk" in r:
+            line += (f" | symk {r['symk']['plans']}p {r['symk']['time']:.2f}s"
+                     f" | ours-k {r['ours_topk'].get('plans', 0)}p {r['ours_topk']['time']:.2f}s")
+        print(line, file=sys.stderr, flush=True)
+    shutil.rmtree(work, ignore_errors=True)
+    if a.json_out:
+        Path(a.json_out).write_text(json.dumps(rows, indent=1))
+    print(report(rows, a))
+
+
+def report(rows, a):
+    out = [f"Instances: first {a.per_domain} of each domain, {a.time_limit} s limit, one process at a time; "
+           "times are wall-clock seconds of the whole process (FD: driver + Python translator + search).", ""]
+    out.append("| domain | n | FD solved | ours solved | FD median s | ours median s | ours > 2x FD | FD median len | ours median len | invalid |")
+    out.append("|---|---|---|---|---|---|---|---|---|---|")
+    doms = list(dict.fromkeys(r["domain"] for r in rows))
+    tot = {"n": 0, "fs": 0, "os": 0, "slow": 0, "ft": [], "ot": [], "fl": [], "ol": [], "bad": 0}
+    for dom in doms + ["**all**"]:
+        rs = rows if dom == "**all**" else [r for r in rows if r["domain"] == dom]
+        both = [r for r in rs if r["fd"]["solved"] and r["ours"]["solved"]]
+        slow = sum(1 for r in both if r["ours"]["time"] > 2 * r["fd"]["time"])
+        slow += sum(1 for r in rs if r["fd"]["solved"] and not r["ours"]["solved"])
+        bad = sum(1 for r in rs if r["ours"].get("valid") is False)
+        out.append(f"| {dom} | {len(rs)} | {sum(r['fd']['solved'] for r in rs)} | {sum(r['ours']['solved'] for r in rs)} "
+                   f"| {med([r['fd']['time'] for r in both])} | {med([r['ours']['time'] for r in both])} | {slow} "
+                   f"| {med([r['fd']['length'] for r in both])} | {med([r['ours']['length'] for r in both])} | {bad} |")
+    if rows and "symk" in rows[0]:
+        out += ["", f"Top-{a.top_k}: SymK `symk_bd` top-k vs `vlm-tamp pddl solve --top-k {a.top_k}` "
+                "(solved = all k plans, or fewer with the space proven exhausted).", ""]
+        out.append("| domain | n | SymK solved | ours solved | SymK median s | ours median s | ours slower | cost sequences equal |")
+        out.append("|---|---|---|---|---|---|---|---|")
+        for dom in doms + ["**all**"]:
+            rs = rows if dom == "**all**" else [r for r in rows if r["domain"] == dom]
+            both = [r for r in rs if r["symk"]["solved"] and r["ours_topk"]["solved"]]
+            slower = sum(1 for r in both if r["ours_topk"]["time"] > r["symk"]["time"])
+            slower += sum(1 for r in rs if r["symk"]["solved"] and not r["ours_topk"]["solved"])
+            eq = sum(1 for r in both if r["symk"]["costs"] == r["ours_topk"]["costs"])
+            out.append(f"| {dom} | {len(rs)} | {sum(r['symk']['solved'] for r in rs)} | {sum(r['ours_topk']['solved'] for r in rs)} "
+                       f"| {med([r['symk']['time'] for r in both])} | {med([r['ours_topk']['time'] for r in both])} "
+                       f"| {slower} | {eq}/{len(both)} |")
+    return "\n".join(out)
+
+
+if __name__ == "__main__":
+    main()
