@@ -1,5 +1,6 @@
 //! `vlm-tamp pddl solve|validate`: the task planner on its own, for PDDL files.
 
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
@@ -94,6 +95,14 @@ impl Config {
 
 /// Runs a PDDL sub-command.
 pub fn run(cmd: PddlCommand) -> anyhow::Result<ExitCode> {
+    let stdout = std::io::stdout();
+    let code = execute(cmd, &mut stdout.lock())?;
+    Ok(ExitCode::from(code))
+}
+
+/// Runs a sub-command, writing its report to `out`; returns the exit code (errors are bad
+/// input, exit code 2, reported by the caller).
+fn execute(cmd: PddlCommand, out: &mut dyn Write) -> anyhow::Result<u8> {
     match cmd {
         PddlCommand::Solve {
             domain,
@@ -160,17 +169,17 @@ pub fn run(cmd: PddlCommand) -> anyhow::Result<ExitCode> {
                     EXIT_NO_PLAN => "unsolvable",
                     _ => "timeout",
                 };
-                let out = serde_json::json!({"plans": plans, "expanded": expanded, "wall_s": wall_s, "status": status_name});
-                println!("{out}");
+                let json = serde_json::json!({"plans": plans, "expanded": expanded, "wall_s": wall_s, "status": status_name});
+                writeln!(out, "{json}")?;
             } else {
                 for (i, p) in plans.iter().enumerate() {
                     if i > 0 {
-                        println!();
+                        writeln!(out)?;
                     }
                     for s in p.steps(&ground) {
-                        println!("{s}");
+                        writeln!(out, "{s}")?;
                     }
-                    println!("; cost = {}", p.cost);
+                    writeln!(out, "; cost = {}", p.cost)?;
                 }
                 match status {
                     EXIT_NO_PLAN => eprintln!("no plan: the search proved the goal unreachable"),
@@ -180,7 +189,7 @@ pub fn run(cmd: PddlCommand) -> anyhow::Result<ExitCode> {
                     _ => {}
                 }
             }
-            Ok(ExitCode::from(status))
+            Ok(status)
         }
         PddlCommand::Validate {
             domain,
@@ -193,25 +202,239 @@ pub fn run(cmd: PddlCommand) -> anyhow::Result<ExitCode> {
             let steps = pddl::parse_plan(&plan.display().to_string(), &text)?;
             match pddl::validate(&task, &steps)? {
                 Validation::Valid { cost } => {
-                    println!("plan valid: {} step(s), cost {cost}", steps.len());
-                    Ok(ExitCode::SUCCESS)
+                    writeln!(out, "plan valid: {} step(s), cost {cost}", steps.len())?;
+                    Ok(0)
                 }
                 Validation::StepFailed {
                     step,
                     action,
                     reason,
                 } => {
-                    println!("plan invalid: step {step} {action}: {reason}");
-                    Ok(ExitCode::from(EXIT_NO_PLAN))
+                    writeln!(out, "plan invalid: step {step} {action}: {reason}")?;
+                    Ok(EXIT_NO_PLAN)
                 }
                 Validation::GoalNotReached { unmet } => {
-                    println!(
+                    writeln!(
+                        out,
                         "plan invalid: goal not reached; false at the end: {}",
                         unmet.join(" ")
-                    );
-                    Ok(ExitCode::from(EXIT_NO_PLAN))
+                    )?;
+                    Ok(EXIT_NO_PLAN)
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn domains() -> PathBuf {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("crates/pddl/tests/domains")
+    }
+
+    fn tmp(name: &str, text: &str) -> PathBuf {
+        let p = std::env::temp_dir().join(format!("vlm-tamp-cli-{}-{name}", std::process::id()));
+        if let Err(e) = std::fs::write(&p, text) {
+            panic!("write {}: {e}", p.display());
+        }
+        p
+    }
+
+    fn solve(
+        d: PathBuf,
+        p: PathBuf,
+        top_k: Option<usize>,
+        optimal: bool,
+        time_limit: Option<f64>,
+        json: bool,
+    ) -> (anyhow::Result<u8>, String) {
+        let cmd = PddlCommand::Solve {
+            domain: d,
+            problem: p,
+            top_k,
+            forbid_superset: false,
+            optimal,
+            search: Config::LazyGreedy,
+            time_limit,
+            json,
+        };
+        let mut buf = Vec::new();
+        let r = execute(cmd, &mut buf);
+        (r, String::from_utf8_lossy(&buf).into_owned())
+    }
+
+    fn validate(d: PathBuf, p: PathBuf, plan: PathBuf) -> (anyhow::Result<u8>, String) {
+        let mut buf = Vec::new();
+        let r = execute(
+            PddlCommand::Validate {
+                domain: d,
+                problem: p,
+                plan,
+            },
+            &mut buf,
+        );
+        (r, String::from_utf8_lossy(&buf).into_owned())
+    }
+
+    #[test]
+    fn solve_prints_ipc_lines_then_cost_and_the_plan_validates() {
+        let (d, p) = (
+            domains().join("blocksworld/domain.pddl"),
+            domains().join("blocksworld/p01.pddl"),
+        );
+        let (code, out) = solve(d.clone(), p.clone(), None, true, None, false);
+        assert_eq!(code.ok(), Some(0));
+        let lines: Vec<&str> = out.lines().collect();
+        assert_eq!(lines.len(), 7, "{out}");
+        assert!(
+            lines[..6]
+                .iter()
+                .all(|l| l.starts_with('(') && l.ends_with(')'))
+        );
+        assert_eq!(lines[6], "; cost = 6");
+        let (code, report) = validate(d, p, tmp("plan.txt", &out));
+        assert_eq!(code.ok(), Some(0), "{report}");
+    }
+
+    #[test]
+    fn json_top_k_lists_plans_expansions_and_time() {
+        let d = domains().join("roads-costs");
+        let (code, out) = solve(
+            d.join("domain.pddl"),
+            d.join("p01.pddl"),
+            Some(3),
+            false,
+            None,
+            true,
+        );
+        assert_eq!(code.ok(), Some(0));
+        let j: serde_json::Value = serde_json::from_str(&out).unwrap_or_default();
+        let costs: Vec<u64> = j["plans"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .filter_map(|p| p["cost"].as_u64())
+            .collect();
+        assert_eq!(costs, vec![6, 10, 10]);
+        assert!(j["expanded"].as_u64().is_some() && j["wall_s"].as_f64().is_some());
+        assert_eq!(j["plans"][0]["actions"][0], "(drive a b)");
+    }
+
+    #[test]
+    fn proven_unsolvable_is_exit_1() {
+        let d = domains().join("roads-costs/domain.pddl");
+        let p = tmp(
+            "unsolvable.pddl",
+            "(define (problem u) (:domain roads) (:objects a b - city) (:init (at a) (road b a)) (:goal (at b)))",
+        );
+        assert_eq!(
+            solve(d.clone(), p.clone(), None, false, None, false).0.ok(),
+            Some(EXIT_NO_PLAN)
+        );
+        assert_eq!(
+            solve(d.clone(), p.clone(), None, true, None, false).0.ok(),
+            Some(EXIT_NO_PLAN)
+        );
+        assert_eq!(
+            solve(d, p, Some(2), false, None, false).0.ok(),
+            Some(EXIT_NO_PLAN)
+        );
+    }
+
+    #[test]
+    fn bad_input_is_an_error_with_file_line_column() {
+        let broken = tmp(
+            "broken.pddl",
+            "(define (domain bw)\n  (:predicates (on ?x ?y)\n",
+        );
+        let (r, _) = solve(
+            broken,
+            domains().join("blocksworld/p01.pddl"),
+            None,
+            false,
+            None,
+            false,
+        );
+        let msg = r.err().map(|e| format!("{e:#}")).unwrap_or_default();
+        assert!(
+            msg.contains("broken.pddl:3:1") && msg.contains("expected `)`"),
+            "{msg}"
+        );
+        let (r, _) = solve(
+            PathBuf::from("/nonexistent/d.pddl"),
+            domains().join("blocksworld/p01.pddl"),
+            None,
+            false,
+            None,
+            false,
+        );
+        assert!(
+            r.err()
+                .is_some_and(|e| e.to_string().contains("cannot read /nonexistent/d.pddl"))
+        );
+        let (r, _) = solve(
+            domains().join("blocksworld/domain.pddl"),
+            domains().join("blocksworld/p01.pddl"),
+            None,
+            false,
+            Some(-1.0),
+            false,
+        );
+        assert!(r.is_err());
+    }
+
+    #[test]
+    fn time_out_is_exit_3() {
+        let n = 40;
+        let big = tmp(
+            "gripper-big.pddl",
+            &format!(
+                "(define (problem g) (:domain gripper-typed) (:objects rooma roomb - room {})
+                   (:init (at-robby rooma) (free left) (free right) {}) (:goal (and {})))",
+                (0..n)
+                    .map(|i| format!("b{i} - ball"))
+                    .collect::<Vec<_>>()
+                    .join(" "),
+                (0..n)
+                    .map(|i| format!("(at b{i} rooma)"))
+                    .collect::<Vec<_>>()
+                    .join(" "),
+                (0..n)
+                    .map(|i| format!("(at b{i} roomb)"))
+                    .collect::<Vec<_>>()
+                    .join(" "),
+            ),
+        );
+        let (code, _) = solve(
+            domains().join("gripper/domain.pddl"),
+            big,
+            None,
+            true,
+            Some(0.3),
+            false,
+        );
+        assert_eq!(code.ok(), Some(EXIT_TIMEOUT));
+    }
+
+    #[test]
+    fn invalid_plan_is_exit_1_with_the_failing_literal() {
+        let (d, p) = (
+            domains().join("blocksworld/domain.pddl"),
+            domains().join("blocksworld/p01.pddl"),
+        );
+        let (code, out) = validate(
+            d.clone(),
+            p.clone(),
+            tmp("bad-plan.txt", "(unstack a b)\n(stack a c)\n"),
+        );
+        assert_eq!(code.ok(), Some(EXIT_NO_PLAN));
+        assert_eq!(
+            out.trim(),
+            "plan invalid: step 2 (stack a c): precondition (clear c) is false"
+        );
+        let (code, _) = validate(d, p, tmp("garbage-plan.txt", "(unstack a b\n"));
+        assert!(code.is_err());
     }
 }

@@ -20,8 +20,6 @@ pub(crate) struct PredInfo {
     pub name: String,
     pub arity: usize,
     pub kind: PredKind,
-    /// Introduced by normalisation (types, quantifier and goal auxiliaries).
-    pub synthetic: bool,
 }
 
 /// An argument: a variable of the enclosing schema or an object.

@@ -84,7 +84,7 @@ pub(crate) fn normalize(task: &Task) -> Result<Lifted, TaskError> {
         for prm in &p.params {
             n.check_types(&prm.types, prm.span)?;
         }
-        n.add_pred(p.name.clone(), p.params.len(), false);
+        n.add_pred(p.name.clone(), p.params.len());
     }
     let objects: Vec<(Typed, bool)> = d
         .constants
@@ -169,14 +169,13 @@ impl Norm<'_> {
         TaskError::semantic(&self.file, span, message)
     }
 
-    fn add_pred(&mut self, name: String, arity: usize, synthetic: bool) -> u32 {
+    fn add_pred(&mut self, name: String, arity: usize) -> u32 {
         let id = self.out.preds.len() as u32;
         self.pred_ids.insert(name.clone(), id);
         self.out.preds.push(PredInfo {
             name,
             arity,
             kind: PredKind::Static,
-            synthetic,
         });
         id
     }
@@ -227,7 +226,7 @@ impl Norm<'_> {
         if let Some(&p) = self.type_preds.get(&key) {
             return p;
         }
-        let p = self.add_pred(format!("type:{}", key.join("|")), 1, true);
+        let p = self.add_pred(format!("type:{}", key.join("|")), 1);
         self.type_preds.insert(key.clone(), p);
         for o in 0..self.out.objects.len() {
             let member = key[0] == OBJECT
@@ -397,7 +396,7 @@ impl Norm<'_> {
             if universal { "forall" } else { "or" },
             self.aux_count
         );
-        let pred = self.add_pred(name, free.len(), true);
+        let pred = self.add_pred(name, free.len());
         let body = if universal {
             match f {
                 Nf::Forall(vs, b) => Nf::Exists(vs.clone(), Box::new(negate((**b).clone()))),
@@ -615,7 +614,7 @@ impl Norm<'_> {
                 return Ok(());
             }
         }
-        let pred = self.add_pred("aux:goal".into(), 0, true);
+        let pred = self.add_pred("aux:goal".into(), 0);
         for conj in d {
             let mut map = FxHashMap::default();
             let (body, num_vars) = renumber(&conj, &mut map, 0);

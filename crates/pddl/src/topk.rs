@@ -80,6 +80,7 @@ pub fn top_k(task: &GroundTask, opts: &TopKOptions) -> TopKResult {
         axioms: task.axiom_eval.clone(),
         reg: StateRegistry::new(task.words()),
         hcache: Vec::new(),
+        children: Vec::new(),
         stats: Stats::default(),
     };
     let mut result = if opts.forbid_superset {
@@ -99,6 +100,9 @@ struct Ctx<'t> {
     axioms: crate::axioms::AxiomLayers,
     reg: StateRegistry,
     hcache: Vec<u32>,
+    /// Per state: (operator, successor id, successor h), computed on first expansion; a
+    /// state is expanded up to K times, so this makes repeated expansions cheap.
+    children: Vec<Option<Vec<(u32, u32, u32)>>>,
     stats: Stats,
 }
 
@@ -114,21 +118,32 @@ impl Ctx<'_> {
         (id, self.hcache[id as usize])
     }
 
-    /// Successors of `state` as (operator, successor), one per distinct printed action name.
-    fn successors(&mut self, state: &[u64], out: &mut Vec<(u32, Vec<u64>)>) {
+    /// Successors of state `sid` as (operator, successor id, h), one per distinct printed
+    /// action name, into `out`.
+    fn successors(&mut self, sid: u32, out: &mut Vec<(u32, u32, u32)>) {
         out.clear();
+        if let Some(Some(c)) = self.children.get(sid as usize) {
+            out.extend_from_slice(c);
+            return;
+        }
+        let state = self.reg.get(sid).to_vec();
         let mut apps = Vec::new();
-        self.succ.applicable(self.task, state, &mut apps);
+        self.succ.applicable(self.task, &state, &mut apps);
         let mut names = FxHashSet::default();
+        let mut buf = Vec::new();
         for o in apps {
             if !names.insert(self.task.ops[o as usize].name) {
                 continue;
             }
-            let mut buf = Vec::new();
-            apply(self.task, o, state, &mut buf, &mut self.axioms);
+            apply(self.task, o, &state, &mut buf, &mut self.axioms);
             self.stats.generated += 1;
-            out.push((o, buf));
+            let (cid, hv) = self.intern(&buf);
+            out.push((o, cid, hv));
         }
+        if self.children.len() <= sid as usize {
+            self.children.resize(sid as usize + 1, None);
+        }
+        self.children[sid as usize] = Some(out.clone());
     }
 }
 
@@ -200,9 +215,8 @@ fn kshortest(cx: &mut Ctx, opts: &TopKOptions, limits: &Limits) -> TopKResult {
             }
         }
         cx.stats.expanded += 1;
-        cx.successors(&state, &mut succs);
-        for (o, s) in succs.drain(..) {
-            let (cid, hv) = cx.intern(&s);
+        cx.successors(sid, &mut succs);
+        for &(o, cid, hv) in &succs {
             if hv == INF
                 || pops
                     .get(cid as usize)
@@ -340,9 +354,8 @@ fn forbid_astar(
             return Ok(Some(Plan { ops, cost: g }));
         }
         cx.stats.expanded += 1;
-        cx.successors(&state, &mut succs);
-        for (o, s) in std::mem::take(&mut succs) {
-            let (cid, hv) = cx.intern(&s);
+        cx.successors(sid, &mut succs);
+        for &(o, cid, hv) in &succs {
             if hv == INF {
                 continue;
             }
