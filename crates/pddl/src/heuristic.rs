@@ -22,6 +22,9 @@ pub enum HeuristicKind {
     Add,
     /// Cost of a relaxed plan extracted from h_add's best supporters.
     Ff,
+    /// LM-cut (admissible, stronger than h_max); h_max on tasks with conditional effects or
+    /// axioms.
+    LmCut,
 }
 
 /// How operator costs are seen by heuristic and search (Fast Downward's `cost_type`).
@@ -65,7 +68,7 @@ struct Unary {
 /// bucket, like Fast Downward's bucket queue, which decides ties between equally cheap
 /// supporters), a heap for large ones.
 #[derive(Debug, Clone, Default)]
-struct BucketQueue {
+pub(crate) struct BucketQueue {
     buckets: Vec<Vec<u32>>,
     current: usize,
     len: usize,
@@ -76,7 +79,7 @@ struct BucketQueue {
 const MAX_BUCKET: u32 = 4096;
 
 impl BucketQueue {
-    fn clear(&mut self) {
+    pub(crate) fn clear(&mut self) {
         for b in &mut self.buckets {
             b.clear();
         }
@@ -85,7 +88,7 @@ impl BucketQueue {
         self.big.clear();
     }
 
-    fn push(&mut self, cost: u32, prop: u32) {
+    pub(crate) fn push(&mut self, cost: u32, prop: u32) {
         if cost < MAX_BUCKET {
             let c = cost as usize;
             if self.buckets.len() <= c {
@@ -100,7 +103,7 @@ impl BucketQueue {
         }
     }
 
-    fn pop(&mut self) -> Option<(u32, u32)> {
+    pub(crate) fn pop(&mut self) -> Option<(u32, u32)> {
         if self.len > 0 {
             while self.buckets[self.current].is_empty() {
                 self.current += 1;
@@ -137,11 +140,23 @@ pub struct Relaxed {
     marked_ops: Vec<u32>,
     op_in_plan: Vec<bool>,
     stack: Vec<u32>,
+    lmcut: Option<Box<crate::lmcut::LmCut>>,
 }
 
 impl Relaxed {
     /// Prepares the heuristic `kind` for `task`, seeing costs through `cost_type`.
     pub fn new(task: &GroundTask, kind: HeuristicKind, cost_type: CostType) -> Self {
+        let lmcut = if kind == HeuristicKind::LmCut {
+            crate::lmcut::LmCut::new(task, |o| cost_type.adjust(task.ops[o as usize].cost))
+                .map(Box::new)
+        } else {
+            None
+        };
+        let kind = if kind == HeuristicKind::LmCut && lmcut.is_none() {
+            HeuristicKind::Max
+        } else {
+            kind
+        };
         let n = task.atoms.len() as u32;
         let mut neg_prop = vec![u32::MAX; n as usize];
         let mut neg_atoms = Vec::new();
@@ -268,6 +283,7 @@ impl Relaxed {
             marked_ops: Vec::new(),
             op_in_plan: vec![false; task.ops.len()],
             stack: Vec::new(),
+            lmcut,
         }
     }
 
@@ -294,7 +310,10 @@ impl Relaxed {
             return INF;
         }
         if self.kind == HeuristicKind::Blind {
-            return u32::from(!task.is_goal(state));
+            return 0;
+        }
+        if let Some(lm) = self.lmcut.as_deref_mut() {
+            return lm.eval(state);
         }
         let max = self.kind == HeuristicKind::Max;
         self.cost.fill(INF);

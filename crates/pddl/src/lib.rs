@@ -16,6 +16,7 @@ mod axioms;
 pub mod error;
 pub mod ground;
 mod lifted;
+pub mod lmcut;
 mod normalize;
 pub mod parse;
 pub mod sexpr;

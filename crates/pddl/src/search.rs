@@ -66,11 +66,11 @@ impl Default for SearchOptions {
 }
 
 impl SearchOptions {
-    /// Optimal: eager A* with h_max and the task's costs.
+    /// Optimal: eager A* with LM-cut (h_max where LM-cut does not apply) and the task's costs.
     pub fn optimal() -> Self {
         SearchOptions {
             strategy: Strategy::AStar,
-            heuristic: HeuristicKind::Max,
+            heuristic: HeuristicKind::LmCut,
             lazy: false,
             preferred: false,
             cost_type: CostType::Normal,

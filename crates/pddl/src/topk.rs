@@ -1,10 +1,10 @@
 //! Top-k planning: K plans, pairwise distinct as action sequences, cheapest first.
 //!
 //! Plain mode is the K-shortest-paths search on the state space: A* over *paths* (each path
-//! node points to its parent), every state may be taken from the open list up to K times, and
-//! the j-th time a goal state is taken gives the j-th cheapest plan. With a consistent
-//! heuristic (h_max or blind) the plans come out in non-decreasing cost and are exactly the K
-//! cheapest (loops included, as in SymK's top-k).
+//! node points to its parent), a path to a state is dropped once K earlier paths to it were
+//! no more expensive, and the j-th time a goal state is taken gives the j-th cheapest plan.
+//! With an admissible heuristic (LM-cut by default) and pathmax, plans come out in
+//! non-decreasing cost and are exactly the K cheapest (loops included, as in SymK's top-k).
 //!
 //! `forbid_superset` mode follows PDDLStream's diverse planner: no plan's action set may
 //! contain an earlier plan's. Each next plan is the cheapest plan meeting that rule, found by
@@ -33,7 +33,9 @@ pub struct TopKOptions {
     pub k: usize,
     /// Reject a plan whose action set contains an earlier plan's (PDDLStream's diverse mode).
     pub forbid_superset: bool,
-    /// Consistent heuristic guiding the search: [`HeuristicKind::Max`] or [`HeuristicKind::Blind`].
+    /// Admissible heuristic guiding the search: [`HeuristicKind::LmCut`] (default; h_max on
+    /// tasks with conditional effects or axioms), [`HeuristicKind::Max`] or
+    /// [`HeuristicKind::Blind`]; others are replaced by LM-cut.
     pub heuristic: HeuristicKind,
     /// Stop after this long, returning the plans found so far.
     pub time_limit: Option<Duration>,
@@ -46,7 +48,7 @@ impl Default for TopKOptions {
         TopKOptions {
             k: 12,
             forbid_superset: false,
-            heuristic: HeuristicKind::Max,
+            heuristic: HeuristicKind::LmCut,
             time_limit: None,
             cancel: None,
         }
@@ -71,7 +73,8 @@ pub fn top_k(task: &GroundTask, opts: &TopKOptions) -> TopKResult {
     let limits = Limits::new(opts.time_limit, opts.cancel.clone(), None);
     let kind = match opts.heuristic {
         HeuristicKind::Blind => HeuristicKind::Blind,
-        _ => HeuristicKind::Max,
+        HeuristicKind::Max => HeuristicKind::Max,
+        _ => HeuristicKind::LmCut,
     };
     let mut ctx = Ctx {
         task,
@@ -166,8 +169,30 @@ fn path_ops(nodes: &[PathNode], mut i: u32) -> Vec<u32> {
     ops
 }
 
+/// The g values of the (at most k) cheapest paths taken from the open list at one state.
+/// A new path to the state is useless once k earlier ones are no more expensive: each of them
+/// extends with the new path's suffix into a plan at most as cheap. With a consistent
+/// heuristic this is the classic "expand each state k times"; with an inconsistent one
+/// (LM-cut) it stays exact.
+fn dominated(popped: &[u64], k: usize, g: u64) -> bool {
+    popped.len() >= k && popped.iter().all(|&x| x <= g)
+}
+
+fn record(popped: &mut Vec<u64>, k: usize, g: u64) {
+    popped.push(g);
+    if popped.len() > k {
+        let (i, _) = popped
+            .iter()
+            .enumerate()
+            .max_by_key(|(_, x)| **x)
+            .unwrap_or((0, &0));
+        popped.swap_remove(i);
+    }
+}
+
 fn kshortest(cx: &mut Ctx, opts: &TopKOptions, limits: &Limits) -> TopKResult {
     let task = cx.task;
+    let k = opts.k;
     let mut plans = Vec::new();
     let (root, h0) = cx.intern(&task.init);
     let mut nodes = vec![PathNode {
@@ -176,13 +201,13 @@ fn kshortest(cx: &mut Ctx, opts: &TopKOptions, limits: &Limits) -> TopKResult {
         op: NONE,
         g: 0,
     }];
-    let mut pops: Vec<u32> = Vec::new();
+    let mut popped: Vec<Vec<u64>> = Vec::new();
     let mut open = BinaryHeap::new();
-    if h0 != INF && opts.k > 0 {
-        open.push(Reverse((u64::from(h0), 0u64, 0u32)));
+    if h0 != INF && k > 0 {
+        open.push(Reverse((u64::from(h0), u64::MAX, 0u32)));
     }
     let mut succs = Vec::new();
-    while let Some(Reverse((_, _, ni))) = open.pop() {
+    while let Some(Reverse((f, _, ni))) = open.pop() {
         if let Some(o) = limits.check(cx.stats.expanded) {
             return TopKResult {
                 plans,
@@ -192,20 +217,19 @@ fn kshortest(cx: &mut Ctx, opts: &TopKOptions, limits: &Limits) -> TopKResult {
             };
         }
         let (sid, g) = (nodes[ni as usize].state, nodes[ni as usize].g);
-        if pops.len() <= sid as usize {
-            pops.resize(sid as usize + 1, 0);
+        if popped.len() <= sid as usize {
+            popped.resize(sid as usize + 1, Vec::new());
         }
-        if pops[sid as usize] as usize >= opts.k {
+        if dominated(&popped[sid as usize], k, g) {
             continue;
         }
-        pops[sid as usize] += 1;
-        let state = cx.reg.get(sid).to_vec();
-        if task.is_goal(&state) {
+        record(&mut popped[sid as usize], k, g);
+        if task.is_goal(cx.reg.get(sid)) {
             plans.push(Plan {
                 ops: path_ops(&nodes, ni),
                 cost: g,
             });
-            if plans.len() >= opts.k {
+            if plans.len() >= k {
                 return TopKResult {
                     plans,
                     exhausted: false,
@@ -217,14 +241,14 @@ fn kshortest(cx: &mut Ctx, opts: &TopKOptions, limits: &Limits) -> TopKResult {
         cx.stats.expanded += 1;
         cx.successors(sid, &mut succs);
         for &(o, cid, hv) in &succs {
+            let cg = g + u64::from(task.ops[o as usize].cost);
             if hv == INF
-                || pops
+                || popped
                     .get(cid as usize)
-                    .is_some_and(|&p| p as usize >= opts.k)
+                    .is_some_and(|p| dominated(p, k, cg))
             {
                 continue;
             }
-            let cg = g + u64::from(task.ops[o as usize].cost);
             let id = nodes.len() as u32;
             nodes.push(PathNode {
                 state: cid,
@@ -232,8 +256,10 @@ fn kshortest(cx: &mut Ctx, opts: &TopKOptions, limits: &Limits) -> TopKResult {
                 op: o,
                 g: cg,
             });
-            // Ties on f: deeper (larger g) first, then first generated.
-            open.push(Reverse((cg + u64::from(hv), u64::MAX - cg, id)));
+            // Pathmax keeps f monotone along paths, so plans leave the list cheapest first
+            // even with an inconsistent heuristic. Ties: deeper first, then first generated.
+            let cf = f.max(cg + u64::from(hv));
+            open.push(Reverse((cf, u64::MAX - cg, id)));
         }
     }
     TopKResult {

@@ -165,7 +165,11 @@ fn top_k_is_distinct_ordered_valid_and_matches_symk() {
     for (domain, problem, _, symk) in CASES {
         let t = load(domain, problem);
         let g = ground(&t);
-        for heuristic in [HeuristicKind::Max, HeuristicKind::Blind] {
+        for heuristic in [
+            HeuristicKind::LmCut,
+            HeuristicKind::Max,
+            HeuristicKind::Blind,
+        ] {
             let r = pddl::top_k(
                 &g,
                 &TopKOptions {
