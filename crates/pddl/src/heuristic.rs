@@ -442,12 +442,11 @@ impl Relaxed {
                 self.marked_ops.push(u.op);
                 h = h.saturating_add(u.base);
                 // Preferred: its relaxed conditions all hold now.
-                if let Some(pref) = preferred.as_deref_mut() {
-                    if pre.iter().all(|&q| self.cost[q as usize] == 0)
-                        && crate::successor::is_applicable(task, u.op, state)
-                    {
-                        pref.push(u.op);
-                    }
+                if let Some(pref) = preferred.as_deref_mut()
+                    && pre.iter().all(|&q| self.cost[q as usize] == 0)
+                    && crate::successor::is_applicable(task, u.op, state)
+                {
+                    pref.push(u.op);
                 }
             }
         }

@@ -206,10 +206,10 @@ impl Norm<'_> {
             if x == of {
                 return true;
             }
-            if seen.insert(x) {
-                if let Some(ps) = self.type_parents.get(x) {
-                    stack.extend(ps.iter().map(String::as_str));
-                }
+            if seen.insert(x)
+                && let Some(ps) = self.type_parents.get(x)
+            {
+                stack.extend(ps.iter().map(String::as_str));
             }
         }
         of == OBJECT
@@ -608,11 +608,11 @@ impl Norm<'_> {
         let mut scope = Scope::default();
         let g = self.nf(&self.task.goal.clone(), &mut scope, false, &file)?;
         let d = self.dnf(&g, &scope);
-        if let [only] = d.as_slice() {
-            if scope.types.is_empty() {
-                self.out.goal = only.clone();
-                return Ok(());
-            }
+        if let [only] = d.as_slice()
+            && scope.types.is_empty()
+        {
+            self.out.goal = only.clone();
+            return Ok(());
         }
         let pred = self.add_pred("aux:goal".into(), 0);
         for conj in d {

@@ -112,10 +112,10 @@ impl ContinuousSpec {
                 let mut cont: FxHashSet<&str> = FxHashSet::default();
                 for a in atoms {
                     for (i, t) in a.args.iter().enumerate() {
-                        if let Term::Var(v) = t {
-                            if spec.is_continuous(&a.pred, i) {
-                                cont.insert(v);
-                            }
+                        if let Term::Var(v) = t
+                            && spec.is_continuous(&a.pred, i)
+                        {
+                            cont.insert(v);
                         }
                     }
                 }
@@ -313,10 +313,10 @@ fn schema_cont_vars<'a>(
     let mut out = FxHashSet::default();
     for a in atoms {
         for (i, t) in a.args.iter().enumerate() {
-            if let Term::Var(v) = t {
-                if spec.is_continuous(&a.pred, i) {
-                    out.insert(v.clone());
-                }
+            if let Term::Var(v) = t
+                && spec.is_continuous(&a.pred, i)
+            {
+                out.insert(v.clone());
             }
         }
     }
@@ -725,7 +725,7 @@ fn explain(task: &Task, goal: &Formula) -> String {
     }
     positives(goal, &mut lits);
     let init: FxHashSet<&str> = task.init.iter().map(|a| a.pred.as_str()).collect();
-    for a in lits {
+    if let Some(a) = lits.into_iter().next() {
         let adders: Vec<&str> = d
             .actions
             .iter()

@@ -147,6 +147,7 @@ pub struct SearchResult {
 
 /// Checks time, expansion limit and cancel flag.
 pub(crate) struct Limits {
+    calls: std::cell::Cell<u64>,
     start: Instant,
     deadline: Option<Instant>,
     cancel: Option<Arc<AtomicBool>>,
@@ -161,6 +162,7 @@ impl Limits {
     ) -> Self {
         let start = Instant::now();
         Limits {
+            calls: std::cell::Cell::new(0),
             start,
             deadline: time.map(|t| start + t),
             cancel,
@@ -180,7 +182,10 @@ impl Limits {
         if self.max_expansions.is_some_and(|m| expanded >= m) {
             return Some(Outcome::TimedOut);
         }
-        if expanded % 64 == 0 && self.deadline.is_some_and(|d| Instant::now() >= d) {
+        // The clock is read every 64 calls (not expansions: dead ends expand nothing).
+        let calls = self.calls.get() + 1;
+        self.calls.set(calls);
+        if calls.is_multiple_of(64) && self.deadline.is_some_and(|d| Instant::now() >= d) {
             return Some(Outcome::TimedOut);
         }
         None
@@ -203,9 +208,12 @@ struct Node {
 
 const NONE: u32 = u32::MAX;
 
+/// Open-list entry: (key 1, key 2, insertion order, state or parent, g or operator).
+type Entry = (u64, u64, u64, u32, u32);
+
 /// Two open lists (all successors, preferred successors) with Fast Downward's alternation.
 struct Open {
-    lists: [BinaryHeap<Reverse<(u64, u64, u64, u32, u32)>>; 2],
+    lists: [BinaryHeap<Reverse<Entry>>; 2],
     priority: [i64; 2],
     seq: u64,
 }
@@ -403,8 +411,7 @@ fn lazy(task: &GroundTask, opts: &SearchOptions, limits: &Limits, stats: &mut St
     let mut best_h = INF;
     let reopen = opts.strategy != Strategy::Greedy;
     let (mut apps, mut pref, mut buf) = (Vec::new(), Vec::new(), Vec::new());
-    loop {
-        let Some((id, _, _)) = current else { break };
+    while let Some((id, _, _)) = current {
         if let Some(o) = limits.check(stats.expanded) {
             return o;
         }

@@ -10,6 +10,9 @@ use rustc_hash::{FxHashMap, FxHashSet};
 
 use crate::lifted::{Arg, Cond, LAtom};
 
+/// Next atom to join: its index, candidate count, and the (position, object) index key.
+type Choice = (usize, usize, Option<(u32, u32)>);
+
 /// A rule `head <- body` with filters ((in)equalities, negated static atoms).
 #[derive(Debug, Clone)]
 pub(crate) struct Rule {
@@ -87,7 +90,8 @@ impl Facts {
             return;
         }
         // Next atom: the one with the fewest candidate tuples given the current binding.
-        let mut best: Option<(usize, usize, Option<(u32, u32)>)> = None;
+        // (atom index, candidate count, index key to use)
+        let mut best: Option<Choice> = None;
         for (i, a) in atoms.iter().enumerate() {
             if done[i] {
                 continue;
@@ -187,10 +191,10 @@ fn filters_ok(filters: &[Cond], binding: &[Option<u32>], statics: &Facts) -> boo
     for c in filters {
         match c {
             Cond::Eq(a, b, pos) => {
-                if let (Some(x), Some(y)) = (value(a, binding), value(b, binding)) {
-                    if (x == y) != *pos {
-                        return false;
-                    }
+                if let (Some(x), Some(y)) = (value(a, binding), value(b, binding))
+                    && (x == y) != *pos
+                {
+                    return false;
                 }
             }
             Cond::Lit(atom, pos) => {

@@ -9,6 +9,9 @@ use crate::error::TaskError;
 use crate::lifted::{Arg, Cond, LAtom, LCost, Lifted, PredKind};
 use crate::state::{set, words_for};
 
+/// Identity of a ground operator: name, preconditions and effects.
+type OpKey = (u32, Vec<u32>, Vec<u32>, Vec<u32>, Vec<u32>, Vec<CondEffect>);
+
 struct Ctx<'l> {
     lifted: &'l Lifted,
     statics: Facts,
@@ -162,8 +165,7 @@ pub(super) fn build(mut lifted: Lifted) -> Result<GroundTask, TaskError> {
     let mut op_names: Vec<String> = Vec::new();
     let mut name_ids: FxHashMap<String, u32> = FxHashMap::default();
     let mut ops: Vec<Op> = Vec::new();
-    let mut seen_ops: FxHashSet<(u32, Vec<u32>, Vec<u32>, Vec<u32>, Vec<u32>, Vec<CondEffect>)> =
-        FxHashSet::default();
+    let mut seen_ops: FxHashSet<OpKey> = FxHashSet::default();
     for (i, a) in lifted.actions.iter().enumerate() {
         let schema = match schema_names.iter().position(|s| *s == a.name) {
             Some(s) => s as u32,
@@ -308,10 +310,10 @@ pub(super) fn build(mut lifted: Lifted) -> Result<GroundTask, TaskError> {
     let goal = cx.conds(&lifted.goal, &no_binding);
     let mut init = vec![0u64; words_for(atoms.len())];
     for (p, args) in &lifted.init {
-        if let Some(&id) = cx.table.get(&(*p, args.clone().into_boxed_slice())) {
-            if (id as usize) < num_fluents {
-                set(&mut init, id);
-            }
+        if let Some(&id) = cx.table.get(&(*p, args.clone().into_boxed_slice()))
+            && (id as usize) < num_fluents
+        {
+            set(&mut init, id);
         }
     }
     let atom_index = atoms
