@@ -22,6 +22,9 @@ pub enum HeuristicKind {
     Add,
     /// Cost of a relaxed plan extracted from h_add's best supporters.
     Ff,
+    /// LM-cut (admissible, stronger than h_max); h_max on tasks with conditional effects or
+    /// axioms.
+    LmCut,
 }
 
 /// How operator costs are seen by heuristic and search (Fast Downward's `cost_type`).
@@ -61,6 +64,58 @@ struct Unary {
     op: u32,
 }
 
+/// Priority queue of propositions: buckets for small costs (last in, first out within a
+/// bucket, like Fast Downward's bucket queue, which decides ties between equally cheap
+/// supporters), a heap for large ones.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct BucketQueue {
+    buckets: Vec<Vec<u32>>,
+    current: usize,
+    len: usize,
+    big: BinaryHeap<Reverse<(u32, u64, u32)>>,
+    seq: u64,
+}
+
+const MAX_BUCKET: u32 = 4096;
+
+impl BucketQueue {
+    pub(crate) fn clear(&mut self) {
+        for b in &mut self.buckets {
+            b.clear();
+        }
+        self.current = 0;
+        self.len = 0;
+        self.big.clear();
+    }
+
+    pub(crate) fn push(&mut self, cost: u32, prop: u32) {
+        if cost < MAX_BUCKET {
+            let c = cost as usize;
+            if self.buckets.len() <= c {
+                self.buckets.resize_with(c + 1, Vec::new);
+            }
+            self.buckets[c].push(prop);
+            self.current = self.current.min(c);
+            self.len += 1;
+        } else {
+            self.seq += 1;
+            self.big.push(Reverse((cost, u64::MAX - self.seq, prop)));
+        }
+    }
+
+    pub(crate) fn pop(&mut self) -> Option<(u32, u32)> {
+        if self.len > 0 {
+            while self.buckets[self.current].is_empty() {
+                self.current += 1;
+            }
+            self.len -= 1;
+            let p = self.buckets[self.current].pop()?;
+            return Some((self.current as u32, p));
+        }
+        self.big.pop().map(|Reverse((c, _, p))| (c, p))
+    }
+}
+
 /// A delete-relaxation heuristic for one ground task.
 #[derive(Debug, Clone)]
 pub struct Relaxed {
@@ -80,16 +135,28 @@ pub struct Relaxed {
     supporter: Vec<u32>,
     unsat: Vec<u32>,
     op_cost: Vec<u32>,
-    heap: BinaryHeap<Reverse<(u32, u32)>>,
+    heap: BucketQueue,
     marked: Vec<bool>,
     marked_ops: Vec<u32>,
     op_in_plan: Vec<bool>,
     stack: Vec<u32>,
+    lmcut: Option<Box<crate::lmcut::LmCut>>,
 }
 
 impl Relaxed {
     /// Prepares the heuristic `kind` for `task`, seeing costs through `cost_type`.
     pub fn new(task: &GroundTask, kind: HeuristicKind, cost_type: CostType) -> Self {
+        let lmcut = if kind == HeuristicKind::LmCut {
+            crate::lmcut::LmCut::new(task, |o| cost_type.adjust(task.ops[o as usize].cost))
+                .map(Box::new)
+        } else {
+            None
+        };
+        let kind = if kind == HeuristicKind::LmCut && lmcut.is_none() {
+            HeuristicKind::Max
+        } else {
+            kind
+        };
         let n = task.atoms.len() as u32;
         let mut neg_prop = vec![u32::MAX; n as usize];
         let mut neg_atoms = Vec::new();
@@ -211,12 +278,18 @@ impl Relaxed {
             supporter: vec![NO_OP; num_props],
             unsat: vec![0; nu],
             op_cost: vec![0; nu],
-            heap: BinaryHeap::new(),
+            heap: BucketQueue::default(),
             marked: vec![false; num_props],
             marked_ops: Vec::new(),
             op_in_plan: vec![false; task.ops.len()],
             stack: Vec::new(),
+            lmcut,
         }
+    }
+
+    /// Operators of the relaxed plan found by the last h_FF evaluation.
+    pub fn relaxed_plan_ops(&self) -> &[u32] {
+        &self.marked_ops
     }
 
     /// The kind of estimate computed.
@@ -237,7 +310,10 @@ impl Relaxed {
             return INF;
         }
         if self.kind == HeuristicKind::Blind {
-            return u32::from(!task.is_goal(state));
+            return 0;
+        }
+        if let Some(lm) = self.lmcut.as_deref_mut() {
+            return lm.eval(state);
         }
         let max = self.kind == HeuristicKind::Max;
         self.cost.fill(INF);
@@ -245,14 +321,14 @@ impl Relaxed {
         for a in 0..self.num_atoms {
             if test(state, a) {
                 self.cost[a as usize] = 0;
-                self.heap.push(Reverse((0, a)));
+                self.heap.push(0, a);
             }
         }
         for &a in &self.neg_atoms {
             if !test(state, a) {
                 let p = self.neg_prop[a as usize];
                 self.cost[p as usize] = 0;
-                self.heap.push(Reverse((0, p)));
+                self.heap.push(0, p);
             }
         }
         for (i, u) in self.unary.iter().enumerate() {
@@ -263,7 +339,7 @@ impl Relaxed {
                 if u.base < self.cost[e] {
                     self.cost[e] = u.base;
                     self.supporter[e] = i as u32;
-                    self.heap.push(Reverse((u.base, u.eff)));
+                    self.heap.push(u.base, u.eff);
                 }
             }
         }
@@ -279,9 +355,7 @@ impl Relaxed {
             goal_flag[g as usize] = self.cost[g as usize] != 0;
         }
         while goals_left > 0 {
-            let Some(Reverse((c, p))) = self.heap.pop() else {
-                break;
-            };
+            let Some((c, p)) = self.heap.pop() else { break };
             if c > self.cost[p as usize] {
                 continue;
             }
@@ -311,7 +385,7 @@ impl Relaxed {
                     if v < self.cost[eff] {
                         self.cost[eff] = v;
                         self.supporter[eff] = ui as u32;
-                        self.heap.push(Reverse((v, eff as u32)));
+                        self.heap.push(v, eff as u32);
                     }
                 }
             }
@@ -343,6 +417,9 @@ impl Relaxed {
         if let Some(p) = preferred.as_deref_mut() {
             p.clear();
         }
+        for o in self.marked_ops.drain(..) {
+            self.op_in_plan[o as usize] = false;
+        }
         self.stack.clear();
         self.stack.extend(self.goal.iter().copied());
         let mut marked_props = Vec::new();
@@ -365,20 +442,16 @@ impl Relaxed {
                 self.marked_ops.push(u.op);
                 h = h.saturating_add(u.base);
                 // Preferred: its relaxed conditions all hold now.
-                if let Some(pref) = preferred.as_deref_mut() {
-                    if pre.iter().all(|&q| self.cost[q as usize] == 0)
-                        && crate::successor::is_applicable(task, u.op, state)
-                    {
-                        pref.push(u.op);
-                    }
+                if let Some(pref) = preferred.as_deref_mut()
+                    && pre.iter().all(|&q| self.cost[q as usize] == 0)
+                    && crate::successor::is_applicable(task, u.op, state)
+                {
+                    pref.push(u.op);
                 }
             }
         }
         for p in marked_props {
             self.marked[p as usize] = false;
-        }
-        for o in self.marked_ops.drain(..) {
-            self.op_in_plan[o as usize] = false;
         }
         h
     }
