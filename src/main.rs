@@ -1,6 +1,7 @@
 //! `vlm-tamp`: the supervisor binary and every sub-command of the project.
 
 mod cli;
+mod engine;
 
 use std::process::ExitCode;
 

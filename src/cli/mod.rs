@@ -1,7 +1,10 @@
 //! Command-line surface: one module per sub-command group.
 
+mod episode;
 mod motion;
 mod pddl;
+mod pure;
+mod run;
 mod scene;
 
 use std::process::ExitCode;
@@ -30,6 +33,8 @@ enum Command {
     /// The motion layer on its own: benchmark IK and motion planning.
     #[command(subcommand)]
     Motion(motion::MotionCommand),
+    /// Run one whole episode: a goal, the VLM's subgoals (or actions), TAMP for each.
+    Run(run::RunArgs),
 }
 
 /// Runs the parsed command line.
@@ -38,5 +43,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Scene(cmd) => scene::run(cmd),
         Command::Pddl(cmd) => pddl::run(cmd),
         Command::Motion(cmd) => motion::run(cmd),
+        Command::Run(args) => run::run(args),
     }
 }

@@ -54,7 +54,7 @@ pub fn run(cmd: SceneCommand) -> anyhow::Result<ExitCode> {
 }
 
 /// The scenes folder: `$VLM_TAMP_SCENES`, else the repository's `scenes/`, else `./scenes`.
-fn scenes_dir() -> PathBuf {
+pub(crate) fn scenes_dir() -> PathBuf {
     if let Some(dir) = std::env::var_os("VLM_TAMP_SCENES") {
         return PathBuf::from(dir);
     }
@@ -127,7 +127,7 @@ fn list(args: &ListArgs) -> anyhow::Result<ExitCode> {
 }
 
 /// A scene by name (in the scenes folder) or by path.
-fn find_scene(name: &str) -> anyhow::Result<PathBuf> {
+pub(crate) fn find_scene(name: &str) -> anyhow::Result<PathBuf> {
     let as_path = Path::new(name);
     if as_path.is_file() {
         return Ok(as_path.to_path_buf());

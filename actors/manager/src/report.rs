@@ -159,6 +159,32 @@ impl EpisodeReport {
         }
     }
 
+    /// An empty report for an episode without a VLM (the pure-TAMP baseline).
+    pub fn without_vlm(goal: &str) -> Self {
+        EpisodeReport {
+            goal: goal.to_string(),
+            mode: Mode::Subgoals,
+            vlm: "none (pure TAMP on the whole goal)".to_string(),
+            vlm_stand_in: false,
+            success: false,
+            completion: 0.0,
+            subproblems: 0,
+            solved: 0,
+            skipped: 0,
+            actions: 0,
+            inserted: 0,
+            queries: 0,
+            reprompts: 0,
+            rejected_items: 0,
+            planning_s: 0.0,
+            vlm_s: 0.0,
+            wall_s: 0.0,
+            failure: None,
+            subproblem_log: Vec::new(),
+            last_plan_unfinished: 0,
+        }
+    }
+
     /// Adds one subproblem's record.
     pub fn record(&mut self, r: SubproblemRecord) {
         match r.outcome.as_str() {

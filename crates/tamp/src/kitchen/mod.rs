@@ -132,6 +132,7 @@ impl KitchenPlan {
 #[derive(Debug, Clone)]
 pub struct Kitchen {
     solver: Solver,
+    streams: pddl::ast::StreamFile,
     /// Settings of the manipulation planners.
     pub manip: ManipOptions,
 }
@@ -182,6 +183,7 @@ impl Kitchen {
         let s = pddl::parse_stream_file(&streams.display().to_string(), &read(streams)?)?;
         Ok(Kitchen {
             solver: Solver::new(d, &s, settings)?,
+            streams: s,
             manip: ManipOptions::default(),
         })
     }
@@ -189,6 +191,41 @@ impl Kitchen {
     /// The solver's settings.
     pub fn settings_mut(&mut self) -> &mut Settings {
         &mut self.solver.settings
+    }
+
+    /// The symbolic check of a goal (the prompter's semantic check): can it be reached from
+    /// `state` in the discrete-only relaxation of the domain, with every planning object?
+    pub fn reachable(
+        &self,
+        scene: &Scene,
+        state: &WorldState,
+        sprinkled: &BTreeSet<(String, String)>,
+        goal: &str,
+    ) -> Result<Result<(), String>, KitchenError> {
+        let all: Vec<String> = scene.objects.iter().map(|o| o.name.clone()).collect();
+        let p = problem(scene, state, sprinkled, &all, goal, None)?;
+        let mut task = pddl::Task::new(self.solver.domain().clone());
+        for o in p.objects.iter().chain(p.values.iter().map(|(n, _)| n)) {
+            task.add_object(o, "object");
+        }
+        for f in &p.init {
+            let args: Vec<&str> = f.args.iter().map(String::as_str).collect();
+            task.add_fact(&f.pred, &args);
+        }
+        let formula = pddl::parse_formula("<goal>", goal)?;
+        let r = pddl::check_reachable(
+            &task,
+            Some(&self.streams),
+            None,
+            &formula,
+            Duration::from_secs(2),
+        )
+        .map_err(TampError::from)?;
+        Ok(if r.reachable {
+            Ok(())
+        } else {
+            Err(r.reason.unwrap_or_else(|| "not reachable".to_string()))
+        })
     }
 
     /// Solves one subproblem: reach `goal` from `state` acting on `objects` only.

@@ -1,0 +1,259 @@
+//! `vlm-tamp run`: one whole episode.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Duration;
+
+use anyhow::Context;
+use clap::Args;
+use manager::{EpisodeConfig, EpisodeReport, Event};
+use serde_json::json;
+
+use super::episode::{RunMode, VlmArgs, episode, manager_mode, prompter, setup, tamp_goal};
+use super::pure::tamp_episode;
+
+/// Flags of `vlm-tamp run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Scene name (in the scenes folder) or scene file.
+    #[arg(long, default_value = "chicken-soup")]
+    pub scene: String,
+    /// Scene variant (default: the scene's default, `obstacles-dual` for chicken-soup).
+    #[arg(long)]
+    pub variant: Option<String>,
+    /// The natural-language goal.
+    #[arg(long, default_value = "make chicken soup")]
+    pub goal: String,
+    /// Ask the VLM for subgoals (the paper's method) or actions (its baseline); `tamp` plans
+    /// the whole goal in one call without a VLM.
+    #[arg(long, value_enum, default_value = "subgoals")]
+    pub mode: RunMode,
+    /// N_reprompt: how often the VLM is asked again after a failure.
+    #[arg(long, default_value_t = 2)]
+    pub reprompts: u32,
+    /// N_TAMP: solver attempts per subgoal, with growing object sets.
+    #[arg(long, default_value_t = 3)]
+    pub n_tamp: u32,
+    /// Seed of the scene jitter, the VLM stand-in and every sampler.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Output folder (default `runs/<date-time>/`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Skip the labelled images (faster).
+    #[arg(long)]
+    pub no_images: bool,
+    /// Time limit of the pure-TAMP call (`--mode tamp`), seconds.
+    #[arg(long, default_value_t = 120.0)]
+    pub tamp_time_limit: f64,
+    /// Print the episode report as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Where the VLM answers come from.
+    #[command(flatten)]
+    pub vlm: VlmArgs,
+}
+
+/// `runs/YYYY-MM-DD_HH-MM-SS` in UTC.
+fn default_out() -> PathBuf {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs() as i64)
+        .unwrap_or(0);
+    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
+    // Civil date from days since 1970-01-01 (Howard Hinnant's algorithm).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    PathBuf::from("runs").join(format!(
+        "{y:04}-{m:02}-{d:02}_{:02}-{:02}-{:02}",
+        rem / 3600,
+        (rem / 60) % 60,
+        rem % 60
+    ))
+}
+
+fn slug(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect::<String>()
+        .trim_matches('_')
+        .to_string()
+}
+
+/// Runs `vlm-tamp run`.
+pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
+    let out = args.out.clone().unwrap_or_else(default_out);
+    std::fs::create_dir_all(&out)
+        .with_context(|| format!("cannot create the output folder {}", out.display()))?;
+    let setup = setup(&args.scene, args.variant.as_deref(), args.seed)?;
+    eprintln!(
+        "vlm-tamp: {} / {} — goal \"{}\", mode {:?}, output {}",
+        setup.scene.name,
+        setup.variant,
+        args.goal,
+        args.mode,
+        out.display()
+    );
+    if !args.no_images
+        && let Some(png) = crate::engine::png(&setup.scene, &setup.state)
+    {
+        std::fs::write(out.join("00-initial.png"), png)?;
+    }
+    let (report, end) = if args.mode == RunMode::Tamp {
+        let literals = tamp_goal(&args.vlm, &args.goal)?;
+        eprintln!("pure TAMP: {} literals in one call", literals.len());
+        tamp_episode(
+            &setup,
+            &args.goal,
+            &literals,
+            args.seed,
+            Duration::from_secs_f64(args.tamp_time_limit),
+        )?
+    } else {
+        let mut prompter = prompter(&args.vlm, args.seed)?;
+        eprintln!("VLM: {}", prompter.describe());
+        let config = EpisodeConfig {
+            goal: args.goal.clone(),
+            mode: manager_mode(args.mode),
+            max_reprompts: args.reprompts,
+            n_tamp: args.n_tamp,
+            seed: args.seed,
+            render: !args.no_images,
+        };
+        let mut executed = 0usize;
+        let scene = &setup.scene;
+        let images = !args.no_images;
+        let out_dir = out.clone();
+        let mut on_event = |e: Event<'_>| progress(&e, &mut executed, scene, images, &out_dir);
+        let r = episode(&setup, &config, &mut prompter, &mut on_event)?;
+        write_transcript(&out.join("vlm.jsonl"), prompter.transcript())?;
+        r
+    };
+    if !args.no_images
+        && let Some(png) = crate::engine::png(&setup.scene, &end)
+    {
+        std::fs::write(out.join("99-final.png"), png)?;
+    }
+    std::fs::write(
+        out.join("report.json"),
+        serde_json::to_string_pretty(&report)?,
+    )?;
+    if args.json {
+        println!("{}", serde_json::to_string(&summary_json(&report))?);
+    } else {
+        print_report(&report, &out);
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The report as the documented `--json` object.
+pub fn summary_json(r: &EpisodeReport) -> serde_json::Value {
+    json!({
+        "success": r.success,
+        "completion": r.completion,
+        "subproblems": r.subproblems,
+        "solved": r.solved,
+        "actions": r.actions,
+        "inserted": r.inserted,
+        "reprompts": r.reprompts,
+        "planning_s": r.planning_s,
+        "vlm_s": r.vlm_s,
+        "wall_s": r.wall_s,
+        "vlm": r.vlm,
+    })
+}
+
+fn progress(e: &Event<'_>, executed: &mut usize, scene: &world::Scene, images: bool, out: &Path) {
+    let mut err = std::io::stderr().lock();
+    let _ = match e {
+        Event::Plan { query, items } => {
+            let list: Vec<String> = items.iter().map(|i| i.to_string()).collect();
+            writeln!(
+                err,
+                "query {query}: {} items: {}",
+                items.len(),
+                list.join(", ")
+            )
+        }
+        Event::Attempt {
+            item,
+            attempt,
+            objects,
+        } => {
+            writeln!(
+                err,
+                "  {item}: attempt {attempt} with {} objects",
+                objects.len()
+            )
+        }
+        Event::Skipped { item } => writeln!(err, "  {item}: already holds, skipped"),
+        Event::Executed {
+            item,
+            actions,
+            state,
+        } => {
+            *executed += 1;
+            if images && let Some(png) = crate::engine::png(scene, state) {
+                let _ = std::fs::write(
+                    out.join(format!("{:02}-{}.png", *executed, slug(&item.to_string()))),
+                    png,
+                );
+            }
+            writeln!(
+                err,
+                "  {item}: done in {} actions: {}",
+                actions.len(),
+                actions.join(" ")
+            )
+        }
+        Event::Failed { item, reason } => writeln!(err, "  {item}: FAILED: {reason}"),
+    };
+}
+
+fn write_transcript(
+    path: &Path,
+    exchanges: &[prompter::backend::replay::Exchange],
+) -> anyhow::Result<()> {
+    let mut f =
+        std::fs::File::create(path).with_context(|| format!("cannot write {}", path.display()))?;
+    for ex in exchanges {
+        writeln!(f, "{}", serde_json::to_string(ex)?)?;
+    }
+    Ok(())
+}
+
+fn print_report(r: &EpisodeReport, out: &Path) {
+    println!("episode: {}", if r.success { "SUCCESS" } else { "FAILED" });
+    if let Some(f) = &r.failure {
+        println!("  why: {f}");
+    }
+    println!("  VLM: {}", r.vlm);
+    println!(
+        "  completion {:.0} % ({} of {} subproblems), {} actions ({} inserted by TAMP), {} reprompts",
+        100.0 * r.completion,
+        r.solved,
+        r.subproblems,
+        r.actions,
+        r.inserted,
+        r.reprompts
+    );
+    println!(
+        "  time: planning {:.2} s, VLM {:.2} s, wall {:.2} s",
+        r.planning_s, r.vlm_s, r.wall_s
+    );
+    println!("  report, images and VLM transcript in {}", out.display());
+}
