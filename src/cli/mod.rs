@@ -6,6 +6,7 @@ mod pddl;
 mod pure;
 mod run;
 mod scene;
+mod solve;
 
 use std::process::ExitCode;
 
@@ -35,6 +36,8 @@ enum Command {
     Motion(motion::MotionCommand),
     /// Run one whole episode: a goal, the VLM's subgoals (or actions), TAMP for each.
     Run(run::RunArgs),
+    /// One TAMP call: solve a goal (or refine one action) on a scene.
+    Solve(solve::SolveArgs),
 }
 
 /// Runs the parsed command line.
@@ -44,5 +47,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Pddl(cmd) => pddl::run(cmd),
         Command::Motion(cmd) => motion::run(cmd),
         Command::Run(args) => run::run(args),
+        Command::Solve(args) => solve::run(args),
     }
 }
