@@ -1,5 +1,6 @@
 //! Command-line surface: one module per sub-command group.
 
+mod bench;
 mod episode;
 mod motion;
 mod pddl;
@@ -38,6 +39,9 @@ enum Command {
     Run(run::RunArgs),
     /// One TAMP call: solve a goal (or refine one action) on a scene.
     Solve(solve::SolveArgs),
+    /// Benchmarks of the whole system (the paper's experiment).
+    #[command(subcommand)]
+    Bench(bench::BenchCommand),
 }
 
 /// Runs the parsed command line.
@@ -48,5 +52,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Motion(cmd) => motion::run(cmd),
         Command::Run(args) => run::run(args),
         Command::Solve(args) => solve::run(args),
+        Command::Bench(cmd) => bench::run(cmd),
     }
 }
