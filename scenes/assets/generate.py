@@ -166,12 +166,13 @@ def sink():
         cyl(0.016, H_COUNTER + 0.26, H_COUNTER + 0.30, x=-0.11),
     ])
     a.joint("faucet_joint", "fixed", "body", "faucet")
+    # Single-lever handle on top of the faucet column, pointing at the robot when off.
     a.link("faucet_handle", STEEL, [
-        cyl(0.02, 0.0, 0.05),
-        box((0.0, -0.009, 0.035), (0.11, 0.009, 0.05)),
+        cyl(0.022, 0.0, 0.06),
+        box((0.0, -0.009, 0.045), (0.12, 0.009, 0.06)),
     ])
     a.joint("faucet_handle_joint", "revolute", "body", "faucet_handle",
-            xyz=(-0.27, 0.13, H_COUNTER), axis=(0, 0, 1), lim=(0, 1.57))
+            xyz=(-0.27, 0.0, H_COUNTER + 0.32), axis=(0, 0, 1), lim=(0, 1.57))
     return a
 
 

@@ -39,14 +39,14 @@
     <origin xyz="0 0 0" rpy="0 0 0"/>
   </joint>
   <link name="faucet_handle">
-    <visual><origin xyz="0 0 0.025" rpy="0 0 0"/><geometry><cylinder radius="0.02" length="0.05"/></geometry><material name="faucet_handle_color"><color rgba="0.72 0.74 0.76 1"/></material></visual>
-    <collision><origin xyz="0 0 0.025" rpy="0 0 0"/><geometry><cylinder radius="0.02" length="0.05"/></geometry></collision>
-    <visual><origin xyz="0.055 0 0.0425" rpy="0 0 0"/><geometry><box size="0.11 0.018 0.015"/></geometry><material name="faucet_handle_color"><color rgba="0.72 0.74 0.76 1"/></material></visual>
-    <collision><origin xyz="0.055 0 0.0425" rpy="0 0 0"/><geometry><box size="0.11 0.018 0.015"/></geometry></collision>
+    <visual><origin xyz="0 0 0.03" rpy="0 0 0"/><geometry><cylinder radius="0.022" length="0.06"/></geometry><material name="faucet_handle_color"><color rgba="0.72 0.74 0.76 1"/></material></visual>
+    <collision><origin xyz="0 0 0.03" rpy="0 0 0"/><geometry><cylinder radius="0.022" length="0.06"/></geometry></collision>
+    <visual><origin xyz="0.06 0 0.0525" rpy="0 0 0"/><geometry><box size="0.12 0.018 0.015"/></geometry><material name="faucet_handle_color"><color rgba="0.72 0.74 0.76 1"/></material></visual>
+    <collision><origin xyz="0.06 0 0.0525" rpy="0 0 0"/><geometry><box size="0.12 0.018 0.015"/></geometry></collision>
   </link>
   <joint name="faucet_handle_joint" type="revolute">
     <parent link="body"/><child link="faucet_handle"/>
-    <origin xyz="-0.27 0.13 0.9" rpy="0 0 0"/>
+    <origin xyz="-0.27 0 1.22" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="0" upper="1.57" effort="10" velocity="1"/>
   </joint>
