@@ -37,6 +37,10 @@ pub struct ShowArgs {
     /// Seed for the variant's small random changes (open door angles).
     #[arg(long)]
     seed: Option<u64>,
+    /// Another robot than the scene's: a name in the scenes' robots folder (`rummy`) or a
+    /// robot description file.
+    #[arg(long)]
+    robot: Option<String>,
     /// Write the labelled image (two annotated panels) to this PNG file.
     #[arg(long)]
     png: Option<PathBuf>,
@@ -153,6 +157,36 @@ fn find_scene(name: &str) -> anyhow::Result<PathBuf> {
     )
 }
 
+/// A robot description by name (in the scenes' `robots/` folder) or by path.
+fn find_robot(name: &str) -> anyhow::Result<PathBuf> {
+    let as_path = Path::new(name);
+    if as_path.is_file() {
+        return Ok(as_path.to_path_buf());
+    }
+    let dir = scenes_dir().join("robots");
+    let candidate = dir.join(format!("{name}.toml"));
+    if candidate.is_file() {
+        return Ok(candidate);
+    }
+    let known: Vec<String> = std::fs::read_dir(&dir)
+        .map(|rd| {
+            rd.filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+                .filter_map(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned()))
+                .collect()
+        })
+        .unwrap_or_default();
+    bail!(
+        "no robot `{name}`: not a file, and no {name}.toml in {}; known robots: {}",
+        dir.display(),
+        if known.is_empty() {
+            "(none)".into()
+        } else {
+            known.join(", ")
+        }
+    )
+}
+
 fn types_of(o: &world::Object) -> Vec<&'static str> {
     let mut t = Vec::new();
     if o.roles.movable {
@@ -180,7 +214,8 @@ fn types_of(o: &world::Object) -> Vec<&'static str> {
 
 fn show(args: &ShowArgs) -> anyhow::Result<ExitCode> {
     let path = find_scene(&args.scene)?;
-    let scene = Scene::load(&path)?;
+    let robot = args.robot.as_deref().map(find_robot).transpose()?;
+    let scene = Scene::load_with_robot(&path, robot.as_deref())?;
     let variant = args
         .variant
         .clone()

@@ -39,13 +39,13 @@ fn benches(c: &mut Criterion) {
         !cw.robot_collides(&free, &mut scratch),
         "free config collides"
     );
-    // Near: left arm reaching over the sink, close to the faucet but clear.
+    // Reaching: left arm stretched over the sink towards the faucet (many candidates).
     let mut near = free.clone();
     for (d, v) in left.dofs.iter().zip([0.0, 0.4, 0.0, -0.6, 0.0, -0.5, 0.0]) {
         near[*d] = v;
     }
     near[robot.torso_dof] = 0.25;
-    let near_free = !cw.robot_collides(&near, &mut scratch);
+    let near_collides = cw.robot_collides(&near, &mut scratch);
     // Colliding: arm straight into the closed fridge door.
     let mut hit = st.robot.clone();
     for (d, v) in left.dofs.iter().zip([0.0; 7]) {
@@ -58,7 +58,7 @@ fn benches(c: &mut Criterion) {
         "colliding config is free"
     );
     eprintln!(
-        "robot: {} links with geometry, {:?} (balls, boxes); kitchen: {} primitives; near config free: {near_free}",
+        "robot: {} links with geometry, {:?} (balls, boxes); kitchen: {} primitives; reaching config collides: {near_collides}",
         cw.robot_part_count(),
         cw.robot_element_count(),
         cw.primitive_count()
@@ -67,7 +67,7 @@ fn benches(c: &mut Criterion) {
     c.bench_function("collision/full_robot_free_tucked", |b| {
         b.iter(|| cw.robot_collides(black_box(&free), &mut scratch))
     });
-    c.bench_function("collision/full_robot_free_reaching_over_sink", |b| {
+    c.bench_function("collision/full_robot_reaching_into_sink", |b| {
         b.iter(|| cw.robot_collides(black_box(&near), &mut scratch))
     });
     c.bench_function("collision/full_robot_colliding", |b| {

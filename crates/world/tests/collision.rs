@@ -202,3 +202,24 @@ fn exact_queries_distance_ray_and_object_pairs() {
     assert!((hit.distance - 1.1).abs() < 1e-6, "{hit:?}");
     assert!(exact::robot_distance(&s, &st, &st.robot, lid) > 0.3);
 }
+
+#[test]
+fn rummy_fits_the_same_kitchen() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+    let rummy = root.join("robots/rummy.toml");
+    let s = Scene::load_with_robot(root.join("chicken-soup.toml"), Some(&rummy)).expect("scene");
+    assert_eq!(s.robot.model.name, "rummy");
+    let st = s.state("obstacles-dual", None).expect("state");
+    let cw = CollisionWorld::new(&s, &st).expect("compile");
+    let mut sc = cw.scratch();
+    assert!(
+        !cw.robot_collides(&st.robot, &mut sc),
+        "{:?}",
+        cw.robot_collisions(&st.robot, &mut sc)
+    );
+    assert!(
+        !cw.self_collides(&st.robot, &mut sc),
+        "{:?}",
+        cw.self_collisions(&st.robot, &mut sc)
+    );
+}

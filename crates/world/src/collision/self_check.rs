@@ -124,7 +124,13 @@ impl CollisionWorld {
         }
         let mut s = self.scratch();
         let zero = model.zero_configuration();
-        let tucked = scene.robot.tucked_configuration();
+        // Tucked with the torso raised: pairs that touch only because the torso is low are
+        // real collisions (a tucked hand in the base), not neighbours.
+        let mut tucked = scene.robot.tucked_configuration();
+        let torso = model.joint(model.dofs[scene.robot.torso_dof]);
+        if let Some(t) = tucked.get_mut(scene.robot.torso_dof) {
+            *t = torso.upper;
+        }
         for q in [&zero, &tucked] {
             self.prepare(q, &mut s);
             for i in 0..n {

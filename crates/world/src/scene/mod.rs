@@ -154,11 +154,20 @@ pub struct Scene {
 impl Scene {
     /// Loads a scene file (paths inside are relative to it).
     pub fn load(path: impl AsRef<Path>) -> Result<Scene> {
+        Self::load_with_robot(path, None)
+    }
+
+    /// Loads a scene file with another robot description than the one it names
+    /// (e.g. `scenes/robots/rummy.toml` for the longer-reach robot).
+    pub fn load_with_robot(path: impl AsRef<Path>, robot: Option<&Path>) -> Result<Scene> {
         let path = path.as_ref();
         let (file, text): (file::SceneFile, String) = tomlfile::read(path)?;
         let dir = path.parent().unwrap_or(Path::new("."));
         let at = |needle: &str| Location::line(path, line_of(&text, needle));
-        let robot = Robot::load(dir.join(&file.robot))?;
+        let robot = match robot {
+            Some(r) => Robot::load(r)?,
+            None => Robot::load(dir.join(&file.robot))?,
+        };
 
         let mut models: BTreeMap<PathBuf, Arc<Model>> = BTreeMap::new();
         let mut bodies = Vec::new();
