@@ -212,6 +212,23 @@ impl Robot {
         q
     }
 
+    /// Configuration indices of an arm's joints, optionally followed by the torso and the
+    /// base (x, y, yaw): the columns of [`crate::kinematics::jacobian`] for that chain.
+    pub fn chain_dofs(&self, arm: usize, torso: bool, base: bool) -> Vec<usize> {
+        let mut dofs = self
+            .arms
+            .get(arm)
+            .map(|a| a.dofs.clone())
+            .unwrap_or_default();
+        if torso {
+            dofs.push(self.torso_dof);
+        }
+        if base {
+            dofs.extend(self.base_dofs);
+        }
+        dofs
+    }
+
     /// Writes the base pose (x, y, yaw) into configuration `q`.
     pub fn set_base(&self, q: &mut [f64], x: f64, y: f64, yaw: f64) {
         q[self.base_dofs[0]] = x;

@@ -79,6 +79,40 @@ fn reaching_into_the_closed_fridge_hits_its_door_until_it_opens() {
 }
 
 #[test]
+fn moving_an_object_updates_only_its_body() {
+    let s = kitchen();
+    let mut st = s.state("easy-dual", None).expect("state");
+    let mut cw = CollisionWorld::new(&s, &st).expect("compile");
+    let mut sc = cw.scratch();
+    // Arm straight out over the right counter: free, until the salt shaker is put under the hand.
+    let mut q = arm_q(&s, &st, 0, [0.0; 7]);
+    s.robot.set_base(&mut q, 1.55, 8.9, std::f64::consts::PI);
+    q[s.robot.torso_dof] = 0.15;
+    assert!(
+        !cw.robot_collides(&q, &mut sc),
+        "{:?}",
+        cw.robot_collisions(&q, &mut sc)
+    );
+    let links = s.robot_link_poses(&WorldState {
+        robot: q.clone(),
+        ..st.clone()
+    });
+    let tool = links[s.robot.arms[0].tool.0].translation.vector;
+    let under = Pose::from_parts(
+        Translation3::new(tool.x, tool.y, 0.9 + 1e-4),
+        UnitQuaternion::identity(),
+    );
+    s.set_pose(&mut st, "salt-shaker", under).expect("move");
+    cw.update_body(&s, &st, s.body_index("salt-shaker").expect("salt"));
+    let hits = cw.robot_collisions(&q, &mut sc);
+    assert!(
+        hits.iter()
+            .any(|h| h.name == "salt-shaker" && h.planning_object),
+        "{hits:?}"
+    );
+}
+
+#[test]
 fn held_object_moves_with_the_hand() {
     let s = kitchen();
     let mut st = s.state("easy-dual", None).expect("state");
