@@ -60,6 +60,13 @@ pub(crate) fn elements_hit(spheres: &[Sphere], obbs: &[Obb], prim: &EnvPrim) -> 
         }
     }
     for w in obbs {
+        // The box's own axis-aligned extent against the primitive's box first.
+        let e = w.rot.abs() * w.h;
+        let apart =
+            (0..3).any(|k| w.c[k] - e[k] > prim.aabb.max[k] || w.c[k] + e[k] < prim.aabb.min[k]);
+        if apart {
+            continue;
+        }
         let hit = match &prim.shape {
             EnvShape::Obb(b) => obb_obb(w, b),
             EnvShape::Sphere(b) => sphere_obb(b, w),
@@ -82,9 +89,14 @@ pub(crate) fn elements_hit(spheres: &[Sphere], obbs: &[Obb], prim: &EnvPrim) -> 
 pub(crate) fn elements_touch(sa: &[Sphere], oa: &[Obb], sb: &[Sphere], ob: &[Obb]) -> bool {
     sa.iter()
         .any(|x| sb.iter().any(|y| sphere_sphere(x, y)) || ob.iter().any(|y| sphere_obb(x, y)))
-        || oa
-            .iter()
-            .any(|x| sb.iter().any(|y| sphere_obb(y, x)) || ob.iter().any(|y| obb_obb(x, y)))
+        || oa.iter().any(|x| {
+            sb.iter().any(|y| sphere_obb(y, x))
+                || ob.iter().any(|y| {
+                    // Circumscribed balls first: most box pairs are far apart.
+                    let r = x.h.norm() + y.h.norm();
+                    (x.c - y.c).norm_squared() <= r * r && obb_obb(x, y)
+                })
+        })
 }
 
 /// Writes a part's balls and boxes at `rt` into the buffers.
