@@ -200,7 +200,9 @@ fn compiled_checker_never_misses_an_exact_contact() {
         // The full query agrees with the boolean one.
         assert_eq!(compiled, !cw.robot_collisions(&q, &mut sc).is_empty());
     }
-    println!("400 random configurations: exact (parry) {exact_hits} in collision, compiled {compiled_hits}");
+    println!(
+        "400 random configurations: exact (parry) {exact_hits} in collision, compiled {compiled_hits}"
+    );
     assert!(exact_hits > 40, "the sample should hit often: {exact_hits}");
     // Conservative but close: few extra positives.
     assert!(
