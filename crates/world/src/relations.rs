@@ -124,11 +124,10 @@ impl Openness {
 }
 
 /// The fraction of the way from closed to fully open (0..1) of an articulated object.
-pub fn open_fraction(scene: &Scene, st: &WorldState, object: &Object) -> Option<f64> {
+pub fn open_fraction(st: &WorldState, object: &Object) -> Option<f64> {
     let j = object.joint?;
     let q = st.joints.get(j.dof).copied()?;
     Some(((q - j.closed) / (j.open - j.closed)).clamp(0.0, 1.0))
-        .filter(|_| scene.bodies.len() > object.body)
 }
 
 fn object_box(scene: &Scene, st: &WorldState, o: &Object) -> Aabb {
@@ -197,7 +196,7 @@ pub fn relations(scene: &Scene, st: &WorldState) -> Vec<Relation> {
         }
     }
     for o in &scene.objects {
-        let (Some(j), Some(f)) = (o.joint, open_fraction(scene, st, o)) else {
+        let (Some(j), Some(f)) = (o.joint, open_fraction(st, o)) else {
             continue;
         };
         let open = f >= OPEN_FRACTION;
@@ -231,7 +230,7 @@ pub fn describe(scene: &Scene, st: &WorldState) -> Vec<String> {
                 let f = scene
                     .object(j)
                     .ok()
-                    .and_then(|o| open_fraction(scene, st, o))
+                    .and_then(|o| open_fraction(st, o))
                     .unwrap_or(0.0);
                 format!("the {j} is {}", Openness::of(f).words())
             }

@@ -97,6 +97,13 @@ fn state_round_trips_through_json_and_rejects_bad_values() {
     let json = serde_json::to_string(&st).expect("serialize");
     let back: world::WorldState = serde_json::from_str(&json).expect("deserialize");
     assert_eq!(back, st);
+    s.check_state(&back).expect("a state of this scene");
+    let mut short = back.clone();
+    short.joints.pop();
+    assert!(s.check_state(&short).is_err());
+    let mut other = back.clone();
+    other.scene = "other".into();
+    assert!(s.check_state(&other).is_err());
     assert!(matches!(
         s.set_joint(&mut st, "fridge-door", 5.0),
         Err(Error::OutOfLimits { .. })

@@ -113,6 +113,51 @@ impl Scene {
         Ok(st)
     }
 
+    /// Checks that a state (e.g. one received from another process) fits this scene: the
+    /// scene name, vector lengths, held bodies, and every joint within its limits. The other
+    /// methods assume a state that passed this check.
+    pub fn check_state(&self, st: &WorldState) -> Result<()> {
+        if st.scene != self.name {
+            return Err(Error::State(format!(
+                "state is for scene `{}`, not `{}`",
+                st.scene, self.name
+            )));
+        }
+        let joints: usize = self.bodies.iter().map(|b| b.model.dof_count()).sum();
+        if st.poses.len() != self.bodies.len()
+            || st.joints.len() != joints
+            || st.held.len() != self.robot.arms.len()
+        {
+            return Err(Error::State(format!(
+                "state has {} poses, {} joint values and {} hands; scene `{}` has {} bodies, {} \
+                 joints and {} arms",
+                st.poses.len(),
+                st.joints.len(),
+                st.held.len(),
+                self.name,
+                self.bodies.len(),
+                joints,
+                self.robot.arms.len()
+            )));
+        }
+        for (b, body) in self.bodies.iter().enumerate() {
+            body.model.check_configuration(self.body_joints(st, b))?;
+        }
+        self.robot.model.check_configuration(&st.robot)?;
+        for h in st.held.iter().flatten() {
+            if self.movable_of_body(h.body).is_none() {
+                return Err(Error::State(format!(
+                    "a hand holds body {}, which is not movable",
+                    h.body
+                )));
+            }
+        }
+        for a in &st.usable_arms {
+            self.robot.arm(a)?;
+        }
+        Ok(())
+    }
+
     /// Resolves every body's pose; a body placed on/in another waits for that one.
     fn place_bodies(
         &self,
