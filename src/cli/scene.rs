@@ -1,5 +1,7 @@
 //! `vlm-tamp scene ...`: list the scenes, show one's objects, relations and labelled image.
 
+use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -85,7 +87,21 @@ fn scene_files(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
     Ok(files)
 }
 
+/// Writes to stdout; a closed pipe (`| head`) ends the output quietly instead of panicking.
+fn emit(text: &str) -> anyhow::Result<ExitCode> {
+    let mut stdout = std::io::stdout().lock();
+    match stdout
+        .write_all(text.as_bytes())
+        .and_then(|()| stdout.flush())
+    {
+        Ok(()) => Ok(ExitCode::SUCCESS),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(ExitCode::SUCCESS),
+        Err(e) => Err(anyhow::Error::new(e).context("cannot write to stdout")),
+    }
+}
+
 fn list(args: &ListArgs) -> anyhow::Result<ExitCode> {
+    let mut out = String::new();
     let dir = scenes_dir();
     let mut rows = Vec::new();
     for f in scene_files(&dir)? {
@@ -106,16 +122,17 @@ fn list(args: &ListArgs) -> anyhow::Result<ExitCode> {
                 })
             })
             .collect();
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
     } else {
         if rows.is_empty() {
-            println!("no scenes in {}", dir.display());
+            writeln!(out, "no scenes in {}", dir.display())?;
         }
         for (s, _) in &rows {
-            println!(
+            writeln!(
+                out,
                 "{} — {} (robot: {})",
                 s.name, s.description, s.robot.model.name
-            );
+            )?;
             for v in &s.variants {
                 let mark = if *v == s.default_variant {
                     " (default)"
@@ -123,11 +140,11 @@ fn list(args: &ListArgs) -> anyhow::Result<ExitCode> {
                     ""
                 };
                 let arms = s.usable_arms(v)?.join(", ");
-                println!("  {v}{mark}: arms {arms}");
+                writeln!(out, "  {v}{mark}: arms {arms}")?;
             }
         }
     }
-    Ok(ExitCode::SUCCESS)
+    emit(&out)
 }
 
 /// A scene by name (in the scenes folder) or by path.
@@ -213,6 +230,7 @@ fn types_of(o: &world::Object) -> Vec<&'static str> {
 }
 
 fn show(args: &ShowArgs) -> anyhow::Result<ExitCode> {
+    let mut out = String::new();
     let path = find_scene(&args.scene)?;
     let robot = args.robot.as_deref().map(find_robot).transpose()?;
     let scene = Scene::load_with_robot(&path, robot.as_deref())?;
@@ -241,7 +259,7 @@ fn show(args: &ShowArgs) -> anyhow::Result<ExitCode> {
             .map(|o| json!({ "name": o.name, "types": types_of(o) }))
             .collect();
         let relations: Vec<Vec<String>> = rels.iter().map(|r| r.to_list()).collect();
-        let out = json!({
+        let value = json!({
             "scene": scene.name,
             "variant": variant,
             "seed": args.seed,
@@ -250,17 +268,18 @@ fn show(args: &ShowArgs) -> anyhow::Result<ExitCode> {
             "relations": relations,
             "description": describe(&scene, &st),
         });
-        println!("{}", serde_json::to_string_pretty(&out)?);
-        return Ok(ExitCode::SUCCESS);
+        writeln!(out, "{}", serde_json::to_string_pretty(&value)?)?;
+        return emit(&out);
     }
     let seed = args.seed.map_or("none".to_string(), |s| s.to_string());
-    println!("{} — variant {variant}, seed {seed}", scene.name);
-    println!(
+    writeln!(out, "{} — variant {variant}, seed {seed}", scene.name)?;
+    writeln!(
+        out,
         "robot: {}, usable arms: {}",
         scene.robot.model.name,
         st.usable_arms.join(", ")
-    );
-    println!("planning objects ({}):", scene.objects.len());
+    )?;
+    writeln!(out, "planning objects ({}):", scene.objects.len())?;
     for kind in [
         "movable", "surface", "space", "region", "door", "knob", "faucet",
     ] {
@@ -271,12 +290,12 @@ fn show(args: &ShowArgs) -> anyhow::Result<ExitCode> {
             .map(|o| o.name.as_str())
             .collect();
         if !names.is_empty() {
-            println!("  {kind:8} {}", names.join(", "));
+            writeln!(out, "  {kind:8} {}", names.join(", "))?;
         }
     }
-    println!("relations:");
+    writeln!(out, "relations:")?;
     for line in describe(&scene, &st) {
-        println!("  {line}");
+        writeln!(out, "  {line}")?;
     }
-    Ok(ExitCode::SUCCESS)
+    emit(&out)
 }
