@@ -260,3 +260,56 @@ fn rummy_fits_the_same_kitchen() {
         cw.self_collisions(&st.robot, &mut sc)
     );
 }
+
+#[test]
+fn compiled_self_check_never_misses_an_exact_self_contact() {
+    let s = kitchen();
+    let st = s.state("obstacles-dual", None).expect("state");
+    let cw = CollisionWorld::new(&s, &st).expect("compile");
+    let mut sc = cw.scratch();
+    let m = &s.robot.model;
+    let allowed = cw.allowed_pairs().to_vec();
+    let is_allowed = |a: world::LinkId, b: world::LinkId| {
+        allowed
+            .iter()
+            .any(|&(x, y)| (x, y) == (a, b) || (y, x) == (a, b))
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let mut exact_hits = 0;
+    for _ in 0..300 {
+        let mut q = st.robot.clone();
+        for arm in &s.robot.arms {
+            for &d in &arm.dofs {
+                let j = m.joint(m.dofs[d]);
+                let (lo, hi) = if j.lower.is_finite() {
+                    (j.lower, j.upper)
+                } else {
+                    (-3.2, 3.2)
+                };
+                q[d] = rng.random_range(lo..=hi);
+            }
+        }
+        let shapes = exact::robot_shapes(&s, &q);
+        let mut exact = false;
+        for (i, (la, sa, pa)) in shapes.iter().enumerate() {
+            for (lb, sb, pb) in &shapes[i + 1..] {
+                if la != lb
+                    && !is_allowed(*la, *lb)
+                    && sa.aabb(pa).intersects(&sb.aabb(pb))
+                    && exact::shapes_touch(sa, pa, sb, pb)
+                {
+                    exact = true;
+                }
+            }
+        }
+        exact_hits += exact as usize;
+        assert!(
+            !exact || cw.self_collides(&q, &mut sc),
+            "missed a self contact at {q:?}"
+        );
+    }
+    assert!(
+        exact_hits > 20,
+        "the sample should self-collide often: {exact_hits}"
+    );
+}

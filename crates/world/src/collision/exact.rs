@@ -42,6 +42,11 @@ pub fn robot_shapes(scene: &Scene, q: &[f64]) -> Vec<Placed> {
         .collect()
 }
 
+/// Exact overlap of two placed primitives (touching counts).
+pub fn shapes_touch(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose) -> bool {
+    parry_bridge::intersects(a, pa, b, pb)
+}
+
 fn overlap(a: &[Placed], b: &[Placed]) -> Vec<(LinkId, LinkId)> {
     let mut out = Vec::new();
     for (la, sa, pa) in a {

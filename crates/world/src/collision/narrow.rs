@@ -84,13 +84,20 @@ pub(crate) fn elements_hit(spheres: &[Sphere], obbs: &[Obb], prim: &EnvPrim) -> 
     false
 }
 
-/// Balls and boxes of two parts, already in world space, touch.
+/// Balls and boxes of two parts, already in world space, touch; `bound_a`/`bound_b` are the
+/// parts' world bounding balls, used to skip elements that cannot reach the other part.
 #[inline]
-pub(crate) fn elements_touch(sa: &[Sphere], oa: &[Obb], sb: &[Sphere], ob: &[Obb]) -> bool {
+pub(crate) fn elements_touch(
+    (sa, oa, bound_a): (&[Sphere], &[Obb], &Sphere),
+    (sb, ob, bound_b): (&[Sphere], &[Obb], &Sphere),
+) -> bool {
     sa.iter()
+        .filter(|x| sphere_sphere(x, bound_b))
         .any(|x| sb.iter().any(|y| sphere_sphere(x, y)) || ob.iter().any(|y| sphere_obb(x, y)))
-        || oa.iter().any(|x| {
-            sb.iter().any(|y| sphere_obb(y, x))
+        || oa.iter().filter(|x| sphere_obb(bound_b, x)).any(|x| {
+            sb.iter()
+                .filter(|y| sphere_sphere(y, bound_a))
+                .any(|y| sphere_obb(y, x))
                 || ob.iter().any(|y| {
                     // Circumscribed balls first: most box pairs are far apart.
                     let r = x.h.norm() + y.h.norm();

@@ -89,7 +89,10 @@ impl CollisionWorld {
                 s.placed[i] = true;
             }
         }
-        elements_touch(&s.spheres[ia], &s.obbs[ia], &s.spheres[ib], &s.obbs[ib])
+        elements_touch(
+            (&s.spheres[ia], &s.obbs[ia], &ca),
+            (&s.spheres[ib], &s.obbs[ib], &cb),
+        )
     }
 
     #[allow(clippy::needless_range_loop)] // an adjacency matrix reads best indexed
