@@ -79,6 +79,40 @@ fn reaching_into_the_closed_fridge_hits_its_door_until_it_opens() {
 }
 
 #[test]
+fn moving_an_object_updates_only_its_body() {
+    let s = kitchen();
+    let mut st = s.state("easy-dual", None).expect("state");
+    let mut cw = CollisionWorld::new(&s, &st).expect("compile");
+    let mut sc = cw.scratch();
+    // Arm straight out over the right counter: free, until the salt shaker is put under the hand.
+    let mut q = arm_q(&s, &st, 0, [0.0; 7]);
+    s.robot.set_base(&mut q, 1.55, 8.9, std::f64::consts::PI);
+    q[s.robot.torso_dof] = 0.15;
+    assert!(
+        !cw.robot_collides(&q, &mut sc),
+        "{:?}",
+        cw.robot_collisions(&q, &mut sc)
+    );
+    let links = s.robot_link_poses(&WorldState {
+        robot: q.clone(),
+        ..st.clone()
+    });
+    let tool = links[s.robot.arms[0].tool.0].translation.vector;
+    let under = Pose::from_parts(
+        Translation3::new(tool.x, tool.y, 0.9 + 1e-4),
+        UnitQuaternion::identity(),
+    );
+    s.set_pose(&mut st, "salt-shaker", under).expect("move");
+    cw.update_body(&s, &st, s.body_index("salt-shaker").expect("salt"));
+    let hits = cw.robot_collisions(&q, &mut sc);
+    assert!(
+        hits.iter()
+            .any(|h| h.name == "salt-shaker" && h.planning_object),
+        "{hits:?}"
+    );
+}
+
+#[test]
 fn held_object_moves_with_the_hand() {
     let s = kitchen();
     let mut st = s.state("easy-dual", None).expect("state");
@@ -166,6 +200,9 @@ fn compiled_checker_never_misses_an_exact_contact() {
         // The full query agrees with the boolean one.
         assert_eq!(compiled, !cw.robot_collisions(&q, &mut sc).is_empty());
     }
+    println!(
+        "400 random configurations: exact (parry) {exact_hits} in collision, compiled {compiled_hits}"
+    );
     assert!(exact_hits > 40, "the sample should hit often: {exact_hits}");
     // Conservative but close: few extra positives.
     assert!(
@@ -201,4 +238,78 @@ fn exact_queries_distance_ray_and_object_pairs() {
     );
     assert!((hit.distance - 1.1).abs() < 1e-6, "{hit:?}");
     assert!(exact::robot_distance(&s, &st, &st.robot, lid) > 0.3);
+}
+
+#[test]
+fn rummy_fits_the_same_kitchen() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+    let rummy = root.join("robots/rummy.toml");
+    let s = Scene::load_with_robot(root.join("chicken-soup.toml"), Some(&rummy)).expect("scene");
+    assert_eq!(s.robot.model.name, "rummy");
+    let st = s.state("obstacles-dual", None).expect("state");
+    let cw = CollisionWorld::new(&s, &st).expect("compile");
+    let mut sc = cw.scratch();
+    assert!(
+        !cw.robot_collides(&st.robot, &mut sc),
+        "{:?}",
+        cw.robot_collisions(&st.robot, &mut sc)
+    );
+    assert!(
+        !cw.self_collides(&st.robot, &mut sc),
+        "{:?}",
+        cw.self_collisions(&st.robot, &mut sc)
+    );
+}
+
+#[test]
+fn compiled_self_check_never_misses_an_exact_self_contact() {
+    let s = kitchen();
+    let st = s.state("obstacles-dual", None).expect("state");
+    let cw = CollisionWorld::new(&s, &st).expect("compile");
+    let mut sc = cw.scratch();
+    let m = &s.robot.model;
+    let allowed = cw.allowed_pairs().to_vec();
+    let is_allowed = |a: world::LinkId, b: world::LinkId| {
+        allowed
+            .iter()
+            .any(|&(x, y)| (x, y) == (a, b) || (y, x) == (a, b))
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let mut exact_hits = 0;
+    for _ in 0..300 {
+        let mut q = st.robot.clone();
+        for arm in &s.robot.arms {
+            for &d in &arm.dofs {
+                let j = m.joint(m.dofs[d]);
+                let (lo, hi) = if j.lower.is_finite() {
+                    (j.lower, j.upper)
+                } else {
+                    (-3.2, 3.2)
+                };
+                q[d] = rng.random_range(lo..=hi);
+            }
+        }
+        let shapes = exact::robot_shapes(&s, &q);
+        let mut exact = false;
+        for (i, (la, sa, pa)) in shapes.iter().enumerate() {
+            for (lb, sb, pb) in &shapes[i + 1..] {
+                if la != lb
+                    && !is_allowed(*la, *lb)
+                    && sa.aabb(pa).intersects(&sb.aabb(pb))
+                    && exact::shapes_touch(sa, pa, sb, pb)
+                {
+                    exact = true;
+                }
+            }
+        }
+        exact_hits += exact as usize;
+        assert!(
+            !exact || cw.self_collides(&q, &mut sc),
+            "missed a self contact at {q:?}"
+        );
+    }
+    assert!(
+        exact_hits > 20,
+        "the sample should self-collide often: {exact_hits}"
+    );
 }

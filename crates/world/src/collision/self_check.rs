@@ -89,7 +89,10 @@ impl CollisionWorld {
                 s.placed[i] = true;
             }
         }
-        elements_touch(&s.spheres[ia], &s.obbs[ia], &s.spheres[ib], &s.obbs[ib])
+        elements_touch(
+            (&s.spheres[ia], &s.obbs[ia], &ca),
+            (&s.spheres[ib], &s.obbs[ib], &cb),
+        )
     }
 
     #[allow(clippy::needless_range_loop)] // an adjacency matrix reads best indexed
@@ -124,7 +127,13 @@ impl CollisionWorld {
         }
         let mut s = self.scratch();
         let zero = model.zero_configuration();
-        let tucked = scene.robot.tucked_configuration();
+        // Tucked with the torso raised: pairs that touch only because the torso is low are
+        // real collisions (a tucked hand in the base), not neighbours.
+        let mut tucked = scene.robot.tucked_configuration();
+        let torso = model.joint(model.dofs[scene.robot.torso_dof]);
+        if let Some(t) = tucked.get_mut(scene.robot.torso_dof) {
+            *t = torso.upper;
+        }
         for q in [&zero, &tucked] {
             self.prepare(q, &mut s);
             for i in 0..n {
