@@ -1,0 +1,12 @@
+//! Plain Rust forms of the root messages that are not shared tables.
+
+mod episode;
+mod solver;
+
+pub use episode::{
+    EpisodeReport, Goal, Heartbeat, ImageRef, Plan, PlanItem, SceneImage, StateRequest, Turn,
+    VlmQuery,
+};
+pub use solver::{
+    Budget, Cancel, CollisionCount, Execute, Executed, Failure, StepCheck, Subproblem,
+};
