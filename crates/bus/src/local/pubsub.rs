@@ -1,0 +1,314 @@
+//! Publish–subscribe over iceoryx2 with FlatBuffers built in the loaned sample.
+
+use std::marker::PhantomData;
+use std::time::{Duration, Instant};
+
+use flatbuffers::{FlatBufferBuilder, WIPOffset};
+use iceoryx2::port::BackpressureAction;
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::port::update_connections::UpdateConnections;
+use iceoryx2::prelude::*;
+use iceoryx2::sample::Sample;
+use iceoryx2::sample_mut_uninit::FlatbufferMemory;
+use iceoryx2::service::port_factory::publish_subscribe::PortFactory as PubSubFactory;
+use schema::Message;
+
+use super::{LocalBus, Qos, service_name};
+use crate::error::{BusError, local};
+use crate::topic::TopicName;
+
+/// The iceoryx2 payload type of message `M`.
+pub(crate) type Payload<M> = Flatbuffer<<M as Message>::Root<'static>>;
+
+/// The pub/sub service of `M`.
+type PubSubService<M> = PubSubFactory<ipc::Service, Payload<M>, ()>;
+
+/// The event service paired with a pub/sub service.
+type EventFactory = iceoryx2::service::port_factory::event::PortFactory<ipc::Service>;
+
+/// How many ports one service admits; a pipeline has a handful of actors and workers.
+const MAX_PORTS: usize = 32;
+
+/// Opens (or creates) the pub/sub service of topic `name` for `M` and its paired event service.
+fn open_services<M: Message>(
+    bus: &LocalBus,
+    name: &TopicName,
+    qos: Qos,
+) -> Result<(PubSubService<M>, EventFactory), BusError> {
+    let topic = name.as_str();
+    let service_name = service_name(topic)?;
+    let schema_path = bus.schema_path::<M>()?;
+    let pubsub = bus
+        .node()
+        .service_builder(&service_name)
+        .publish_subscribe::<Payload<M>>()
+        .flatbuffer_schema_path(&schema_path)
+        .history_size(0)
+        // A full subscriber makes the publisher wait; nothing is ever overwritten.
+        .enable_safe_overflow(false)
+        .subscriber_max_buffer_size(qos.subscriber_buffer)
+        .subscriber_max_borrowed_samples(4)
+        .max_publishers(MAX_PORTS)
+        .max_subscribers(MAX_PORTS)
+        .max_nodes(MAX_PORTS)
+        .open_or_create()
+        .map_err(local("open pub/sub service", topic))?;
+    let event = bus
+        .node()
+        .service_builder(&service_name)
+        .event()
+        .max_notifiers(MAX_PORTS)
+        .max_listeners(MAX_PORTS)
+        .max_nodes(MAX_PORTS)
+        .open_or_create()
+        .map_err(local("open event service", topic))?;
+    Ok((pubsub, event))
+}
+
+/// Publishes `M` on one topic; owned by the thread that made it.
+#[derive(Debug)]
+pub struct LocalPublisher<M: Message> {
+    publisher: Publisher<ipc::Service, Payload<M>, ()>,
+    service: PubSubService<M>,
+    notifier: Notifier<ipc::Service>,
+    topic: TopicName,
+    _message: PhantomData<M>,
+}
+
+impl LocalBus {
+    /// A publisher of `M` on its default topic.
+    pub fn publisher<M: Message>(&self) -> Result<LocalPublisher<M>, BusError> {
+        self.publisher_on(&self.topic(M::TOPIC)?, Qos::of::<M>())
+    }
+
+    /// A publisher of `M` on any topic, with explicit sizing.
+    pub fn publisher_on<M: Message>(
+        &self,
+        topic: &TopicName,
+        qos: Qos,
+    ) -> Result<LocalPublisher<M>, BusError> {
+        let (pubsub, event) = open_services::<M>(self, topic, qos)?;
+        let name = topic.as_str();
+        let block_timeout = qos.block_timeout;
+        let publisher = pubsub
+            .publisher_builder()
+            .initial_reserved_memory(qos.initial_bytes)
+            .allocation_strategy(AllocationStrategy::PowerOfTwo)
+            .max_loaned_samples(2)
+            // Wait for a full subscriber (sleeping between retries, not spinning) and give up
+            // with an error after `block_timeout`: a message is never dropped silently.
+            .set_backpressure_handler(move |info: &iceoryx2::port::BackpressureInfo| {
+                if info.elapsed_time < block_timeout {
+                    std::thread::sleep(Duration::from_micros(50));
+                    BackpressureAction::Retry
+                } else {
+                    BackpressureAction::DiscardDataAndFail
+                }
+            })
+            .create()
+            .map_err(local("create publisher", name))?;
+        let notifier = event
+            .notifier_builder()
+            .create()
+            .map_err(local("create notifier", name))?;
+        // iceoryx2 connects a subscriber to a new publisher only when the subscriber next
+        // receives; wake the waiting subscribers now so they connect before the first burst.
+        notifier.notify().map_err(local("notify", name))?;
+        Ok(LocalPublisher {
+            publisher,
+            service: pubsub,
+            notifier,
+            topic: topic.clone(),
+            _message: PhantomData,
+        })
+    }
+
+    /// A subscriber of `M` on its default topic.
+    pub fn subscriber<M: Message>(&self) -> Result<LocalSubscriber<M>, BusError> {
+        self.subscriber_on(&self.topic(M::TOPIC)?, Qos::of::<M>())
+    }
+
+    /// A subscriber of `M` on any topic, with explicit sizing (must match the publisher's).
+    pub fn subscriber_on<M: Message>(
+        &self,
+        topic: &TopicName,
+        qos: Qos,
+    ) -> Result<LocalSubscriber<M>, BusError> {
+        let (pubsub, event) = open_services::<M>(self, topic, qos)?;
+        let name = topic.as_str();
+        let subscriber = pubsub
+            .subscriber_builder()
+            .buffer_size(qos.subscriber_buffer)
+            .create()
+            .map_err(local("create subscriber", name))?;
+        subscriber
+            .update_connections()
+            .map_err(local("connect subscriber", name))?;
+        let listener = event
+            .listener_builder()
+            .create()
+            .map_err(local("create listener", name))?;
+        Ok(LocalSubscriber {
+            subscriber,
+            listener,
+            topic: topic.clone(),
+            _message: PhantomData,
+        })
+    }
+}
+
+impl<M: Message> LocalPublisher<M> {
+    /// Serializes `msg` straight into a loaned shared-memory sample and sends it.
+    pub fn send(&self, msg: &M) -> Result<(), BusError> {
+        self.send_with(|fbb| msg.build(fbb))
+    }
+
+    /// Sends a message the caller builds itself in the loaned sample (no plain struct needed):
+    /// `build` gets the builder that writes into shared memory and returns the root.
+    pub fn send_with(
+        &self,
+        build: impl FnOnce(
+            &mut FlatBufferBuilder<'static, FlatbufferMemory<ipc::Service>>,
+        ) -> WIPOffset<M::Root<'static>>,
+    ) -> Result<(), BusError> {
+        let name = self.topic.as_str();
+        let mut sample = self
+            .publisher
+            .loan_flatbuffer()
+            .map_err(local("loan a sample", name))?;
+        let root = build(sample.flatbuffer_builder());
+        let sample = sample.assume_init(root);
+        let subscribers = self.service.dynamic_config().number_of_subscribers();
+        let started = Instant::now();
+        let delivered = sample.send().map_err(|e| match e {
+            iceoryx2::port::SendError::UnableToDeliver => BusError::Undeliverable {
+                topic: name.to_owned(),
+                waited: started.elapsed(),
+            },
+            other => local::<_>("send", name)(other),
+        })?;
+        self.notifier.notify().map_err(local("notify", name))?;
+        if delivered < subscribers {
+            // A subscriber that has not connected yet (it connects on its first receive after
+            // this publisher appeared) and whose buffer is full gets nothing and iceoryx2 does
+            // not wait for it: report it rather than lose the message silently.
+            return Err(BusError::NotDelivered {
+                topic: name.to_owned(),
+                delivered,
+                subscribers,
+            });
+        }
+        Ok(())
+    }
+
+    /// The number of subscribers on the topic now.
+    pub fn subscribers(&self) -> usize {
+        self.service.dynamic_config().number_of_subscribers()
+    }
+
+    /// The topic.
+    pub fn topic(&self) -> &TopicName {
+        &self.topic
+    }
+}
+
+/// Receives `M` on one topic; owned by the thread that made it.
+#[derive(Debug)]
+pub struct LocalSubscriber<M: Message> {
+    subscriber: Subscriber<ipc::Service, Payload<M>, ()>,
+    listener: Listener<ipc::Service>,
+    topic: TopicName,
+    _message: PhantomData<M>,
+}
+
+/// A received message, still in shared memory: read it in place with [`LocalSample::view`].
+pub struct LocalSample<M: Message> {
+    sample: Sample<ipc::Service, Payload<M>, ()>,
+    topic: TopicName,
+}
+
+impl<M: Message> std::fmt::Debug for LocalSample<M> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LocalSample")
+            .field("topic", &self.topic)
+            .field("bytes", &self.bytes().len())
+            .finish()
+    }
+}
+
+impl<M: Message> LocalSample<M> {
+    /// The FlatBuffer bytes (the same bytes zenoh sends and MCAP records).
+    pub fn bytes(&self) -> &[u8] {
+        self.sample.payload_bytes()
+    }
+
+    /// Verifies the buffer and opens it in place: no copy.
+    pub fn view(&self) -> Result<M::Root<'_>, BusError> {
+        M::view(self.bytes()).map_err(|source| BusError::Decode {
+            topic: self.topic.to_string(),
+            source,
+        })
+    }
+
+    /// Verifies the buffer and copies it into the plain struct.
+    pub fn decode(&self) -> Result<M, BusError> {
+        M::decode(self.bytes()).map_err(|source| BusError::Decode {
+            topic: self.topic.to_string(),
+            source,
+        })
+    }
+}
+
+impl<M: Message> LocalSubscriber<M> {
+    /// The next queued message, if any; never blocks.
+    pub fn try_recv(&self) -> Result<Option<LocalSample<M>>, BusError> {
+        let sample = self
+            .subscriber
+            .receive()
+            .map_err(local("receive", self.topic.as_str()))?;
+        Ok(sample.map(|sample| LocalSample {
+            sample,
+            topic: self.topic.clone(),
+        }))
+    }
+
+    /// The next message, waiting on the paired event (not polling) up to `timeout`.
+    pub fn recv_timeout(&self, timeout: Duration) -> Result<Option<LocalSample<M>>, BusError> {
+        let deadline = Instant::now() + timeout;
+        loop {
+            self.drain_events()?;
+            if let Some(sample) = self.try_recv()? {
+                return Ok(Some(sample));
+            }
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                return Ok(None);
+            }
+            self.listener
+                .timed_wait(|_| {}, left)
+                .map_err(local("wait for an event", self.topic.as_str()))?;
+        }
+    }
+
+    /// Consumes pending wake-ups (call before draining with [`Self::try_recv`] after a
+    /// [`Waiter`](super::Waiter) reported this subscriber ready).
+    pub fn drain_events(&self) -> Result<(), BusError> {
+        self.listener
+            .try_wait(|_| {})
+            .map(drop)
+            .map_err(local("take events", self.topic.as_str()))
+    }
+
+    /// The listener a [`Waiter`](super::Waiter) attaches to.
+    pub(crate) fn listener(&self) -> &Listener<ipc::Service> {
+        &self.listener
+    }
+
+    /// The topic.
+    pub fn topic(&self) -> &TopicName {
+        &self.topic
+    }
+}
