@@ -68,6 +68,22 @@ fn open_services<M: Message>(
     Ok((pubsub, event))
 }
 
+/// The back-pressure policy of every sending port: wait for a full receiver, sleeping between
+/// retries rather than spinning, and give up with an error after `block_timeout`, so a message
+/// is never dropped silently and a stuck receiver cannot hang the sender forever.
+pub(crate) fn wait_then_fail(
+    block_timeout: Duration,
+) -> impl Fn(&iceoryx2::port::BackpressureInfo) -> BackpressureAction + Send + 'static {
+    move |info| {
+        if info.elapsed_time < block_timeout {
+            std::thread::sleep(Duration::from_micros(50));
+            BackpressureAction::Retry
+        } else {
+            BackpressureAction::DiscardDataAndFail
+        }
+    }
+}
+
 /// Publishes `M` on one topic; owned by the thread that made it.
 #[derive(Debug)]
 pub struct LocalPublisher<M: Message> {
@@ -98,16 +114,7 @@ impl LocalBus {
             .initial_reserved_memory(qos.initial_bytes)
             .allocation_strategy(AllocationStrategy::PowerOfTwo)
             .max_loaned_samples(2)
-            // Wait for a full subscriber (sleeping between retries, not spinning) and give up
-            // with an error after `block_timeout`: a message is never dropped silently.
-            .set_backpressure_handler(move |info: &iceoryx2::port::BackpressureInfo| {
-                if info.elapsed_time < block_timeout {
-                    std::thread::sleep(Duration::from_micros(50));
-                    BackpressureAction::Retry
-                } else {
-                    BackpressureAction::DiscardDataAndFail
-                }
-            })
+            .set_backpressure_handler(wait_then_fail(block_timeout))
             .create()
             .map_err(local("create publisher", name))?;
         let notifier = event

@@ -94,7 +94,9 @@ impl LocalBus {
             .server_builder()
             .initial_reserved_memory(Qos::of::<Resp>().initial_bytes)
             .allocation_strategy(AllocationStrategy::PowerOfTwo)
-            .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
+            .set_backpressure_handler(super::pubsub::wait_then_fail(
+                Qos::of::<Resp>().block_timeout,
+            ))
             .create()
             .map_err(local("create server", name))?;
         let (req_events, resp_events) = event_services(self, topic)?;
@@ -133,7 +135,9 @@ impl LocalBus {
             .client_builder()
             .initial_reserved_memory(Qos::of::<Req>().initial_bytes)
             .allocation_strategy(AllocationStrategy::PowerOfTwo)
-            .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
+            .set_backpressure_handler(super::pubsub::wait_then_fail(
+                Qos::of::<Req>().block_timeout,
+            ))
             .create()
             .map_err(local("create client", name))?;
         let (req_events, resp_events) = event_services(self, topic)?;
