@@ -95,6 +95,10 @@ fn megabyte_messages_fit_and_the_segment_grows_past_its_initial_size() {
         assert_eq!(view.request_id(), i as u64);
         assert_eq!(view.png().map(|p| p.len()), Some(len));
         assert_eq!(sample.decode().expect("decode"), msg);
+        // Even after growth the sample holds exactly the FlatBuffer and nothing after it (what
+        // MCAP and zenoh get). Only alignment padding may differ from a heap encoding: a reused
+        // chunk is not zeroed first.
+        assert_eq!(sample.bytes().len(), msg.encode().len(), "message {i}");
     }
 }
 
@@ -235,6 +239,7 @@ fn a_request_gets_its_answer() {
     let config = domain.0.clone();
     let server_config = config.clone();
     let (ready_tx, ready_rx) = std::sync::mpsc::channel();
+    let (done_tx, done_rx) = std::sync::mpsc::channel::<()>();
     let server = std::thread::spawn(move || -> Result<u32, BusError> {
         let bus = LocalBus::new(&server_config, "scene")?;
         let topic = bus.topic("state")?;
@@ -244,14 +249,22 @@ fn a_request_gets_its_answer() {
         while answered < 3 {
             if let Some(request) = server.recv_timeout(WAIT)? {
                 let req = request.decode()?;
+                // The last answer is larger than the 1 MiB a WorldState sample starts with.
+                let mut relations = vec![req.annotation];
+                if req.request_id == 3 {
+                    relations.push("x".repeat(3 << 20));
+                }
                 request.respond(&WorldState {
                     request_id: req.request_id,
-                    relations: vec![req.annotation],
+                    relations,
                     ..WorldState::default()
                 })?;
                 answered += 1;
             }
         }
+        // Keep the server port until the client has read the last answer: a response in a
+        // segment the client has not mapped yet is gone once its server port is dropped.
+        let _ = done_rx.recv();
         Ok(answered)
     });
     ready_rx.recv().expect("server up");
@@ -260,6 +273,7 @@ fn a_request_gets_its_answer() {
     let client = bus
         .client::<StateRequest, WorldState>(&topic)
         .expect("client");
+    let mut server = Some(server);
     for id in 1..=3u64 {
         let answer = client
             .request(
@@ -270,10 +284,17 @@ fn a_request_gets_its_answer() {
                 },
                 WAIT,
             )
-            .expect("answer");
+            .unwrap_or_else(|e| {
+                let server = server.take().map(|s| s.join().map_err(|_| "panicked"));
+                panic!("request {id}: {e}; server: {server:?}")
+            });
         assert_eq!(answer.request_id, id);
-        assert_eq!(answer.relations, vec![format!("set-{id}")]);
+        assert_eq!(answer.relations[0], format!("set-{id}"));
+        let big = answer.relations.get(1).map(String::len);
+        assert_eq!(big, (id == 3).then_some(3 << 20));
     }
+    done_tx.send(()).expect("server waits");
+    let server = server.take().expect("joined only here");
     assert_eq!(server.join().expect("server thread").expect("server"), 3);
 }
 

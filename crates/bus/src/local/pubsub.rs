@@ -68,6 +68,28 @@ fn open_services<M: Message>(
     Ok((pubsub, event))
 }
 
+/// Whether iceoryx2 grew the sample while the message was built. iceoryx2 0.10 then reports a
+/// payload longer than the FlatBuffer by the length of its headers (the grown layout's size is
+/// stored as the payload size), so the bytes read back would carry garbage at the end and
+/// reach past the chunk. A sample that did not grow holds the finished buffer exactly: the
+/// `unfinished` bytes, at most 7 bytes of alignment and the 4-byte root offset. After a growth
+/// the publisher's segment has the bigger size, so a fresh loan fits the message as it is.
+pub(crate) fn grew(unfinished: usize, reported: usize) -> bool {
+    reported > unfinished + 4 + 7
+}
+
+/// The error when re-loaning did not give a sample big enough.
+pub(crate) fn sizing_error(topic: &str, unfinished: usize) -> BusError {
+    BusError::Local {
+        action: "size a sample",
+        topic: topic.to_owned(),
+        detail: format!(
+            "a {unfinished}-byte message still overflowed its sample after two re-loans; \
+             raise Qos::initial_bytes for this topic"
+        ),
+    }
+}
+
 /// The back-pressure policy of every sending port: wait for a full receiver, sleeping between
 /// retries rather than spinning, and give up with an error after `block_timeout`, so a message
 /// is never dropped silently and a stuck receiver cannot hang the sender forever.
@@ -174,20 +196,33 @@ impl<M: Message> LocalPublisher<M> {
     }
 
     /// Sends a message the caller builds itself in the loaned sample (no plain struct needed):
-    /// `build` gets the builder that writes into shared memory and returns the root.
+    /// `build` gets the builder that writes into shared memory and returns the root. It may be
+    /// called twice: see [`grew`].
     pub fn send_with(
         &self,
-        build: impl FnOnce(
+        mut build: impl FnMut(
             &mut FlatBufferBuilder<'static, FlatbufferMemory<ipc::Service>>,
         ) -> WIPOffset<M::Root<'static>>,
     ) -> Result<(), BusError> {
         let name = self.topic.as_str();
-        let mut sample = self
-            .publisher
-            .loan_flatbuffer()
-            .map_err(local("loan a sample", name))?;
-        let root = build(sample.flatbuffer_builder());
-        let sample = sample.assume_init(root);
+        let mut attempt = 0;
+        let sample = loop {
+            let mut sample = self
+                .publisher
+                .loan_flatbuffer()
+                .map_err(local("loan a sample", name))?;
+            let root = build(sample.flatbuffer_builder());
+            let unfinished = sample.flatbuffer_builder().unfinished_data().len();
+            let sample = sample.assume_init(root);
+            if !grew(unfinished, sample.payload_bytes().len()) {
+                break sample;
+            }
+            attempt += 1;
+            if attempt == 3 {
+                return Err(sizing_error(name, unfinished));
+            }
+            // Dropping the unsent sample returns it; the next loan comes from the grown segment.
+        };
         let subscribers = self.service.dynamic_config().number_of_subscribers();
         let started = Instant::now();
         let delivered = sample.send().map_err(|e| match e {

@@ -17,7 +17,7 @@ use iceoryx2::port::server::Server;
 use iceoryx2::prelude::*;
 use schema::Message;
 
-use super::pubsub::Payload;
+use super::pubsub::{Payload, grew, sizing_error};
 use super::{LocalBus, Qos, service_name};
 use crate::error::{BusError, local};
 use crate::topic::TopicName;
@@ -234,15 +234,24 @@ impl<Req: Message, Resp: Message> LocalRequest<'_, Req, Resp> {
     /// Builds the response in shared memory, sends it and wakes the client.
     pub fn respond(&self, response: &Resp) -> Result<(), BusError> {
         let name = self.server.topic.as_str();
-        let mut sample = self
-            .active
-            .loan_flatbuffer()
-            .map_err(local("loan a response", name))?;
-        let root = response.build(sample.flatbuffer_builder());
-        sample
-            .assume_init(root)
-            .send()
-            .map_err(local("send response", name))?;
+        let mut attempt = 0;
+        let sample = loop {
+            let mut sample = self
+                .active
+                .loan_flatbuffer()
+                .map_err(local("loan a response", name))?;
+            let root = response.build(sample.flatbuffer_builder());
+            let unfinished = sample.flatbuffer_builder().unfinished_data().len();
+            let sample = sample.assume_init(root);
+            if !grew(unfinished, sample.payload_bytes().len()) {
+                break sample;
+            }
+            attempt += 1;
+            if attempt == 3 {
+                return Err(sizing_error(name, unfinished));
+            }
+        };
+        sample.send().map_err(local("send response", name))?;
         self.server
             .responses
             .notify()
@@ -266,15 +275,24 @@ impl<Req: Message, Resp: Message> LocalClient<Req, Resp> {
         read: impl FnOnce(&[u8]) -> Result<T, schema::DecodeError>,
     ) -> Result<T, BusError> {
         let name = self.topic.as_str();
-        let mut sample = self
-            .client
-            .loan_flatbuffer()
-            .map_err(local("loan a request", name))?;
-        let root = request.build(sample.flatbuffer_builder());
-        let pending = sample
-            .assume_init(root)
-            .send()
-            .map_err(local("send request", name))?;
+        let mut attempt = 0;
+        let sample = loop {
+            let mut sample = self
+                .client
+                .loan_flatbuffer()
+                .map_err(local("loan a request", name))?;
+            let root = request.build(sample.flatbuffer_builder());
+            let unfinished = sample.flatbuffer_builder().unfinished_data().len();
+            let sample = sample.assume_init(root);
+            if !grew(unfinished, sample.payload_bytes().len()) {
+                break sample;
+            }
+            attempt += 1;
+            if attempt == 3 {
+                return Err(sizing_error(name, unfinished));
+            }
+        };
+        let pending = sample.send().map_err(local("send request", name))?;
         self.requests.notify().map_err(local("notify", name))?;
         let deadline = Instant::now() + timeout;
         loop {
