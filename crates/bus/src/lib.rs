@@ -3,6 +3,9 @@
 //!
 //! Both transports use the same topic names (`vlm-tamp/<pipeline>/<topic>`, [`TopicName`]) and
 //! the same bytes: one FlatBuffer per message (`schema` crate), built once.
+//!
+//! `crates/bus/README.md` has the design notes: delivery guarantees, iceoryx2 behaviours worth
+//! knowing (connection on first receive, sample growth), recording format, measured numbers.
 
 pub mod error;
 pub mod local;
