@@ -3,7 +3,7 @@
 use std::collections::BTreeMap;
 use std::time::Instant;
 
-use prompter::{Failed, Item, Mode, Objects, PromptError, Prompter, Query};
+use prompter::{Failed, Item, Mode, Objects, PromptError, Query, Vlm};
 use serde::{Deserialize, Serialize};
 use world::WorldState;
 use world::relations::Relation;
@@ -168,12 +168,12 @@ pub fn run_episode<E: Engine>(
     is_space: &dyn Fn(&str) -> bool,
     scene: &world::Scene,
     initial: WorldState,
-    prompter: &mut Prompter,
+    prompter: &mut dyn Vlm,
     engine: &mut E,
     on_event: &mut dyn FnMut(Event<'_>),
 ) -> Result<(EpisodeReport, WorldState), EpisodeError> {
     let started = Instant::now();
-    let mut report = EpisodeReport::new(config, prompter);
+    let mut report = EpisodeReport::new(config, &*prompter);
     let mut state = initial;
     let mut facts = EpisodeFacts::default();
     let mut history: Vec<Item> = Vec::new();

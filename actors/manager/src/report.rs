@@ -2,7 +2,7 @@
 
 use std::collections::BTreeMap;
 
-use prompter::{Item, Mode, Prompter};
+use prompter::{Item, Mode, Vlm};
 use serde::{Deserialize, Serialize};
 
 use crate::episode::EpisodeConfig;
@@ -134,7 +134,7 @@ pub struct EpisodeReport {
 
 impl EpisodeReport {
     /// An empty report for an episode about to run.
-    pub fn new(config: &EpisodeConfig, prompter: &Prompter) -> Self {
+    pub fn new(config: &EpisodeConfig, prompter: &dyn Vlm) -> Self {
         EpisodeReport {
             goal: config.goal.clone(),
             mode: config.mode,

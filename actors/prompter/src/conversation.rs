@@ -74,6 +74,34 @@ pub enum PromptError {
     },
 }
 
+/// Something that answers VLM queries with plans: the prompter itself, or (in the pipeline) a
+/// client of the prompter actor.
+pub trait Vlm {
+    /// Asks for a plan.
+    fn query(&mut self, q: &Query) -> Result<PlanAnswer, PromptError>;
+    /// Which backend answers (the offline stand-in says so).
+    fn describe(&self) -> String;
+    /// True when answers come from the offline stand-in.
+    fn is_stand_in(&self) -> bool;
+    /// Seconds spent waiting for the VLM so far.
+    fn vlm_seconds(&self) -> f64;
+}
+
+impl Vlm for Prompter {
+    fn query(&mut self, q: &Query) -> Result<PlanAnswer, PromptError> {
+        Prompter::query(self, q)
+    }
+    fn describe(&self) -> String {
+        Prompter::describe(self)
+    }
+    fn is_stand_in(&self) -> bool {
+        Prompter::is_stand_in(self)
+    }
+    fn vlm_seconds(&self) -> f64 {
+        Prompter::vlm_seconds(self)
+    }
+}
+
 /// Runs queries against one backend and keeps the transcript of every call.
 pub struct Prompter {
     backend: Box<dyn Backend>,

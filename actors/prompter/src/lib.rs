@@ -11,7 +11,7 @@ pub mod parse;
 pub mod prompt;
 pub mod vocab;
 
-pub use conversation::{PlanAnswer, PromptError, Prompter, Settings};
+pub use conversation::{PlanAnswer, PromptError, Prompter, Settings, Vlm};
 pub use objects::{Objects, PlanningObject};
 pub use parse::{Item, ItemError, Parsed, parse_answer};
 pub use prompt::{Failed, Query};

@@ -166,7 +166,7 @@ pub fn problem(
             values.push((x.clone(), KValue::Position(value)));
             fact(&mut init, "Position", &[n, &x]);
             fact(&mut init, "AtPosition", &[n, &x]);
-            let f = open_fraction(scene, state, o).unwrap_or(0.0);
+            let f = open_fraction(state, o).unwrap_or(0.0);
             if f >= OPEN_FRACTION {
                 fact(&mut init, "IsOpenedPosition", &[n, &x]);
             } else {
