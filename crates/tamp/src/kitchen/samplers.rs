@@ -163,7 +163,10 @@ impl Samplers for KitchenSamplers<'_> {
                 hash_f64(&mut h, *x);
             }
         }
-        for x in s.joints.iter().chain(&s.robot) {
+        // The robot's configuration is left out: every kitchen motion starts from the arms'
+        // carry configuration at a base configuration given as an input, so samples taken with
+        // the robot elsewhere stay valid (and are reused across skeletons).
+        for x in &s.joints {
             hash_f64(&mut h, *x);
         }
         for held in &s.held {
