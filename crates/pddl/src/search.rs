@@ -10,6 +10,7 @@ use std::time::{Duration, Instant};
 
 use crate::ground::GroundTask;
 use crate::heuristic::{CostType, HeuristicKind, INF, Relaxed};
+use crate::landmarks::Landmarks;
 use crate::state::StateRegistry;
 use crate::successor::{Successors, apply};
 
@@ -25,8 +26,8 @@ pub enum Strategy {
 }
 
 /// Search settings. [`SearchOptions::default`] is the satisficing configuration
-/// (lazy greedy, h_FF, preferred operators, unit costs: Fast Downward's lama-first without
-/// landmarks).
+/// (lazy greedy, h_FF alternating with a landmark count, preferred operators, unit costs:
+/// close to Fast Downward's lama-first).
 #[derive(Debug, Clone)]
 pub struct SearchOptions {
     /// Node ordering.
@@ -47,6 +48,8 @@ pub struct SearchOptions {
     pub cancel: Option<Arc<AtomicBool>>,
     /// Stop after this many expansions.
     pub max_expansions: Option<u64>,
+    /// Lazy greedy only: alternate h_FF with a landmark count (as LAMA does).
+    pub landmarks: bool,
 }
 
 impl Default for SearchOptions {
@@ -61,6 +64,7 @@ impl Default for SearchOptions {
             time_limit: None,
             cancel: None,
             max_expansions: None,
+            landmarks: true,
         }
     }
 }
@@ -213,36 +217,48 @@ type Entry = (u64, u64, u64, u32, u32);
 
 /// Two open lists (all successors, preferred successors) with Fast Downward's alternation.
 struct Open {
-    lists: [BinaryHeap<Reverse<Entry>>; 2],
-    priority: [i64; 2],
+    /// Heuristic `j` has a regular list `j` and a preferred-only list `n + j`.
+    lists: Vec<BinaryHeap<Reverse<Entry>>>,
+    priority: Vec<i64>,
+    n: usize,
     seq: u64,
 }
 
 impl Open {
     fn new() -> Self {
+        Open::with_heuristics(1)
+    }
+
+    fn with_heuristics(n: usize) -> Self {
         Open {
-            lists: [BinaryHeap::new(), BinaryHeap::new()],
-            priority: [0, 0],
+            lists: (0..2 * n).map(|_| BinaryHeap::new()).collect(),
+            priority: vec![0; 2 * n],
+            n,
             seq: 0,
         }
     }
 
     /// Inserts an entry (`state` or lazy `(parent, op)` pair) with key (k1, k2).
     fn push(&mut self, k1: u64, k2: u64, a: u32, b: u32, preferred: bool) {
+        self.push_keys(&[(k1, k2)], a, b, preferred);
+    }
+
+    /// Inserts an entry with one key per heuristic.
+    fn push_keys(&mut self, keys: &[(u64, u64)], a: u32, b: u32, preferred: bool) {
         self.seq += 1;
-        self.lists[0].push(Reverse((k1, k2, self.seq, a, b)));
-        if preferred {
-            self.lists[1].push(Reverse((k1, k2, self.seq, a, b)));
+        for (j, &(k1, k2)) in keys.iter().enumerate().take(self.n) {
+            self.lists[j].push(Reverse((k1, k2, self.seq, a, b)));
+            if preferred {
+                self.lists[self.n + j].push(Reverse((k1, k2, self.seq, a, b)));
+            }
         }
     }
 
+    /// Takes from the non-empty list with the lowest priority (first on ties).
     fn pop(&mut self) -> Option<(u32, u32, u64)> {
-        let pick = match (self.lists[0].is_empty(), self.lists[1].is_empty()) {
-            (true, true) => return None,
-            (false, true) => 0,
-            (true, false) => 1,
-            (false, false) => usize::from(self.priority[1] < self.priority[0]),
-        };
+        let pick = (0..self.lists.len())
+            .filter(|&i| !self.lists[i].is_empty())
+            .min_by_key(|&i| (self.priority[i], i))?;
         self.priority[pick] += 1;
         self.lists[pick]
             .pop()
@@ -250,7 +266,9 @@ impl Open {
     }
 
     fn boost(&mut self, amount: i64) {
-        self.priority[1] -= amount;
+        for p in &mut self.priority[self.n..] {
+            *p -= amount;
+        }
     }
 }
 
@@ -396,7 +414,17 @@ fn lazy(task: &GroundTask, opts: &SearchOptions, limits: &Limits, stats: &mut St
     let mut axioms = task.axiom_eval.clone();
     let mut reg = StateRegistry::new(task.words());
     let mut nodes: Vec<Node> = Vec::new();
-    let mut open = Open::new();
+    let lms = (opts.landmarks && opts.strategy == Strategy::Greedy)
+        .then(|| Landmarks::new(task))
+        .filter(|l| !l.is_empty());
+    let lw = lms.as_ref().map_or(0, Landmarks::words);
+    // Reached landmarks of each node, `lw` words per node.
+    let mut reached: Vec<u64> = vec![0; lw];
+    if let Some(l) = &lms {
+        l.update(&task.init, &mut reached);
+    }
+    let mut open = Open::with_heuristics(if lms.is_some() { 2 } else { 1 });
+    let mut best_lm = INF;
     let (init, _) = reg.insert(&task.init);
     nodes.push(Node {
         g: 0,
@@ -419,12 +447,16 @@ fn lazy(task: &GroundTask, opts: &SearchOptions, limits: &Limits, stats: &mut St
         stats.evaluated += 1;
         let hv = h.eval(task, &state, use_pref.then_some(&mut pref));
         nodes[id as usize].h = hv;
+        let hl = lms.as_ref().map_or(0, |l| {
+            l.count(&state, &reached[id as usize * lw..(id as usize + 1) * lw])
+        });
         if hv != INF {
             if task.is_goal(&state) {
                 return plan_of(task, extract(&nodes, id));
             }
-            if hv < best_h {
-                best_h = hv;
+            if hv < best_h || (lms.is_some() && hl < best_lm) {
+                best_h = best_h.min(hv);
+                best_lm = best_lm.min(hl);
                 open.boost(opts.boost);
             }
             stats.expanded += 1;
@@ -441,7 +473,7 @@ fn lazy(task: &GroundTask, opts: &SearchOptions, limits: &Limits, stats: &mut St
                 } else {
                     k1 + cost
                 };
-                open.push(k1, k2, id, o, is_pref);
+                open.push_keys(&[(k1, k2), (u64::from(hl), 0)], id, o, is_pref);
             }
         }
         current = None;
@@ -455,6 +487,12 @@ fn lazy(task: &GroundTask, opts: &SearchOptions, limits: &Limits, stats: &mut St
             let real_g = pn.real_g + u64::from(task.ops[o as usize].cost);
             let (sid, new) = reg.insert(&buf);
             if new {
+                if let Some(l) = &lms {
+                    let start = parent as usize * lw;
+                    reached.extend_from_within(start..start + lw);
+                    let n = reached.len();
+                    l.update(&buf, &mut reached[n - lw..]);
+                }
                 nodes.push(Node {
                     g,
                     real_g,
