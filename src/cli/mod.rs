@@ -1,7 +1,13 @@
 //! Command-line surface: one module per sub-command group.
 
+mod bench;
+mod episode;
+mod motion;
 mod pddl;
+mod pure;
+mod run;
 mod scene;
+mod solve;
 
 use std::process::ExitCode;
 
@@ -26,6 +32,16 @@ enum Command {
     /// The PDDL task planner on its own: solve or validate PDDL files.
     #[command(subcommand)]
     Pddl(pddl::PddlCommand),
+    /// The motion layer on its own: benchmark IK and motion planning.
+    #[command(subcommand)]
+    Motion(motion::MotionCommand),
+    /// Run one whole episode: a goal, the VLM's subgoals (or actions), TAMP for each.
+    Run(run::RunArgs),
+    /// One TAMP call: solve a goal (or refine one action) on a scene.
+    Solve(solve::SolveArgs),
+    /// Benchmarks of the whole system (the paper's experiment).
+    #[command(subcommand)]
+    Bench(bench::BenchCommand),
 }
 
 /// Runs the parsed command line.
@@ -33,5 +49,9 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Scene(cmd) => scene::run(cmd),
         Command::Pddl(cmd) => pddl::run(cmd),
+        Command::Motion(cmd) => motion::run(cmd),
+        Command::Run(args) => run::run(args),
+        Command::Solve(args) => solve::run(args),
+        Command::Bench(cmd) => bench::run(cmd),
     }
 }
