@@ -154,3 +154,39 @@ fn reachability_check_for_the_prompter() {
         .map(|e| e.to_string());
     assert!(e.is_some_and(|m| m.contains("unknown object `chiken`")));
 }
+
+#[test]
+fn scene_kitchen_domain_grounds_and_solves_its_optimistic_problem() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenes/kitchen");
+    let problem = root.join("problems/optimistic-chicken-in-pot.pddl");
+    if !problem.exists() {
+        // Before scenes/kitchen landed, the draft above stands in.
+        return;
+    }
+    let t = Task::from_files(&root.join("domain.pddl"), &problem).unwrap_or_else(|e| panic!("{e}"));
+    let streams = pddl::parse_stream_file("stream.pddl", &read(root.join("stream.pddl")))
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(streams.streams.iter().any(|s| s.is_test()));
+    let g = t.ground().unwrap_or_else(|e| panic!("{e}"));
+    assert!(!g.ops.is_empty());
+    let pddl::Outcome::Plan(p) = pddl::search(&g, &SearchOptions::default()).outcome else {
+        panic!("no plan")
+    };
+    let plan = pddl::parse_plan("<plan>", &p.steps(&g).join("\n")).unwrap_or_default();
+    assert!(
+        matches!(pddl::validate(&t, &plan), Ok(Validation::Valid { .. })),
+        "{:?}",
+        p.steps(&g)
+    );
+    let r = pddl::top_k(
+        &g,
+        &TopKOptions {
+            k: 12,
+            forbid_superset: true,
+            ..TopKOptions::default()
+        },
+    );
+    assert!(!r.plans.is_empty() && r.plans.windows(2).all(|w| w[0].cost <= w[1].cost));
+    let spec = ContinuousSpec::from_streams(&t.domain, &streams);
+    assert!(spec.positions.values().any(|v| v.iter().any(|&c| c)));
+}
