@@ -155,7 +155,8 @@ impl Landmarks {
             }
         }
         for (i, &a) in again.iter().enumerate() {
-            if a && !(self.goal[i] && !test(state, self.atoms[i])) {
+            // A false goal was counted above already.
+            if a && (!self.goal[i] || test(state, self.atoms[i])) {
                 h += 1;
             }
         }
