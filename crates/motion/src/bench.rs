@@ -108,13 +108,14 @@ struct ReachSpec {
     approach: Vec3,
 }
 
-/// Goal arm configurations for a reach spec, by collision-aware IK from carry: (arm, goal).
+/// The stance used (backed off until free) and goal arm configurations for a reach spec, by
+/// collision-aware IK from carry: (arm, goal).
 fn reach_goals(
     env: &mut Env,
     spec: &ReachSpec,
     count: usize,
     rng: &mut ChaCha8Rng,
-) -> Vec<(usize, Vec<f64>)> {
+) -> (BaseConf, Vec<(usize, Vec<f64>)>) {
     let scene = env.scene;
     let mut st = env.state().clone();
     // Back off from the furniture until the stance (arms at carry) is free.
@@ -167,7 +168,7 @@ fn reach_goals(
             }
         }
     }
-    out
+    (base, out)
 }
 
 /// Runs the suite on `scene` with `trials` timed calls per kind.
@@ -276,9 +277,10 @@ pub fn run(scene: &Scene, trials: usize) -> Result<BenchReport, MotionError> {
         rrt.range = v;
     }
     let mut cabinet_goals = Vec::new();
+    let mut cabinet_stance = specs[1].base;
     for spec in &specs {
         let mut env = Env::new(scene, &easy)?;
-        let goals = reach_goals(&mut env, spec, trials.clamp(1, 40), &mut setup_rng);
+        let (stance, goals) = reach_goals(&mut env, spec, trials.clamp(1, 40), &mut setup_rng);
         let mut times = Vec::new();
         let mut ok = 0;
         if !goals.is_empty() {
@@ -292,6 +294,7 @@ pub fn run(scene: &Scene, trials: usize) -> Result<BenchReport, MotionError> {
         }
         if spec.name == "cabinet" {
             cabinet_goals = goals.clone();
+            cabinet_stance = stance;
         }
         kinds.insert(spec.name.to_string(), report(&mut times, ok));
     }
@@ -336,7 +339,7 @@ pub fn run(scene: &Scene, trials: usize) -> Result<BenchReport, MotionError> {
         let mut ok = 0;
         if !cabinet_goals.is_empty() {
             let canonical = env.canonical(&easy.robot);
-            let cabinet = &specs[1].base;
+            let cabinet = &cabinet_stance;
             for t in 0..trials {
                 let mut s = easy.clone();
                 s.robot.clone_from(&canonical);

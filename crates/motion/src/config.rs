@@ -100,7 +100,7 @@ fn carry_target(scene: &Scene, arm: usize) -> Result<Pose, MotionError> {
     // Which side: the sign of the shoulder's offset from the torso.
     let side = first.parent_from_joint.translation.y.signum();
     let side = if side == 0.0 { 1.0 } else { side };
-    Ok(Pose::translation(0.52, side * 0.3, 0.22))
+    Ok(Pose::translation(0.42, side * 0.28, 0.35))
 }
 
 /// The carry configuration of arm `arm` (values for its joints, shoulder first).
@@ -118,28 +118,58 @@ pub fn carry_configuration(scene: &Scene, arm: usize) -> Result<Vec<f64>, Motion
         .ok_or_else(|| MotionError::Setup("arm is not attached to the robot root".into()))?;
     let target = world_from_parent * carry_target(scene, arm)?;
     let solver = IkSolver::new(robot, arm, false)?;
-    // The elbow-down, wrist-level solution nearest a bent-arm seed: deterministic.
-    for &d in &a.dofs {
-        let j = m.joint(m.dofs[d]);
-        q[d] = if j.lower.is_finite() {
-            0.0_f64.clamp(j.lower, j.upper)
-        } else {
-            0.0
-        };
-    }
-    let elbow = a.dofs[3];
-    let j = m.joint(m.dofs[elbow]);
-    q[elbow] = (-1.6_f64).clamp(j.lower, j.upper);
-    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    let side = carry_target(scene, arm)?.translation.y.signum();
     let opts = IkOptions {
         use_torso: false,
-        restarts: 100,
+        restarts: 0,
+        iterations: 200,
         ..IkOptions::default()
     };
-    solver
-        .solve(&mut q, &target, &opts, &mut rng, |_| Ok(()))
-        .map_err(|e| MotionError::Setup(format!("no carry configuration for arm `{}`: {e}", a.name)))?;
-    Ok(a.dofs.iter().map(|&d| q[d]).collect())
+    // Of the solutions from a fixed set of seeds, the one whose elbow and wrist stay closest to
+    // the body (least out to the side, least forward): doors and shelves beside the robot
+    // stay clear of its arms.
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    let mut best: Option<(f64, Vec<f64>)> = None;
+    for k in 0..40 {
+        for (i, &d) in a.dofs.iter().enumerate() {
+            let j = m.joint(m.dofs[d]);
+            let (lo, hi) = if j.lower.is_finite() {
+                (j.lower, j.upper)
+            } else {
+                (-std::f64::consts::PI, std::f64::consts::PI)
+            };
+            q[d] = if k == 0 {
+                if i == 3 { (-1.6_f64).clamp(lo, hi) } else { 0.0_f64.clamp(lo, hi) }
+            } else {
+                rand::RngExt::random_range(&mut rng, lo..=hi)
+            };
+        }
+        if solver
+            .solve(&mut q, &target, &opts, &mut rng, |_| Ok(()))
+            .is_err()
+        {
+            continue;
+        }
+        let poses = m.forward_kinematics(&q, &Pose::identity());
+        let parent_from_world = world_from_parent.inverse();
+        let score = a
+            .dofs
+            .iter()
+            .map(|&d| {
+                let l = m.joint(m.dofs[d]).child;
+                let p = parent_from_world * world::Point::from(poses[l.0].translation.vector);
+                (side * p.y).max(0.0) + 0.5 * p.x.max(0.0)
+            })
+            .fold(0.0, f64::max)
+            // A straight wrist keeps what the hand holds away from the forearm.
+            + 0.1 * q[a.dofs[a.dofs.len().saturating_sub(2)]].abs();
+        if best.as_ref().is_none_or(|(s, _)| score < *s) {
+            best = Some((score, a.dofs.iter().map(|&d| q[d]).collect()));
+        }
+    }
+    best.map(|(_, v)| v).ok_or_else(|| {
+        MotionError::Setup(format!("no carry configuration for arm `{}`", a.name))
+    })
 }
 
 /// The arm configuration between actions: usable arms at carry (what they hold stays in the

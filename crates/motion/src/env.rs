@@ -4,7 +4,9 @@
 //! Compiling world's [`CollisionWorld`] costs far more than a query, so a caller that draws
 //! many samples in one state (a TAMP stream) builds one `Env` and passes it to each call;
 //! after the state changes (an object moved, a door turned, something grasped) it calls
-//! [`Env::set_state`], which refreshes only what changed.
+//! [`Env::set_state`], which refreshes only what changed. Cloning an `Env` is cheaper than
+//! building one (the carry configurations are solved once, in [`Env::new`]): a solver worker
+//! clones its env per subproblem and sets the subproblem's state.
 
 use world::collision::Scratch;
 use world::{CollisionWorld, Scene, WorldState};

@@ -243,8 +243,31 @@ impl IkSolver {
 /// Target minus current: position difference, then the rotation vector taking current to target.
 fn error(current: &Rt, target: &Rt) -> Vector6<f64> {
     let dp = target.t - current.t;
-    let dr = Rotation3::from_matrix_unchecked(target.r * current.r.transpose()).scaled_axis();
+    let dr = rotation_log(&(target.r * current.r.transpose()));
     Vector6::new(dp.x, dp.y, dp.z, dr.x, dr.y, dr.z)
+}
+
+/// The rotation vector of a rotation matrix, robust to round-off: the angle from atan2 of the
+/// skew part and the trace, so a matrix a hair off orthogonal near the identity (trace just
+/// above 3) does not give acos(>1) = NaN.
+pub fn rotation_log(r: &nalgebra::Matrix3<f64>) -> nalgebra::Vector3<f64> {
+    let v = nalgebra::Vector3::new(
+        r[(2, 1)] - r[(1, 2)],
+        r[(0, 2)] - r[(2, 0)],
+        r[(1, 0)] - r[(0, 1)],
+    ) * 0.5;
+    let s = v.norm();
+    let c = ((r.trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
+    let angle = s.atan2(c);
+    if s > 1e-9 {
+        v * (angle / s)
+    } else if c > 0.0 {
+        // Near the identity: the skew part is the rotation vector to first order.
+        v
+    } else {
+        // Near a half turn the skew part vanishes: fall back on the matrix's own axis.
+        Rotation3::from_matrix_unchecked(*r).scaled_axis()
+    }
 }
 
 /// `a` shifted by whole turns to lie within π of `reference`.
@@ -333,6 +356,19 @@ mod tests {
             })
             .expect_err("every solution rejected");
         assert!(err.collided().contains("fridge-door"));
+    }
+
+    #[test]
+    fn rotation_log_is_finite_near_the_identity_and_exact_elsewhere() {
+        let mut m = nalgebra::Matrix3::identity();
+        m[(0, 0)] += 1e-15;
+        m[(1, 1)] += 1e-15;
+        assert!(rotation_log(&m).iter().all(|x| x.is_finite()));
+        let axis = nalgebra::Vector3::new(0.3, -0.5, 0.8).normalize() * 2.0;
+        let r = Rotation3::new(axis);
+        assert!((rotation_log(r.matrix()) - axis).norm() < 1e-12);
+        let half = Rotation3::new(nalgebra::Vector3::x() * std::f64::consts::PI);
+        assert!((rotation_log(half.matrix()).norm() - std::f64::consts::PI).abs() < 1e-9);
     }
 
     #[test]

@@ -8,6 +8,7 @@
 //! While the open hand closes in on the object (and backs off a released one) that object is
 //! left out of the checks: the grasp's fit was checked exactly when the grasp was made.
 
+use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use world::{Pose, Vec3, WorldState};
@@ -51,8 +52,11 @@ impl Default for ManipOptions {
     }
 }
 
+/// Seeds near the previous step a straight-line step tries when its solution collides.
+const LOCAL_RETRIES: usize = 12;
+
 /// Pre-grasp IK branches a pick tries.
-const PICK_TRIES: usize = 3;
+const PICK_TRIES: usize = 4;
 
 /// A planned manipulation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -167,10 +171,26 @@ pub(crate) fn cartesian(
                 .into(),
             from.rotation.slerp(&to.rotation, t),
         );
+        let prev_q = q.clone();
         ik_from(env, solver, q, &pose, &opts, rng)?;
+        // In collision (an elbow dropping onto a counter): the arm is redundant, so look for
+        // another solution near the previous step before giving up.
+        let mut tries = 0;
+        while !env.robot_valid(q) && tries < LOCAL_RETRIES {
+            tries += 1;
+            q.clone_from(&prev_q);
+            for &d in &dofs {
+                q[d] += rng.random_range(-0.35..0.35);
+            }
+            if ik_from(env, solver, q, &pose, &opts, rng).is_err() {
+                q.clone_from(&prev_q);
+            }
+        }
         if !env.robot_valid(q) {
             if std::env::var("MOTION_DEBUG").is_ok() {
-                eprintln!("  line step {k}/{n} hits {:?}", env.obstacles(q));
+                let mut sc = env.collision_world().scratch();
+                let links: Vec<String> = env.collision_world().robot_collisions(q, &mut sc).iter().map(|h| format!("{}:{}", env.scene.robot.model.link(h.robot_link).name, h.name)).collect();
+                eprintln!("  line step {k}/{n} hits {:?} {links:?}", env.obstacles(q));
             }
             return Err(IkFailure::InCollision {
                 collided: env.collided(q),
@@ -351,7 +371,8 @@ pub fn pick(
     // Different IK branches at the pre-grasp give different approach and lift lines: a few
     // are tried before the pick gives up.
     let mut last = None;
-    for _ in 0..PICK_TRIES {
+    let space = crate::config::arm_space(scene, arm);
+    for attempt in 0..PICK_TRIES {
         let r = guarded(env, arm, base, |env, run| {
             let world_from_object = scene.body_pose(&run.st, body);
             let grasp_pose = grasp.world_from_tool(&world_from_object);
@@ -359,6 +380,12 @@ pub fn pick(
             run.gripper(env, true);
             env.set_state(&run.st);
             let mut qp = run.st.robot.clone();
+            if attempt > 0 {
+                // Another branch: IK from a random arm configuration.
+                let mut x = vec![0.0; space.dim()];
+                space.sample(rng, &mut x);
+                set_arm(env, &mut qp, arm, &x);
+            }
             ik_from(env, &solver, &mut qp, &pre_pose, &opts.ik, rng)?;
             let pre = arm_of(env, &qp, arm);
             run.free(env, &pre, &opts.rrt, rng)?;

@@ -199,3 +199,35 @@ fn debug_pulls() {
         println!("{j}: {:?}", r.map(|(p, to)| (to, p.base_start, p.base_end)).map_err(|e| e.to_string()));
     }
 }
+
+#[test]
+#[ignore]
+fn debug_fridge_reach() {
+    let scene = kitchen();
+    let st = state(&scene, "easy-dual");
+    let mut env = Env::new(&scene, &st).expect("env");
+    let base = BaseConf { x: 1.18, y: 4.85, yaw: std::f64::consts::PI, torso: 0.3 };
+    let mut s = st.clone();
+    base.write(&scene, &mut s.robot);
+    s.robot = env.canonical(&s.robot);
+    env.set_state(&s);
+    let cw = world::CollisionWorld::new(&scene, &s).unwrap();
+    let f = scene.body_index("fridge").unwrap();
+    let door = scene.bodies[f].model.link_id("door").unwrap();
+    println!("stance: door at {} link pose {:?}", scene.joint_value(&s, "fridge-door").unwrap(), scene.link_pose(&s, f, door).translation.vector);
+    let poses = scene.link_poses(&s, f);
+    for sh in &scene.bodies[f].model.link(door).collisions { println!("stance: door box {:?}", sh.shape.aabb(&(poses[door.0] * sh.link_from_shape))); }
+    let rp = scene.robot_link_poses(&s);
+    let l = scene.robot.model.link_id("l_upper_arm_link").unwrap();
+    println!("stance: l upper arm at {:?}", rp[l.0].translation.vector);
+    let mut sc = cw.scratch();
+    let hits = cw.robot_collisions(&s.robot, &mut sc);
+    for h in hits { println!("stance: {} link {} vs {}", scene.robot.model.link(h.robot_link).name, h.name, scene.bodies[h.body].model.link(h.link).name); }
+    for x in [1.2, 1.25, 1.3, 1.35] {
+        let b = BaseConf { x, ..base };
+        let mut s = st.clone();
+        b.write(&scene, &mut s.robot);
+        s.robot = env.canonical(&s.robot);
+        println!("x {x}: {:?}", cw.robot_collisions(&s.robot, &mut sc).iter().map(|h| format!("{}-{}", scene.robot.model.link(h.robot_link).name, h.name)).collect::<Vec<_>>());
+    }
+}
