@@ -103,8 +103,19 @@ fn carry_target(scene: &Scene, arm: usize) -> Result<Pose, MotionError> {
     Ok(Pose::translation(0.42, side * 0.28, 0.35))
 }
 
-/// The carry configuration of arm `arm` (values for its joints, shoulder first).
+/// The carry configuration of arm `arm` with an empty hand (values for its joints, shoulder
+/// first).
 pub fn carry_configuration(scene: &Scene, arm: usize) -> Result<Vec<f64>, MotionError> {
+    carry_with(scene, arm, 0.0)
+}
+
+/// The carry configuration of arm `arm` while it holds something: the same tool pose, with the
+/// wrist kept straight so the held object stays clear of the forearm.
+pub fn holding_carry_configuration(scene: &Scene, arm: usize) -> Result<Vec<f64>, MotionError> {
+    carry_with(scene, arm, 0.1)
+}
+
+fn carry_with(scene: &Scene, arm: usize, wrist_weight: f64) -> Result<Vec<f64>, MotionError> {
     let robot = &scene.robot;
     let a = robot
         .arms
@@ -162,7 +173,7 @@ pub fn carry_configuration(scene: &Scene, arm: usize) -> Result<Vec<f64>, Motion
             })
             .fold(0.0, f64::max)
             // A straight wrist keeps what the hand holds away from the forearm.
-            + 0.1 * q[a.dofs[a.dofs.len().saturating_sub(2)]].abs();
+            + wrist_weight * q[a.dofs[a.dofs.len().saturating_sub(2)]].abs();
         if best.as_ref().is_none_or(|(s, _)| score < *s) {
             best = Some((score, a.dofs.iter().map(|&d| q[d]).collect()));
         }
@@ -172,18 +183,21 @@ pub fn carry_configuration(scene: &Scene, arm: usize) -> Result<Vec<f64>, Motion
     })
 }
 
-/// The arm configuration between actions: usable arms at carry (what they hold stays in the
-/// hand), arms the variant does not use tucked. Writes into `q`.
+/// The arm configuration between actions: usable arms at carry (the holding carry when the
+/// hand holds something), arms the variant does not use tucked. Writes into `q`.
 pub fn canonical_arms(
     scene: &Scene,
     state: &WorldState,
     carry: &[Vec<f64>],
+    holding: &[Vec<f64>],
     q: &mut [f64],
 ) {
     for (i, a) in scene.robot.arms.iter().enumerate() {
         let usable = state.usable_arms.iter().any(|u| u == &a.name);
+        let held = state.held.get(i).is_some_and(|h| h.is_some());
+        let pick = if held { holding } else { carry };
         let values = if usable {
-            carry.get(i).map_or(a.tucked.as_slice(), |c| c.as_slice())
+            pick.get(i).map_or(a.tucked.as_slice(), |c| c.as_slice())
         } else {
             a.tucked.as_slice()
         };
@@ -333,8 +347,9 @@ mod tests {
             let st = scene.state(v, None).expect("state");
             let mut env = Env::new(&scene, &st).expect("env");
             let carry: Vec<Vec<f64>> = (0..2).map(|a| env.carry(a).to_vec()).collect();
+            let holding: Vec<Vec<f64>> = (0..2).map(|a| env.carry_holding(a).to_vec()).collect();
             let mut q = st.robot.clone();
-            canonical_arms(&scene, &st, &carry, &mut q);
+            canonical_arms(&scene, &st, &carry, &holding, &mut q);
             assert!(env.robot_valid(&q), "{v}: {:?}", env.obstacles(&q));
         }
     }

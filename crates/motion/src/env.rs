@@ -11,7 +11,7 @@
 use world::collision::Scratch;
 use world::{CollisionWorld, Scene, WorldState};
 
-use crate::config::{BaseLimits, carry_configuration};
+use crate::config::{BaseLimits, carry_configuration, holding_carry_configuration};
 use crate::failure::{Collided, MotionError};
 use crate::rrt::Rrt;
 
@@ -26,6 +26,7 @@ pub struct Env<'s> {
     /// Robot configuration buffer the sub-space validity tests write into.
     q: Vec<f64>,
     carry: Vec<Vec<f64>>,
+    carry_holding: Vec<Vec<f64>>,
     limits: BaseLimits,
     /// The planner's reusable trees.
     pub(crate) rrt: Rrt,
@@ -53,6 +54,9 @@ impl<'s> Env<'s> {
         let carry = (0..scene.robot.arms.len())
             .map(|a| carry_configuration(scene, a))
             .collect::<Result<Vec<_>, _>>()?;
+        let carry_holding = (0..scene.robot.arms.len())
+            .map(|a| holding_carry_configuration(scene, a))
+            .collect::<Result<Vec<_>, _>>()?;
         Ok(Env {
             scene,
             state: state.clone(),
@@ -60,6 +64,7 @@ impl<'s> Env<'s> {
             scratch,
             q: state.robot.clone(),
             carry,
+            carry_holding,
             limits: BaseLimits::of(scene, state),
             rrt: Rrt::new(),
         })
@@ -75,15 +80,22 @@ impl<'s> Env<'s> {
         self.carry.get(arm).map_or(&[], |c| c.as_slice())
     }
 
-    /// Every carry configuration, indexed like the robot's arms.
-    pub fn carries(&self) -> &[Vec<f64>] {
-        &self.carry
+    /// The carry configuration of arm `arm` while it holds something.
+    pub fn carry_holding(&self, arm: usize) -> &[f64] {
+        self.carry_holding.get(arm).map_or(&[], |c| c.as_slice())
     }
 
-    /// `q` with the arms as they are between actions ([`crate::config::canonical_arms`]).
+    /// `q` with the arms as they are between actions in the env's state (what the hands hold
+    /// decides between the two carries, see [`crate::config::canonical_arms`]).
     pub fn canonical(&self, q: &[f64]) -> Vec<f64> {
         let mut out = q.to_vec();
-        crate::config::canonical_arms(self.scene, &self.state, &self.carry, &mut out);
+        crate::config::canonical_arms(
+            self.scene,
+            &self.state,
+            &self.carry,
+            &self.carry_holding,
+            &mut out,
+        );
         out
     }
 

@@ -401,7 +401,7 @@ pub fn pick(
             }));
             run.line(env, &solver, &raised(&grasp_pose, opts.lift), None, opts, rng)?;
             run.line(env, &solver, &raised(&pre_pose, opts.lift), None, opts, rng)?;
-            let carry = env.carry(arm).to_vec();
+            let carry = env.carry_holding(arm).to_vec();
             run.free(env, &carry, &opts.rrt, rng)
         });
         match r {
@@ -498,7 +498,7 @@ pub fn sprinkle(
         let t = Trajectory::new(scene, TrajectoryKind::Arm, &dofs, shake, attachments(env));
         let t = with_gripper(env, t, arm, &run.st.robot);
         run.steps.push(Step::Move(t));
-        let carry = env.carry(arm).to_vec();
+        let carry = env.carry_holding(arm).to_vec();
         run.free(env, &carry, &opts.rrt, rng)
     })
 }

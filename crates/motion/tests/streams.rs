@@ -79,7 +79,7 @@ fn picking_the_lid_from_the_counter_puts_the_gripper_on_it() {
     assert!(tool.rotation.angle_to(&target.rotation) < 1e-2);
     // After the pick the lid is in the left hand, the arm back at carry.
     assert_eq!(scene.held_by(&m.end, arm), Some("pot-lid"));
-    let carry = env.carry(arm).to_vec();
+    let carry = env.carry_holding(arm).to_vec();
     for (&d, &v) in scene.robot.arms[arm].dofs.iter().zip(&carry) {
         assert!((m.end.robot[d] - v).abs() < 1e-9);
     }
