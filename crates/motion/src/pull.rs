@@ -20,10 +20,9 @@ use crate::plan::{attachments, plan_arm};
 use crate::reach::{ik_from, sample_base_for};
 use crate::trajectory::{DrivenJoint, Sequence, Step, Trajectory, TrajectoryKind};
 
-/// Fraction of a joint's range from closed beyond which it counts as open (turned on).
-pub const OPEN_FRACTION: f64 = 0.25;
-/// Distance from the closed position within which a joint counts as closed, radians or metres.
-pub const CLOSED_TOLERANCE: f64 = 0.02;
+/// Fraction of a joint's range from closed from which it counts as open (turned on): world's
+/// threshold, so `IsOpenedPosition` and world's `OpenedJoint` relation agree.
+pub const OPEN_FRACTION: f64 = world::relations::OPEN_FRACTION;
 /// Largest joint change between two waypoints of a pull: 2°.
 pub const PULL_STEP: f64 = 2.0 * std::f64::consts::PI / 180.0;
 
@@ -36,16 +35,17 @@ fn joint_range(scene: &Scene, joint: &str) -> Result<(f64, f64, JointSemantic), 
     Ok((r.closed, r.open, r.kind))
 }
 
-/// True when `value` counts as open (more than a quarter of the way from closed).
+/// True when `value` counts as open (at least a quarter of the way from closed), as world's
+/// `OpenedJoint` / `TurnedOn` relations read it.
 pub fn is_open(scene: &Scene, joint: &str, value: f64) -> Result<bool, SampleFailure> {
     let (closed, open, _) = joint_range(scene, joint)?;
-    Ok((value - closed) / (open - closed) > OPEN_FRACTION)
+    Ok((value - closed) / (open - closed) >= OPEN_FRACTION)
 }
 
-/// True when `value` counts as closed.
+/// True when `value` counts as closed (less than a quarter of the way open), as world's
+/// `ClosedJoint` / `TurnedOff` relations read it.
 pub fn is_closed(scene: &Scene, joint: &str, value: f64) -> Result<bool, SampleFailure> {
-    let (closed, _, _) = joint_range(scene, joint)?;
-    Ok((value - closed).abs() <= CLOSED_TOLERANCE)
+    Ok(!is_open(scene, joint, value)?)
 }
 
 /// An open position for `joint` reached from `from` (the `sample-joint-open` stream).

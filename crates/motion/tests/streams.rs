@@ -5,8 +5,8 @@
 use std::path::PathBuf;
 
 use motion::{
-    BaseConf, Env, ManipOptions, SampleFailure, grasps, handle_grasps, joint_open_target, pick,
-    plan_pull, sample_base_for,
+    BaseConf, Env, ManipOptions, PlaceKind, SampleFailure, grasps, handle_grasps,
+    joint_open_target, pick, plan_pull, sample_base_for, sample_placement,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -104,6 +104,60 @@ fn picking_the_lid_from_the_counter_puts_the_gripper_on_it() {
     let mut played = at_base.clone();
     m.sequence.apply(&scene, &mut played).expect("apply");
     assert_eq!(scene.held_by(&played, arm), Some("pot-lid"));
+}
+
+#[test]
+fn placements_satisfy_the_on_and_in_relations_and_touch_nothing() {
+    let scene = kitchen();
+    let st = state(&scene, "easy-dual");
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    for (obj, target, kind) in [
+        ("salt-shaker", "left-counter", PlaceKind::On),
+        ("pot-lid", "left-stove", PlaceKind::On),
+        ("chicken-leg", "pot-body", PlaceKind::In),
+        ("pepper-shaker", "cabinet", PlaceKind::In),
+    ] {
+        let p = sample_placement(&scene, &st, obj, target, kind, &mut rng).expect(obj);
+        let mut s2 = st.clone();
+        scene.set_pose(&mut s2, obj, p.world_from_object).expect("set");
+        let (o, t) = (scene.object(obj).expect("o"), scene.object(target).expect("t"));
+        let holds = match kind {
+            PlaceKind::On => world::relations::is_on(&scene, &s2, o, t),
+            PlaceKind::In => world::relations::is_in(&scene, &s2, o, t),
+        };
+        assert!(holds, "{obj} {kind:?} {target}");
+        assert!(
+            world::collision::exact::body_collisions(&scene, &s2, o.body).is_empty(),
+            "{obj} touches something"
+        );
+    }
+}
+
+#[test]
+fn same_seed_same_samples() {
+    let scene = kitchen();
+    let st = state(&scene, "easy-dual");
+    let run = |seed: u64| {
+        let mut env = Env::new(&scene, &st).expect("env");
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let p = sample_placement(&scene, &st, "salt-shaker", "left-counter", PlaceKind::On, &mut rng)
+            .expect("placement");
+        let g = &grasps(&scene, "pot-lid").expect("grasps")[0];
+        let body = scene.body_index("pot-lid").expect("lid");
+        let wo = st.poses[body];
+        let r = sample_base_for(
+            &mut env,
+            0,
+            &g.world_from_pregrasp(&wo),
+            &g.world_from_tool(&wo),
+            Some(body),
+            &mut rng,
+        )
+        .expect("base");
+        let m = pick(&mut env, 0, g, &r.base, &ManipOptions::default(), &mut rng).ok();
+        (p, r, m)
+    };
+    assert_eq!(run(8), run(8));
 }
 
 #[test]
