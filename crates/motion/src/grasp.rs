@@ -26,6 +26,8 @@ pub const PREGRASP_OFFSET: f64 = 0.1;
 const TOP_DEPTH: f64 = 0.03;
 /// How far the fingertips reach past the tool point along the approach (PR2).
 const FINGERTIP: f64 = 0.02;
+/// Least height of a side grasp above the object's bottom (forearm clearance).
+const SIDE_CLEARANCE: f64 = 0.075;
 /// Side grasps around round parts.
 const SIDE_DIRECTIONS: usize = 8;
 
@@ -184,7 +186,14 @@ pub fn grasps(scene: &Scene, object: &str) -> Result<Vec<Grasp>, SampleFailure> 
         if size.z < 0.03 {
             continue;
         }
-        let mid = Vec3::new(c.x, c.y, c.z);
+        // High enough on the part that the forearm (6.5 cm radius on the PR2) clears what the
+        // object stands on, low enough that the fingers still close on it.
+        let object_bottom = shapes
+            .iter()
+            .map(|(_, s, p)| s.aabb(p).min.z)
+            .fold(f64::INFINITY, f64::min);
+        let z = c.z.max(object_bottom + SIDE_CLEARANCE).min(b.max.z - 0.015);
+        let mid = Vec3::new(c.x, c.y, z);
         let round = matches!(shape, Shape::Cylinder { .. } | Shape::Sphere { .. })
             || matches!(shape, Shape::Capsule { .. } if (pose.rotation * Vec3::z()).z.abs() > 0.9);
         let dirs: Vec<Vec3> = if round {

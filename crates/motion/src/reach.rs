@@ -13,7 +13,7 @@ use crate::ik::{IkOptions, IkSolver};
 /// Inner and outer radius of the annulus the shoulder is placed in, around the grasp, metres.
 pub const REACH_ANNULUS: (f64, f64) = (0.3, 0.8);
 /// Largest deviation of the base's heading from facing the target, radians.
-pub const HEADING_NOISE: f64 = 0.5;
+pub const HEADING_NOISE: f64 = 0.3;
 /// Base poses given to IK by one inverse-reachability call.
 pub const REACH_ATTEMPTS: usize = 25;
 /// Base poses drawn (most fail the cheap collision and reach tests before any IK).
@@ -81,6 +81,7 @@ pub fn sample_base_for(
         return Err(MotionError::Input(format!("arm index {arm} does not exist")).into());
     }
     let solver = IkSolver::new(robot, arm, false)?;
+    let torso_solver = IkSolver::new(robot, arm, true)?;
     let torso = robot.model.joint(robot.model.dofs[robot.torso_dof]);
     let target = world_from_grasp.translation.vector;
     let limits = *env.base_limits();
@@ -150,7 +151,8 @@ pub fn sample_base_for(
         for (&d, &v) in a.gripper_dofs.iter().zip(&a.gripper_open) {
             qp[d] = v;
         }
-        if let Err(e) = ik_from(env, &solver, &mut qp, world_from_pregrasp, &opts, rng) {
+        // The torso joins the pre-grasp IK; the stance keeps the height it finds.
+        if let Err(e) = ik_from(env, &torso_solver, &mut qp, world_from_pregrasp, &opts, rng) {
             if std::env::var("MOTION_DEBUG").is_ok() { eprintln!("pre {base:?}: {e}"); }
             collided.merge(&e.collided());
             continue;
@@ -172,6 +174,10 @@ pub fn sample_base_for(
             collided.merge(&e.collided());
             continue;
         }
+        let base = BaseConf {
+            torso: qg[robot.torso_dof],
+            ..base
+        };
         return Ok(Reach {
             base,
             pregrasp: arm_dofs.iter().map(|&d| qp[d]).collect(),
