@@ -321,10 +321,10 @@ pub fn handle_grasps(scene: &Scene, joint: &str) -> Result<Vec<Grasp>, SampleFai
             let mut along = Vec3::zeros();
             along[long] = 1.0;
             let closing = along.cross(&out_dir);
-            // Fingertips 5 mm short of the panel.
+            // Fingertips 1.5 cm short of the panel: room for the chord between pull waypoints.
             let front = c[thin] * out_dir[thin] + size[thin] / 2.0;
             let panel_face = pc[thin] * out_dir[thin] + ps[thin] / 2.0;
-            let depth = (front - panel_face - 0.005 - 0.02).max(0.0);
+            let depth = (front - panel_face - 0.015 - FINGERTIP).max(0.0);
             for t in [0.0, -0.25, 0.25] {
                 let mut at = c + along * (t * size[long]);
                 at[thin] = (front - depth) * out_dir[thin];

@@ -23,8 +23,10 @@ use crate::trajectory::{DrivenJoint, Sequence, Step, Trajectory, TrajectoryKind}
 /// Fraction of a joint's range from closed from which it counts as open (turned on): world's
 /// threshold, so `IsOpenedPosition` and world's `OpenedJoint` relation agree.
 pub const OPEN_FRACTION: f64 = world::relations::OPEN_FRACTION;
-/// Largest joint change between two waypoints of a pull: 2°.
-pub const PULL_STEP: f64 = 2.0 * std::f64::consts::PI / 180.0;
+/// Stances a pull tries.
+const PULL_STANCES: usize = 3;
+/// Largest joint change between two waypoints of a pull: 1.5°.
+pub const PULL_STEP: f64 = 1.5 * std::f64::consts::PI / 180.0;
 
 /// (closed, open) positions and the kind of an articulated object.
 fn joint_range(scene: &Scene, joint: &str) -> Result<(f64, f64, JointSemantic), SampleFailure> {
@@ -135,10 +137,27 @@ pub fn plan_pull(
     };
     let grasp_pose = tool_at(&st, from)?;
     let pre_pose = grasp_pose * Pose::translation(-grasp.pregrasp_offset, 0.0, 0.0);
-    let result = (|| {
-        let reach = sample_base_for(env, arm, &pre_pose, &grasp_pose, None, rng)?;
-        pull_from(env, arm, joint, role.dof, from, to, grasp, &reach.base, rng)
-    })();
+    // A stance from which the grasp is reachable may still lose the handle along the arc:
+    // a few stances are tried.
+    let mut result = Err(SampleFailure::NotApplicable("no stance tried".into()));
+    let mut collided = Collided::new();
+    for _ in 0..PULL_STANCES {
+        env.set_state(&st);
+        result = sample_base_for(env, arm, &pre_pose, &grasp_pose, None, rng)
+            .and_then(|reach| pull_from(env, arm, joint, role.dof, from, to, grasp, &reach.base, rng));
+        match &result {
+            Ok(_) => break,
+            Err(e) => collided.merge(&e.collided()),
+        }
+    }
+    let result = result.map_err(|e| match e {
+        SampleFailure::Exhausted { what, attempts, .. } => SampleFailure::Exhausted {
+            what,
+            attempts,
+            collided,
+        },
+        other => other,
+    });
     env.set_state(&saved);
     result
 }
@@ -206,6 +225,7 @@ fn pull_from(
         ..IkOptions::default()
     };
     let limits = *env.base_limits();
+    let arc_start = st.clone();
     for k in 1..=n {
         let v = from + (to - from) * k as f64 / n as f64;
         st.joints[joint_dof] = v;
@@ -221,7 +241,11 @@ fn pull_from(
         });
         if arm_only.is_err() {
             next.clone_from(&st.robot);
-            if let Err(e) = whole.solve(&mut next, &target, &local, rng, |_| Ok(())) {
+            let body_opts = IkOptions {
+                iterations: 400,
+                ..local.clone()
+            };
+            if let Err(e) = whole.solve(&mut next, &target, &body_opts, rng, |_| Ok(())) {
                 if std::env::var("MOTION_DEBUG").is_ok() {
                     eprintln!("arc step {k}/{n} at {v}: {e}");
                 }
@@ -257,7 +281,29 @@ fn pull_from(
         object: joint.to_string(),
         values,
     });
-    steps.push(Step::Move(with_gripper(env, t, arm, &st.robot)));
+    let t = with_gripper(env, t, arm, &arc_start.robot);
+    // Between waypoints both the robot and the door move: check the arc as the executor will.
+    if let Err(v) = crate::validate::check_trajectory(env, &arc_start, &t, 0, None) {
+        let mut collided = Collided::new();
+        if let crate::validate::Violation::Collision { names, .. } = &v {
+            for n in names {
+                if scene
+                    .objects
+                    .iter()
+                    .any(|o| &o.name == n && (o.roles.movable || o.joint.is_some()))
+                {
+                    collided.add(n);
+                }
+            }
+        }
+        return Err(PlanFailure::NoPath {
+            iterations: n,
+            restarts: 0,
+            collided,
+        }
+        .into());
+    }
+    steps.push(Step::Move(t));
     let base_end = BaseConf::of(scene, &st);
 
     // Release: back off along the approach, close the hand, back to carry.

@@ -75,7 +75,7 @@ const DENSE: f64 = 1.0 / crate::space::FINAL_REFINEMENT;
 
 /// Checks one trajectory from `state` (whose hands are set from its attachments); `allowed` is
 /// a body the hand may touch.
-fn check_trajectory(
+pub(crate) fn check_trajectory(
     env: &mut Env,
     state: &WorldState,
     t: &Trajectory,

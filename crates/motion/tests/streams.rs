@@ -193,29 +193,46 @@ fn try_pull(env: &mut Env, joint: &str) -> Result<(motion::PullPlan, f64), Sampl
     Err(last.expect("some attempt"))
 }
 
-#[test]
-fn pulling_a_cabinet_door_ends_at_the_asked_angle() {
+/// Pulls `joint` open in the obstacles variant and checks the result end to end.
+fn pull_ends_at_the_asked_angle(joint: &str) {
     let scene = kitchen();
     let st = state(&scene, "obstacles-dual");
     let mut env = Env::new(&scene, &st).expect("env");
-    let (plan, to) = try_pull(&mut env, "cabinet-left-door").expect("pull");
-    let got = scene.joint_value(&plan.end, "cabinet-left-door").expect("value");
+    let (plan, to) = try_pull(&mut env, joint).expect("pull");
+    let got = scene.joint_value(&plan.end, joint).expect("value");
     assert!((got - to).abs() < 1e-9, "{got} vs {to}");
-    // Playing the sequence moves the door there too, and the hand was on the handle at the end
-    // of the arc.
+    assert!(motion::pull::is_open(&scene, joint, got).expect("open"));
+    // The executor's dense check passes and ends with the door there; the arc drives it.
     let mut at_base = st.clone();
     at_base.robot.clone_from(&plan.start);
     let end = motion::validate(&scene, &at_base, &plan.sequence).expect("dense check");
-    assert!((scene.joint_value(&end, "cabinet-left-door").expect("v") - to).abs() < 1e-9);
-    let mut played = at_base.clone();
-    plan.sequence.apply(&scene, &mut played).expect("apply");
-    assert!((scene.joint_value(&played, "cabinet-left-door").expect("v") - to).abs() < 1e-9);
+    assert!((scene.joint_value(&end, joint).expect("v") - to).abs() < 1e-9);
+    let o = scene.object(joint).expect("joint");
+    assert_eq!(
+        world::relations::open_fraction(&scene, &end, o).map(|f| f >= 0.25),
+        Some(true)
+    );
     let arc = plan
         .sequence
         .trajectories()
         .find(|t| t.driven.is_some())
         .expect("arc");
     assert_eq!(arc.driven.as_ref().map(|d| d.values.last().copied()), Some(Some(to)));
+}
+
+#[test]
+fn pulling_the_fridge_door_ends_at_the_asked_angle() {
+    pull_ends_at_the_asked_angle("fridge-door");
+}
+
+#[test]
+fn pulling_a_cabinet_door_ends_at_the_asked_angle() {
+    pull_ends_at_the_asked_angle("cabinet-right-door");
+}
+
+#[test]
+fn turning_a_knob_on_ends_at_the_asked_angle() {
+    pull_ends_at_the_asked_angle("left-knob");
 }
 
 #[test]
