@@ -91,13 +91,20 @@ fn timed<T>(f: impl FnOnce() -> T) -> (T, f64) {
 /// A tool orientation whose +x (approach) is `approach`, fingers closing horizontally.
 fn tool_rotation(approach: Vec3) -> UnitQuaternion<f64> {
     let x = approach.normalize();
-    let helper = if x.z.abs() > 0.9 { Vec3::y() } else { Vec3::z() };
+    let helper = if x.z.abs() > 0.9 {
+        Vec3::y()
+    } else {
+        Vec3::z()
+    };
     let y = helper.cross(&x).normalize();
     let z = x.cross(&y);
     UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(Matrix3::from_columns(
         &[x, y, z],
     )))
 }
+
+/// A goal of an arm reach: the arm and its joint values.
+pub type ArmGoal = (usize, Vec<f64>);
 
 /// A reach problem: a stance and a box of tool positions with one approach direction.
 struct ReachSpec {
@@ -137,9 +144,12 @@ fn reach_goals(
         restarts: 10,
         ..IkOptions::default()
     };
-    if std::env::var("MOTION_DEBUG").is_ok() {
-        eprintln!("{}: stance valid {} {:?}", spec.name, env.robot_valid(&st.robot), env.obstacles(&st.robot));
-    }
+    tracing::debug!(
+        "{}: stance {:?} free: {}",
+        spec.name,
+        base,
+        env.robot_valid(&st.robot)
+    );
     let rot = tool_rotation(spec.approach);
     let mut out = Vec::new();
     for _ in 0..count * 30 {
@@ -158,8 +168,8 @@ fn reach_goals(
             };
             let mut q = st.robot.clone();
             let r = ik_from(env, &solver, &mut q, &target, &opts, rng);
-            if std::env::var("MOTION_DEBUG").is_ok() && out.is_empty() {
-                eprintln!("  {} arm {arm} {:?}: {:?}", spec.name, p, r.as_ref().err().map(|e| e.to_string()));
+            if let Err(e) = &r {
+                tracing::debug!("{} goal at {:?} by arm {arm}: {e}", spec.name, p);
             }
             if r.is_ok() {
                 let goal: Vec<f64> = scene.robot.arms[arm].dofs.iter().map(|&d| q[d]).collect();
@@ -169,6 +179,67 @@ fn reach_goals(
         }
     }
     (base, out)
+}
+
+/// The arm reach problems of the suite: stance, goal box, approach.
+fn reach_specs() -> [ReachSpec; 3] {
+    [
+        ReachSpec {
+            name: "fridge",
+            base: BaseConf {
+                x: 1.18,
+                y: 4.85,
+                yaw: std::f64::consts::PI,
+                torso: 0.3,
+            },
+            min: Vec3::new(0.5, 4.55, 1.12),
+            max: Vec3::new(0.68, 5.0, 1.4),
+            approach: -Vec3::x(),
+        },
+        ReachSpec {
+            name: "cabinet",
+            base: BaseConf {
+                x: 1.05,
+                y: 7.15,
+                yaw: std::f64::consts::PI,
+                torso: 0.25,
+            },
+            min: Vec3::new(0.25, 6.9, 1.0),
+            max: Vec3::new(0.38, 7.4, 1.25),
+            approach: -Vec3::x(),
+        },
+        ReachSpec {
+            name: "stove",
+            base: BaseConf {
+                x: 1.05,
+                y: 8.0,
+                yaw: std::f64::consts::PI,
+                torso: 0.2,
+            },
+            min: Vec3::new(0.45, 7.7, 1.05),
+            max: Vec3::new(0.6, 8.3, 1.25),
+            approach: -Vec3::z(),
+        },
+    ]
+}
+
+/// A reach problem of the suite (`fridge`, `cabinet`, `stove`) in the easy variant: an env
+/// with the robot at its stance, arms at carry, and up to `count` goal configurations (arm,
+/// values) found by collision-aware IK. For the criterion benches.
+pub fn reach_problem<'s>(
+    scene: &'s Scene,
+    name: &str,
+    count: usize,
+) -> Result<(Env<'s>, Vec<ArmGoal>), MotionError> {
+    let spec = reach_specs()
+        .into_iter()
+        .find(|s| s.name == name)
+        .ok_or_else(|| MotionError::Input(format!("no reach problem `{name}`")))?;
+    let easy = scene.state("easy-dual", Some(7))?;
+    let mut env = Env::new(scene, &easy)?;
+    let mut rng = ChaCha8Rng::seed_from_u64(2024);
+    let (_, goals) = reach_goals(&mut env, &spec, count, &mut rng);
+    Ok((env, goals))
 }
 
 /// Runs the suite on `scene` with `trials` timed calls per kind.
@@ -231,51 +302,8 @@ pub fn run(scene: &Scene, trials: usize) -> Result<BenchReport, MotionError> {
     }
 
     // Arm reaches from carry into the fridge, the cabinet, over the stove.
-    let specs = [
-        ReachSpec {
-            name: "fridge",
-            base: BaseConf {
-                x: 1.18,
-                y: 4.85,
-                yaw: std::f64::consts::PI,
-                torso: 0.3,
-            },
-            min: Vec3::new(0.5, 4.55, 1.12),
-            max: Vec3::new(0.68, 5.0, 1.4),
-            approach: -Vec3::x(),
-        },
-        ReachSpec {
-            name: "cabinet",
-            base: BaseConf {
-                x: 1.05,
-                y: 7.15,
-                yaw: std::f64::consts::PI,
-                torso: 0.25,
-            },
-            min: Vec3::new(0.25, 6.9, 1.0),
-            max: Vec3::new(0.38, 7.4, 1.25),
-            approach: -Vec3::x(),
-        },
-        ReachSpec {
-            name: "stove",
-            base: BaseConf {
-                x: 1.05,
-                y: 8.0,
-                yaw: std::f64::consts::PI,
-                torso: 0.2,
-            },
-            min: Vec3::new(0.45, 7.7, 1.05),
-            max: Vec3::new(0.6, 8.3, 1.25),
-            approach: -Vec3::z(),
-        },
-    ];
-    let mut rrt = RrtOptions::default();
-    if let Some(v) = std::env::var("MOTION_SHORTCUTS").ok().and_then(|v| v.parse().ok()) {
-        rrt.shortcuts = v;
-    }
-    if let Some(v) = std::env::var("MOTION_RANGE").ok().and_then(|v| v.parse().ok()) {
-        rrt.range = v;
-    }
+    let specs = reach_specs();
+    let rrt = RrtOptions::default();
     let mut cabinet_goals = Vec::new();
     let mut cabinet_stance = specs[1].base;
     for spec in &specs {
@@ -311,7 +339,7 @@ pub fn run(scene: &Scene, trials: usize) -> Result<BenchReport, MotionError> {
             let b = BaseConf {
                 x: setup_rng.random_range(1.1..2.2),
                 y: setup_rng.random_range(4.4..9.2),
-                yaw: setup_rng.random_range(-3.14..3.14),
+                yaw: setup_rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
                 torso: setup_rng.random_range(0.0..0.33),
             };
             let mut q = canonical.clone();
@@ -359,14 +387,20 @@ pub fn run(scene: &Scene, trials: usize) -> Result<BenchReport, MotionError> {
     // Door pulls and knob turns from closed, stance sampled inside the timed call.
     {
         let mut env = Env::new(scene, &obstacles)?;
-        let joints = ["cabinet-left-door", "cabinet-right-door", "left-knob", "right-knob"];
+        let joints = [
+            "cabinet-left-door",
+            "cabinet-right-door",
+            "left-knob",
+            "right-knob",
+        ];
         let mut times = Vec::new();
         let mut ok = 0;
         for t in 0..trials {
             let joint = joints[t % joints.len()];
             let from = scene.joint_value(&obstacles, joint)?;
             let mut rng = ChaCha8Rng::seed_from_u64(t as u64);
-            let grasps = handle_grasps(scene, joint).map_err(|e| MotionError::Setup(e.to_string()))?;
+            let grasps =
+                handle_grasps(scene, joint).map_err(|e| MotionError::Setup(e.to_string()))?;
             let (r, ms) = timed(|| {
                 let to = joint_open_target(scene, joint, from, &mut rng)?;
                 let mut last = None;

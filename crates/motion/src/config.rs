@@ -150,7 +150,11 @@ fn carry_with(scene: &Scene, arm: usize, wrist_weight: f64) -> Result<Vec<f64>, 
                 (-std::f64::consts::PI, std::f64::consts::PI)
             };
             q[d] = if k == 0 {
-                if i == 3 { (-1.6_f64).clamp(lo, hi) } else { 0.0_f64.clamp(lo, hi) }
+                if i == 3 {
+                    (-1.6_f64).clamp(lo, hi)
+                } else {
+                    0.0_f64.clamp(lo, hi)
+                }
             } else {
                 rand::RngExt::random_range(&mut rng, lo..=hi)
             };
@@ -178,9 +182,8 @@ fn carry_with(scene: &Scene, arm: usize, wrist_weight: f64) -> Result<Vec<f64>, 
             best = Some((score, a.dofs.iter().map(|&d| q[d]).collect()));
         }
     }
-    best.map(|(_, v)| v).ok_or_else(|| {
-        MotionError::Setup(format!("no carry configuration for arm `{}`", a.name))
-    })
+    best.map(|(_, v)| v)
+        .ok_or_else(|| MotionError::Setup(format!("no carry configuration for arm `{}`", a.name)))
 }
 
 /// The arm configuration between actions: usable arms at carry (the holding carry when the
@@ -237,8 +240,10 @@ pub fn space_of(scene: &Scene, dofs: &[usize]) -> JointSpace {
     for &d in dofs {
         let j = m.joint(m.dofs[d]);
         let wrap = j.kind == JointKind::Continuous || !j.lower.is_finite();
-        s.lower.push(if wrap { -std::f64::consts::PI } else { j.lower });
-        s.upper.push(if wrap { std::f64::consts::PI } else { j.upper });
+        s.lower
+            .push(if wrap { -std::f64::consts::PI } else { j.lower });
+        s.upper
+            .push(if wrap { std::f64::consts::PI } else { j.upper });
         s.wrap.push(wrap);
         s.resolution.push(if j.kind == JointKind::Prismatic {
             LINEAR_RESOLUTION

@@ -221,6 +221,10 @@ mod tests {
             .set_base(&mut q, 1.45, 4.75, std::f64::consts::PI);
         q[scene.robot.torso_dof] = 0.3;
         assert!(!env.robot_valid(&q));
-        assert!(env.collided(&q).contains("fridge-door"), "{:?}", env.obstacles(&q));
+        assert!(
+            env.collided(&q).contains("fridge-door"),
+            "{:?}",
+            env.obstacles(&q)
+        );
     }
 }

@@ -118,15 +118,18 @@ pub fn hand_shapes(scene: &Scene, arm: usize) -> Vec<Placed> {
     let mut out = Vec::new();
     for (l, link) in m.links.iter().enumerate() {
         let below_wrist = l == wrist.0
-            || m
-                .chain_to(LinkId(l))
+            || m.chain_to(LinkId(l))
                 .iter()
                 .any(|&j| m.joint(j).parent == wrist);
         if !below_wrist {
             continue;
         }
         for s in &link.collisions {
-            out.push((LinkId(l), s.shape, tool_from_world * poses[l] * s.link_from_shape));
+            out.push((
+                LinkId(l),
+                s.shape,
+                tool_from_world * poses[l] * s.link_from_shape,
+            ));
         }
     }
     out
@@ -173,12 +176,17 @@ pub fn grasps(scene: &Scene, object: &str) -> Result<Vec<Grasp>, SampleFailure> 
         // Top grasps: down onto the part, closing across each narrow horizontal direction.
         // Fingertips (2 cm past the tool point) stay 3 mm above the part's bottom, so a short
         // part (the lid's knob) is held without the fingers touching what it stands on.
-        let top_z = (b.max.z - TOP_DEPTH).max(b.min.z + FINGERTIP + 0.003).min(b.max.z);
+        let top_z = (b.max.z - TOP_DEPTH)
+            .max(b.min.z + FINGERTIP + 0.003)
+            .min(b.max.z);
         let top = Vec3::new(c.x, c.y, top_z);
         for closing in [ax, ay] {
             if width(&closing) <= MAX_GRASP_WIDTH {
                 for sign in [1.0, -1.0] {
-                    push(object_from_tool(-Vec3::z(), closing * sign, top), GraspKind::Top);
+                    push(
+                        object_from_tool(-Vec3::z(), closing * sign, top),
+                        GraspKind::Top,
+                    );
                 }
             }
         }
@@ -281,7 +289,10 @@ pub fn handle_grasps(scene: &Scene, joint: &str) -> Result<Vec<Grasp>, SampleFai
         .into_iter()
         .map(|(l, s, p)| (l, s, handle_from_root * p))
         .collect();
-    let handle: Vec<&Placed> = shapes.iter().filter(|(l, _, _)| *l == role.handle).collect();
+    let handle: Vec<&Placed> = shapes
+        .iter()
+        .filter(|(l, _, _)| *l == role.handle)
+        .collect();
     let mut bb = world::Aabb::empty();
     for (_, s, p) in &handle {
         bb = bb.merged(&s.aabb(p));
@@ -312,12 +323,12 @@ pub fn handle_grasps(scene: &Scene, joint: &str) -> Result<Vec<Grasp>, SampleFai
                 .fold(world::Aabb::empty(), |a, b| a.merged(&b));
             let pc = panel.center().coords;
             let ps = panel.max - panel.min;
-            let thin = (0..3)
-                .min_by(|&i, &j| ps[i].total_cmp(&ps[j]))
-                .unwrap_or(0);
+            let thin = (0..3).min_by(|&i, &j| ps[i].total_cmp(&ps[j])).unwrap_or(0);
             let mut out_dir = Vec3::zeros();
             out_dir[thin] = (c[thin] - pc[thin]).signum();
-            let long = (0..3).max_by(|&i, &j| size[i].total_cmp(&size[j])).unwrap_or(2);
+            let long = (0..3)
+                .max_by(|&i, &j| size[i].total_cmp(&size[j]))
+                .unwrap_or(2);
             let mut along = Vec3::zeros();
             along[long] = 1.0;
             let closing = along.cross(&out_dir);
@@ -423,7 +434,13 @@ mod tests {
     #[test]
     fn every_movable_has_top_or_side_grasps() {
         let scene = kitchen();
-        for name in ["chicken-leg", "salt-shaker", "pepper-shaker", "pot-body", "pot-lid"] {
+        for name in [
+            "chicken-leg",
+            "salt-shaker",
+            "pepper-shaker",
+            "pot-body",
+            "pot-lid",
+        ] {
             let g = grasps(&scene, name).expect(name);
             assert!(!g.is_empty(), "{name}");
             assert!(g.iter().all(|g| g.object == name));
@@ -432,10 +449,14 @@ mod tests {
         assert!(shaker.iter().any(|g| g.kind == GraspKind::Top));
         assert!(shaker.iter().any(|g| g.kind == GraspKind::Side));
         // A top grasp approaches downwards; the pre-grasp sits above the grasp.
-        let top = shaker.iter().find(|g| g.kind == GraspKind::Top).expect("top");
+        let top = shaker
+            .iter()
+            .find(|g| g.kind == GraspKind::Top)
+            .expect("top");
         let w = Pose::translation(1.0, 2.0, 0.9);
         assert!((top.approach(&w) + Vec3::z()).norm() < 1e-9);
-        let d = top.world_from_pregrasp(&w).translation.vector - top.world_from_tool(&w).translation.vector;
+        let d = top.world_from_pregrasp(&w).translation.vector
+            - top.world_from_tool(&w).translation.vector;
         assert!((d - Vec3::z() * PREGRASP_OFFSET).norm() < 1e-9);
         assert!(matches!(
             grasps(&scene, "fridge-shelf"),

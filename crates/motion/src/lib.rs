@@ -37,14 +37,14 @@ pub use env::Env;
 pub use failure::{Collided, IkFailure, MotionError, PlanFailure, SampleFailure};
 pub use grasp::{Grasp, GraspKind, grasps, handle_grasps};
 pub use ik::{IkOptions, IkSolver};
-pub use placement::{PlaceKind, Placement, sample_placement, sample_sprinkle_pose};
 pub use manip::{ManipOptions, Manipulation, pick, place, ready, sprinkle};
+pub use placement::{PlaceKind, Placement, sample_placement, sample_sprinkle_pose};
 pub use plan::{plan_arm, plan_base, plan_base_arm};
 pub use pull::{PullPlan, joint_closed_target, joint_open_target, plan_pull};
 pub use reach::{Reach, ik, sample_base_for};
 pub use rrt::{Rrt, RrtOptions, RrtStats};
 pub use space::JointSpace;
+pub use trajectory::{Attachment, DrivenJoint, Sequence, Step, Trajectory, TrajectoryKind};
 pub use validate::{
     Violation, apply, test_pose_pose, test_traj_pose, validate, validate_in, validate_trajectory,
 };
-pub use trajectory::{Attachment, DrivenJoint, Sequence, Step, Trajectory, TrajectoryKind};

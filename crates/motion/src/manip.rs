@@ -108,7 +108,11 @@ pub(crate) fn set_arm(env: &Env, q: &mut [f64], arm: usize, values: &[f64]) {
 /// Sets arm `arm`'s gripper of `q` open or closed.
 pub(crate) fn set_gripper(env: &Env, q: &mut [f64], arm: usize, open: bool) {
     let a = &env.scene.robot.arms[arm];
-    let v = if open { &a.gripper_open } else { &a.gripper_closed };
+    let v = if open {
+        &a.gripper_open
+    } else {
+        &a.gripper_closed
+    };
     for (&d, &x) in a.gripper_dofs.iter().zip(v) {
         q[d] = x;
     }
@@ -116,7 +120,11 @@ pub(crate) fn set_gripper(env: &Env, q: &mut [f64], arm: usize, open: bool) {
 
 /// Arm values of `q`.
 pub(crate) fn arm_of(env: &Env, q: &[f64], arm: usize) -> Vec<f64> {
-    env.scene.robot.arms[arm].dofs.iter().map(|&d| q[d]).collect()
+    env.scene.robot.arms[arm]
+        .dofs
+        .iter()
+        .map(|&d| q[d])
+        .collect()
 }
 
 /// Adds the gripper joints (constant at their values in `q`) to an arm trajectory.
@@ -187,11 +195,7 @@ pub(crate) fn cartesian(
             }
         }
         if !env.robot_valid(q) {
-            if std::env::var("MOTION_DEBUG").is_ok() {
-                let mut sc = env.collision_world().scratch();
-                let links: Vec<String> = env.collision_world().robot_collisions(q, &mut sc).iter().map(|h| format!("{}:{}", env.scene.robot.model.link(h.robot_link).name, h.name)).collect();
-                eprintln!("  line step {k}/{n} hits {:?} {links:?}", env.obstacles(q));
-            }
+            tracing::debug!("straight line step {k}/{n} hits {:?}", env.obstacles(q));
             return Err(IkFailure::InCollision {
                 collided: env.collided(q),
             }
@@ -209,10 +213,7 @@ pub(crate) fn cartesian(
             .into());
         }
         env.set_buffer(q);
-        if space
-            .edge_valid(&prev, &next, &mut buf, &mut |x| env.sub_valid(&dofs, x))
-            .is_err()
-        {
+        if !space.edge_valid(&prev, &next, &mut buf, &mut |x| env.sub_valid(&dofs, x)) {
             let mut hit_q = q.clone();
             for (&d, &v) in dofs.iter().zip(&buf) {
                 hit_q[d] = v;
@@ -299,13 +300,21 @@ impl Run {
             env.set_ignored(b, false);
         }
         if let Err(e) = &r {
-            if std::env::var("MOTION_DEBUG").is_ok() {
-                eprintln!("line to {:?} after {} steps: {e} / {:?}", to.translation.vector, self.steps.len(), env.obstacles(&q));
-            }
+            tracing::debug!(
+                "straight line to {:?} after {} steps: {e}",
+                to.translation.vector,
+                self.steps.len()
+            );
         }
         let path = r?;
         let dofs = env.scene.robot.arms[self.arm].dofs.clone();
-        let t = Trajectory::new(env.scene, TrajectoryKind::Arm, &dofs, path, attachments(env));
+        let t = Trajectory::new(
+            env.scene,
+            TrajectoryKind::Arm,
+            &dofs,
+            path,
+            attachments(env),
+        );
         let t = with_gripper(env, t, self.arm, &self.st.robot);
         self.st.robot = q;
         self.steps.push(Step::Move(t));
@@ -355,7 +364,10 @@ pub fn pick(
     let scene = env.scene;
     let o = scene.object(&grasp.object)?;
     if !o.roles.movable {
-        return Err(SampleFailure::NotApplicable(format!("`{}` is not movable", o.name)));
+        return Err(SampleFailure::NotApplicable(format!(
+            "`{}` is not movable",
+            o.name
+        )));
     }
     if env.state().held.get(arm).is_some_and(|h| h.is_some()) {
         return Err(SampleFailure::NotApplicable(format!(
@@ -364,7 +376,10 @@ pub fn pick(
         )));
     }
     if env.state().held.iter().flatten().any(|h| h.body == o.body) {
-        return Err(SampleFailure::NotApplicable(format!("`{}` is already held", o.name)));
+        return Err(SampleFailure::NotApplicable(format!(
+            "`{}` is already held",
+            o.name
+        )));
     }
     let body = o.body;
     let solver = IkSolver::new(&scene.robot, arm, false)?;
@@ -393,13 +408,25 @@ pub fn pick(
             // Close on the object: from here it moves with the hand.
             run.gripper(env, false);
             let arm_name = scene.robot.arms[arm].name.clone();
-            scene.attach_with(&mut run.st, &arm_name, &grasp.object, grasp.hand_from_object)?;
+            scene.attach_with(
+                &mut run.st,
+                &arm_name,
+                &grasp.object,
+                grasp.hand_from_object,
+            )?;
             run.steps.push(Step::Attach(Attachment {
                 arm: arm_name,
                 object: grasp.object.clone(),
                 hand_from_object: grasp.hand_from_object,
             }));
-            run.line(env, &solver, &raised(&grasp_pose, opts.lift), None, opts, rng)?;
+            run.line(
+                env,
+                &solver,
+                &raised(&grasp_pose, opts.lift),
+                None,
+                opts,
+                rng,
+            )?;
             run.line(env, &solver, &raised(&pre_pose, opts.lift), None, opts, rng)?;
             let carry = env.carry_holding(arm).to_vec();
             run.free(env, &carry, &opts.rrt, rng)
@@ -515,9 +542,7 @@ fn check_path(
     env.set_buffer(&q);
     let mut buf = vec![0.0; dofs.len()];
     for w in path.windows(2) {
-        if space
-            .edge_valid(&w[0], &w[1], &mut buf, &mut |x| env.sub_valid(&dofs, x))
-            .is_err()
+        if !space.edge_valid(&w[0], &w[1], &mut buf, &mut |x| env.sub_valid(&dofs, x))
             || !env.sub_valid(&dofs, &w[1])
         {
             let hit = crate::plan::with(&q, &dofs, &buf);

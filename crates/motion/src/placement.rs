@@ -47,13 +47,10 @@ fn turned_box(local: &Aabb, yaw: f64) -> Aabb {
         Translation3::identity(),
         UnitQuaternion::from_euler_angles(0.0, 0.0, yaw),
     );
-    local
-        .corners()
-        .iter()
-        .fold(Aabb::empty(), |a, c| {
-            let p = r * c;
-            a.merged(&Aabb { min: p, max: p })
-        })
+    local.corners().iter().fold(Aabb::empty(), |a, c| {
+        let p = r * c;
+        a.merged(&Aabb { min: p, max: p })
+    })
 }
 
 /// Planning objects (movable or articulated) touched by `body` at its pose in `st`; `Err` with
@@ -103,7 +100,9 @@ pub fn sample_placement(
     let o = scene.object(object)?;
     let t = scene.object(target)?;
     if !o.roles.movable {
-        return Err(SampleFailure::NotApplicable(format!("`{object}` is not movable")));
+        return Err(SampleFailure::NotApplicable(format!(
+            "`{object}` is not movable"
+        )));
     }
     if o.body == t.body {
         return Err(SampleFailure::NotApplicable(format!(
@@ -210,7 +209,9 @@ pub fn sample_sprinkle_pose(
     let o = scene.object(shaker)?;
     let r = scene.object(region)?;
     if !o.roles.movable {
-        return Err(SampleFailure::NotApplicable(format!("`{shaker}` is not movable")));
+        return Err(SampleFailure::NotApplicable(format!(
+            "`{shaker}` is not movable"
+        )));
     }
     if !r.roles.region {
         return Err(SampleFailure::NotApplicable(format!(
@@ -270,10 +271,11 @@ mod tests {
             ("pot-body", "left-stove"),
             ("chicken-leg", "fridge-shelf"),
         ] {
-            let p = sample_placement(&scene, &st, obj, target, PlaceKind::On, &mut rng)
-                .expect(obj);
+            let p = sample_placement(&scene, &st, obj, target, PlaceKind::On, &mut rng).expect(obj);
             let mut s2 = st.clone();
-            scene.set_pose(&mut s2, obj, p.world_from_object).expect("set");
+            scene
+                .set_pose(&mut s2, obj, p.world_from_object)
+                .expect("set");
             let b = scene.body_index(obj).expect("body");
             assert!(!body_contacts(&scene, &s2, b).0);
             let t = scene.object(target).expect("t");
@@ -281,7 +283,11 @@ mod tests {
             let link = scene.link_pose(&s2, t.body, t.link);
             let bb = scene.body_aabb(&s2, b);
             let bottom = (link.inverse() * bb.min).z;
-            assert!((bottom - surf.z).abs() < 1e-3, "{obj}: {bottom} vs {}", surf.z);
+            assert!(
+                (bottom - surf.z).abs() < 1e-3,
+                "{obj}: {bottom} vs {}",
+                surf.z
+            );
         }
     }
 
@@ -290,11 +296,23 @@ mod tests {
         let scene = kitchen();
         let st = scene.state("obstacles-dual", None).expect("state");
         let mut rng = ChaCha8Rng::seed_from_u64(5);
-        let forbidden =
-            sample_placement(&scene, &st, "salt-shaker", "right-stove", PlaceKind::On, &mut rng);
+        let forbidden = sample_placement(
+            &scene,
+            &st,
+            "salt-shaker",
+            "right-stove",
+            PlaceKind::On,
+            &mut rng,
+        );
         assert!(matches!(forbidden, Err(SampleFailure::NotApplicable(_))));
-        let not_space =
-            sample_placement(&scene, &st, "salt-shaker", "left-counter", PlaceKind::In, &mut rng);
+        let not_space = sample_placement(
+            &scene,
+            &st,
+            "salt-shaker",
+            "left-counter",
+            PlaceKind::In,
+            &mut rng,
+        );
         assert!(matches!(not_space, Err(SampleFailure::NotApplicable(_))));
     }
 
@@ -303,8 +321,15 @@ mod tests {
         let scene = kitchen();
         let st = scene.state("easy-dual", Some(1)).expect("state");
         let mut rng = ChaCha8Rng::seed_from_u64(9);
-        let p = sample_placement(&scene, &st, "chicken-leg", "pot-body", PlaceKind::In, &mut rng)
-            .expect("in pot");
+        let p = sample_placement(
+            &scene,
+            &st,
+            "chicken-leg",
+            "pot-body",
+            PlaceKind::In,
+            &mut rng,
+        )
+        .expect("in pot");
         let rel = p.target_from_object.expect("relative");
         let pot = scene.body_index("pot-body").expect("pot");
         let back = st.poses[pot] * rel;
@@ -317,9 +342,16 @@ mod tests {
         let st = scene.state("obstacles-dual", None).expect("state");
         let run = |s| {
             let mut rng = ChaCha8Rng::seed_from_u64(s);
-            sample_placement(&scene, &st, "salt-shaker", "left-counter", PlaceKind::On, &mut rng)
-                .expect("placement")
-                .world_from_object
+            sample_placement(
+                &scene,
+                &st,
+                "salt-shaker",
+                "left-counter",
+                PlaceKind::On,
+                &mut rng,
+            )
+            .expect("placement")
+            .world_from_object
         };
         assert_eq!(run(3), run(3));
         assert_ne!(run(3), run(4));

@@ -56,7 +56,6 @@ pub fn plan_dofs(
     let start: Vec<f64> = dofs.iter().map(|&d| full[d]).collect();
     env.set_buffer(&full);
     if !space.within_limits(goal) {
-        if std::env::var("MOTION_DEBUG").is_ok() { eprintln!("goal out of limits {goal:?} {space:?}"); }
         return Err(PlanFailure::InvalidGoal {
             collided: Collided::new(),
         });
@@ -69,7 +68,7 @@ pub fn plan_dofs(
     }
     if !env.sub_valid(dofs, goal) {
         let q = with(&full, dofs, goal);
-        if std::env::var("MOTION_DEBUG").is_ok() { eprintln!("goal hits {:?}", env.obstacles(&q)); }
+        tracing::debug!("motion goal hits {:?}", env.obstacles(&q));
         return Err(PlanFailure::InvalidGoal {
             collided: env.collided(&q),
         });
@@ -81,16 +80,16 @@ pub fn plan_dofs(
     // midpoints too gives the fine one (FINAL_REFINEMENT = 2). A path that fails is planned
     // again.
     for _ in 0..FINE_RETRIES {
-        match rrt.plan(space, &start, goal, opts, rng, &mut |x| env.sub_valid(dofs, x)) {
+        match rrt.plan(space, &start, goal, opts, rng, &mut |x| {
+            env.sub_valid(dofs, x)
+        }) {
             Ok((path, stats)) => {
                 let mut buf = vec![0.0; dofs.len()];
                 let bad = path.windows(2).find_map(|w| {
-                    space
-                        .edge_midpoints_valid(&w[0], &w[1], &mut buf, &mut |x| {
-                            env.sub_valid(dofs, x)
-                        })
-                        .err()
-                        .map(|()| buf.clone())
+                    let ok = space.edge_midpoints_valid(&w[0], &w[1], &mut buf, &mut |x| {
+                        env.sub_valid(dofs, x)
+                    });
+                    (!ok).then(|| buf.clone())
                 });
                 match bad {
                     None => {
@@ -109,9 +108,7 @@ pub fn plan_dofs(
     env.rrt = rrt;
     match result {
         Some(Ok((path, stats))) => {
-            if std::env::var("MOTION_STATS").is_ok() {
-                eprintln!("plan stats {stats:?} path {}", path.len());
-            }
+            tracing::trace!("planned {stats:?}, {} waypoints", path.len());
             let attached = attachments(env);
             Ok((
                 Trajectory::new(env.scene, kind, dofs, path, attached),
@@ -205,7 +202,16 @@ pub fn plan_base_arm(
     let mut goal = goal_base.values().to_vec();
     goal[2] = crate::ik::nearest_angle(goal[2], env.state().robot[dofs[2]]);
     goal.extend_from_slice(goal_arm);
-    plan_dofs(env, TrajectoryKind::BaseArm, &dofs, &space, &goal, opts, rng).map(|r| r.0)
+    plan_dofs(
+        env,
+        TrajectoryKind::BaseArm,
+        &dofs,
+        &space,
+        &goal,
+        opts,
+        rng,
+    )
+    .map(|r| r.0)
 }
 
 #[cfg(test)]

@@ -143,8 +143,9 @@ pub fn plan_pull(
     let mut collided = Collided::new();
     for _ in 0..PULL_STANCES {
         env.set_state(&st);
-        result = sample_base_for(env, arm, &pre_pose, &grasp_pose, None, rng)
-            .and_then(|reach| pull_from(env, arm, joint, role.dof, from, to, grasp, &reach.base, rng));
+        result = sample_base_for(env, arm, &pre_pose, &grasp_pose, None, rng).and_then(|reach| {
+            pull_from(env, arm, joint, role.dof, from, to, grasp, &reach.base, rng)
+        });
         match &result {
             Ok(_) => break,
             Err(e) => collided.merge(&e.collided()),
@@ -203,8 +204,15 @@ fn pull_from(
     set_arm(env, &mut st.robot, arm, &pre);
     env.set_state(&st);
     let mut q = st.robot.clone();
-    let path =
-        crate::manip::cartesian(env, &solver, arm, &mut q, &grasp_pose, opts.cartesian_step, rng)?;
+    let path = crate::manip::cartesian(
+        env,
+        &solver,
+        arm,
+        &mut q,
+        &grasp_pose,
+        opts.cartesian_step,
+        rng,
+    )?;
     let dofs = robot.arms[arm].dofs.clone();
     let t = Trajectory::new(scene, TrajectoryKind::Arm, &dofs, path, attachments(env));
     steps.push(Step::Move(with_gripper(env, t, arm, &st.robot)));
@@ -246,15 +254,16 @@ fn pull_from(
                 ..local.clone()
             };
             if let Err(e) = whole.solve(&mut next, &target, &body_opts, rng, |_| Ok(())) {
-                if std::env::var("MOTION_DEBUG").is_ok() {
-                    eprintln!("arc step {k}/{n} at {v}: {e}");
-                }
+                tracing::debug!("pull arc step {k}/{n} at {v}: {e}");
                 return Err(e.into());
             }
-            let b = BaseConf::of(scene, &world::WorldState {
-                robot: next.clone(),
-                ..st.clone()
-            });
+            let b = BaseConf::of(
+                scene,
+                &world::WorldState {
+                    robot: next.clone(),
+                    ..st.clone()
+                },
+            );
             if !limits.contains(b.x, b.y) || !env.robot_valid(&next) {
                 return Err(PlanFailure::NoPath {
                     iterations: k,
@@ -268,10 +277,12 @@ fn pull_from(
         waypoints.push(snapshot(&st.robot));
         values.push(v);
     }
-    let kind = if waypoints
-        .iter()
-        .all(|w| w[..4].iter().zip(&waypoints[0][..4]).all(|(a, b)| (a - b).abs() < 1e-9))
-    {
+    let kind = if waypoints.iter().all(|w| {
+        w[..4]
+            .iter()
+            .zip(&waypoints[0][..4])
+            .all(|(a, b)| (a - b).abs() < 1e-9)
+    }) {
         TrajectoryKind::Arm
     } else {
         TrajectoryKind::BaseArm
@@ -343,10 +354,13 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(1);
         for _ in 0..20 {
             let door = joint_open_target(&scene, "fridge-door", 0.0, &mut rng).expect("door");
-            assert!(door >= 0.7 * 1.75 - 1e-9 && door <= 1.75 + 1e-9, "{door}");
+            assert!((0.7 * 1.75 - 1e-9..=1.75 + 1e-9).contains(&door), "{door}");
             assert!(is_open(&scene, "fridge-door", door).expect("open"));
             let faucet = joint_open_target(&scene, "faucet-handle", 0.0, &mut rng).expect("f");
-            assert!((0.26 * 1.57..=0.3 * 1.57 + 1e-9).contains(&faucet), "{faucet}");
+            assert!(
+                (0.26 * 1.57..=0.3 * 1.57 + 1e-9).contains(&faucet),
+                "{faucet}"
+            );
             assert!(is_open(&scene, "faucet-handle", faucet).expect("open"));
         }
         let closed = joint_closed_target(&scene, "left-knob").expect("closed");

@@ -113,8 +113,8 @@ pub fn sample_base_for(
         let a = rng.random_range(0.0..std::f64::consts::TAU);
         let sx = target.x + r * a.cos();
         let sy = target.y + r * a.sin();
-        let yaw = (target.y - sy).atan2(target.x - sx)
-            + rng.random_range(-HEADING_NOISE..HEADING_NOISE);
+        let yaw =
+            (target.y - sy).atan2(target.x - sx) + rng.random_range(-HEADING_NOISE..HEADING_NOISE);
         let (s, c) = yaw.sin_cos();
         let x = sx - (c * shoulder_offset.x - s * shoulder_offset.y);
         let y = sy - (s * shoulder_offset.x + c * shoulder_offset.y);
@@ -153,7 +153,7 @@ pub fn sample_base_for(
         }
         // The torso joins the pre-grasp IK; the stance keeps the height it finds.
         if let Err(e) = ik_from(env, &torso_solver, &mut qp, world_from_pregrasp, &opts, rng) {
-            if std::env::var("MOTION_DEBUG").is_ok() { eprintln!("pre {base:?}: {e}"); }
+            tracing::trace!("pre-grasp IK from {base:?}: {e}");
             collided.merge(&e.collided());
             continue;
         }
@@ -170,7 +170,7 @@ pub fn sample_base_for(
             env.set_ignored(b, false);
         }
         if let Err(e) = g {
-            if std::env::var("MOTION_DEBUG").is_ok() { eprintln!("grasp {base:?}: {e}"); }
+            tracing::trace!("grasp IK from {base:?}: {e}");
             collided.merge(&e.collided());
             continue;
         }

@@ -201,10 +201,8 @@ impl Rrt {
                     Extend::Trapped => None,
                     Extend::Advanced(i) | Extend::Reached(i) => {
                         let q = self.a.node(i, dim).to_vec();
-                        match self.connect(space, &q, &mut checker, opts, rng) {
-                            Some(j) => Some((i, j)),
-                            None => None,
-                        }
+                        self.connect(space, &q, &mut checker, opts, rng)
+                            .map(|j| (i, j))
                     }
                 };
                 self.target = target;
@@ -258,9 +256,7 @@ impl Rrt {
         rng: &mut ChaCha8Rng,
     ) -> bool {
         let mut buf = std::mem::take(&mut self.buf);
-        let ok = space
-            .edge_valid(a, b, &mut buf, &mut |q| checker.check(q))
-            .is_ok();
+        let ok = space.edge_valid(a, b, &mut buf, &mut |q| checker.check(q));
         if !ok {
             self.keep_invalid(&buf, opts, rng);
         }
@@ -419,7 +415,7 @@ mod tests {
         let mut buf = vec![0.0; 2];
         for w in path.windows(2) {
             assert!(wall(&w[0]) && wall(&w[1]));
-            assert!(space.edge_valid(&w[0], &w[1], &mut buf, &mut wall).is_ok());
+            assert!(space.edge_valid(&w[0], &w[1], &mut buf, &mut wall));
         }
     }
 
@@ -477,7 +473,14 @@ mod tests {
             ..RrtOptions::default()
         };
         let err = rrt
-            .plan(&space, &[0.1, 0.5], &[0.9, 0.5], &opts, &mut rng, &mut closed)
+            .plan(
+                &space,
+                &[0.1, 0.5],
+                &[0.9, 0.5],
+                &opts,
+                &mut rng,
+                &mut closed,
+            )
             .expect_err("no path through a closed wall");
         assert!(!err.invalid.is_empty());
         assert!(err.invalid.iter().all(|q| (q[0] - 0.5).abs() < 0.05));

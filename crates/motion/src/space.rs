@@ -91,8 +91,8 @@ impl JointSpace {
 
     /// A uniform sample into `out`.
     pub fn sample(&self, rng: &mut ChaCha8Rng, out: &mut [f64]) {
-        for i in 0..out.len() {
-            out[i] = if self.wrap[i] {
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = if self.wrap[i] {
                 rng.random_range(-PI..PI)
             } else if self.upper[i] > self.lower[i] {
                 rng.random_range(self.lower[i]..=self.upper[i])
@@ -105,20 +105,22 @@ impl JointSpace {
     /// True when every non-wrapping value is within its limits.
     pub fn within_limits(&self, q: &[f64]) -> bool {
         q.iter().enumerate().all(|(i, &v)| {
-            v.is_finite() && (self.wrap[i] || (v >= self.lower[i] - 1e-9 && v <= self.upper[i] + 1e-9))
+            v.is_finite()
+                && (self.wrap[i] || (v >= self.lower[i] - 1e-9 && v <= self.upper[i] + 1e-9))
         })
     }
 
     /// Checks the edge `a → b` at the space's resolution in bisection order (midpoint first,
     /// then quarter points...), so a blocked edge is usually found after a few checks. The end
-    /// points are not checked. `buf` must have [`JointSpace::dim`] entries.
+    /// points are not checked; true when every point is valid. `buf` must have
+    /// [`JointSpace::dim`] entries (it holds the failing point on return false).
     pub fn edge_valid(
         &self,
         a: &[f64],
         b: &[f64],
         buf: &mut [f64],
         valid: &mut impl FnMut(&[f64]) -> bool,
-    ) -> Result<(), ()> {
+    ) -> bool {
         let n = self.intervals(a, b);
         let mut stride = n.next_power_of_two();
         // Odd multiples of each stride, coarse to fine: every index 1..n-1 exactly once.
@@ -128,13 +130,13 @@ impl JointSpace {
             while k < n {
                 self.interpolate(a, b, k as f64 / n as f64, buf);
                 if !valid(buf) {
-                    return Err(());
+                    return false;
                 }
                 k += stride;
             }
             stride = half;
         }
-        Ok(())
+        true
     }
 }
 
@@ -148,7 +150,7 @@ impl JointSpace {
         b: &[f64],
         buf: &mut [f64],
         valid: &mut impl FnMut(&[f64]) -> bool,
-    ) -> Result<(), ()> {
+    ) -> bool {
         let n = self.intervals(a, b);
         let m = n.next_power_of_two();
         // Interval k's midpoint is (2k + 1) / 2n; visit k in bit-reversed order.
@@ -164,10 +166,10 @@ impl JointSpace {
             }
             self.interpolate(a, b, (2 * k + 1) as f64 / (2 * n) as f64, buf);
             if !valid(buf) {
-                return Err(());
+                return false;
             }
         }
-        Ok(())
+        true
     }
 }
 
@@ -203,7 +205,7 @@ mod tests {
             seen.push((q[0] * 10.0).round() as i32);
             true
         });
-        assert!(r.is_ok());
+        assert!(r);
         assert_eq!(seen[0], 4, "midpoint-ish first: {seen:?}");
         let mut sorted = seen.clone();
         sorted.sort();
@@ -219,7 +221,7 @@ mod tests {
             seen.push((q[0] * 100.0).round() as i32);
             true
         });
-        assert!(r.is_ok());
+        assert!(r);
         seen.sort();
         assert_eq!(seen, vec![5, 15, 25, 35, 45]);
     }
@@ -233,7 +235,7 @@ mod tests {
             calls += 1;
             q[0] < 0.45
         });
-        assert!(r.is_err());
+        assert!(!r);
         assert!(calls <= 2, "{calls}");
     }
 }

@@ -124,9 +124,11 @@ pub(crate) fn check_trajectory(
     }
     let driven = match &t.driven {
         Some(d) => Some((
-            scene.object(&d.object)?.joint.map(|r| r.dof).ok_or_else(|| {
-                MotionError::Input(format!("`{}` is not articulated", d.object))
-            })?,
+            scene
+                .object(&d.object)?
+                .joint
+                .map(|r| r.dof)
+                .ok_or_else(|| MotionError::Input(format!("`{}` is not articulated", d.object)))?,
             &d.values,
         )),
         None => None,
@@ -203,7 +205,11 @@ fn allowance(scene: &Scene, seq: &Sequence, i: usize) -> Option<usize> {
 
 /// Checks a whole sequence densely from `state` (see the module docs) and returns the state it
 /// ends in.
-pub fn validate(scene: &Scene, state: &WorldState, seq: &Sequence) -> Result<WorldState, Violation> {
+pub fn validate(
+    scene: &Scene,
+    state: &WorldState,
+    seq: &Sequence,
+) -> Result<WorldState, Violation> {
     let mut env = Env::new(scene, state)?;
     validate_in(&mut env, seq)
 }
@@ -272,12 +278,7 @@ pub fn test_pose_pose(
 
 /// `test-cfree-traj-pose`: checks every trajectory of `seq` against `o2` at `p2` only (other
 /// bodies are the planner's business); `Err` names `o2` with the number of colliding states.
-pub fn test_traj_pose(
-    env: &mut Env,
-    seq: &Sequence,
-    o2: &str,
-    p2: &Pose,
-) -> Result<(), Collided> {
+pub fn test_traj_pose(env: &mut Env, seq: &Sequence, o2: &str, p2: &Pose) -> Result<(), Collided> {
     let scene = env.scene;
     let Ok(o) = scene.object(o2) else {
         return Ok(());
@@ -286,7 +287,9 @@ pub fn test_traj_pose(
     let saved = env.state().clone();
     let mut st = saved.clone();
     // What the trajectory carries cannot be in its own way.
-    let carried = seq.trajectories().any(|t| t.attached.iter().any(|a| a.object == o2));
+    let carried = seq
+        .trajectories()
+        .any(|t| t.attached.iter().any(|a| a.object == o2));
     if carried || st.held.iter().flatten().any(|h| h.body == body) {
         return Ok(());
     }

@@ -38,7 +38,14 @@ fn try_pick(
             Some(body),
             &mut rng,
         ) {
-            Ok(reach) => match pick(env, arm, &g, &reach.base, &ManipOptions::default(), &mut rng) {
+            Ok(reach) => match pick(
+                env,
+                arm,
+                &g,
+                &reach.base,
+                &ManipOptions::default(),
+                &mut rng,
+            ) {
                 Ok(m) => return Ok((m, g, reach)),
                 Err(e) => last = Some(e),
             },
@@ -99,7 +106,9 @@ fn picking_the_lid_from_the_counter_puts_the_gripper_on_it() {
         .expect_err("shaker in the way");
     assert!(blocked.contains("salt-shaker"));
     let shaker = scene.body_index("salt-shaker").expect("shaker");
-    assert!(motion::test_traj_pose(&mut env2, &m.sequence, "salt-shaker", &st.poses[shaker]).is_ok());
+    assert!(
+        motion::test_traj_pose(&mut env2, &m.sequence, "salt-shaker", &st.poses[shaker]).is_ok()
+    );
     // Playing the sequence gives the same end state.
     let mut played = at_base.clone();
     m.sequence.apply(&scene, &mut played).expect("apply");
@@ -119,8 +128,13 @@ fn placements_satisfy_the_on_and_in_relations_and_touch_nothing() {
     ] {
         let p = sample_placement(&scene, &st, obj, target, kind, &mut rng).expect(obj);
         let mut s2 = st.clone();
-        scene.set_pose(&mut s2, obj, p.world_from_object).expect("set");
-        let (o, t) = (scene.object(obj).expect("o"), scene.object(target).expect("t"));
+        scene
+            .set_pose(&mut s2, obj, p.world_from_object)
+            .expect("set");
+        let (o, t) = (
+            scene.object(obj).expect("o"),
+            scene.object(target).expect("t"),
+        );
         let holds = match kind {
             PlaceKind::On => world::relations::is_on(&scene, &s2, o, t),
             PlaceKind::In => world::relations::is_in(&scene, &s2, o, t),
@@ -140,8 +154,15 @@ fn same_seed_same_samples() {
     let run = |seed: u64| {
         let mut env = Env::new(&scene, &st).expect("env");
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let p = sample_placement(&scene, &st, "salt-shaker", "left-counter", PlaceKind::On, &mut rng)
-            .expect("placement");
+        let p = sample_placement(
+            &scene,
+            &st,
+            "salt-shaker",
+            "left-counter",
+            PlaceKind::On,
+            &mut rng,
+        )
+        .expect("placement");
         let g = &grasps(&scene, "pot-lid").expect("grasps")[0];
         let body = scene.body_index("pot-lid").expect("lid");
         let wo = st.poses[body];
@@ -217,7 +238,10 @@ fn pull_ends_at_the_asked_angle(joint: &str) {
         .trajectories()
         .find(|t| t.driven.is_some())
         .expect("arc");
-    assert_eq!(arc.driven.as_ref().map(|d| d.values.last().copied()), Some(Some(to)));
+    assert_eq!(
+        arc.driven.as_ref().map(|d| d.values.last().copied()),
+        Some(Some(to))
+    );
 }
 
 #[test]
@@ -233,72 +257,4 @@ fn pulling_a_cabinet_door_ends_at_the_asked_angle() {
 #[test]
 fn turning_a_knob_on_ends_at_the_asked_angle() {
     pull_ends_at_the_asked_angle("left-knob");
-}
-
-#[test]
-#[ignore]
-fn debug_chicken() {
-    let scene = kitchen();
-    let mut st = state(&scene, "easy-dual");
-    let door: f64 = std::env::var("DOOR").ok().and_then(|d| d.parse().ok()).unwrap_or(1.45);
-    scene.set_joint(&mut st, "fridge-door", door).unwrap();
-    let arm: usize = std::env::var("ARM").ok().and_then(|d| d.parse().ok()).unwrap_or(1);
-    let mut env = Env::new(&scene, &st).expect("env");
-    let obj = std::env::var("OBJ").unwrap_or("chicken-leg".into());
-    let body = scene.body_index(&obj).expect("body");
-    let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let wo = st.poses[body];
-    println!("chicken at {:?} fridge door {}", wo.translation.vector, scene.joint_value(&st, "fridge-door").unwrap());
-    for g in grasps(&scene, &obj).unwrap() {
-        let r = sample_base_for(&mut env, arm, &g.world_from_pregrasp(&wo), &g.world_from_tool(&wo), Some(body), &mut rng);
-        println!("{:?} approach {:?}: {:?}", g.kind, g.approach(&wo), r.as_ref().map(|r| r.base).map_err(|e| e.to_string()));
-        if let Ok(r) = r {
-            let p = pick(&mut env, arm, &g, &r.base, &ManipOptions::default(), &mut rng);
-            println!("   pick: {:?}", p.as_ref().map(|_| ()).map_err(|e| e.to_string()));
-        }
-    }
-}
-
-#[test]
-#[ignore]
-fn debug_pulls() {
-    let scene = kitchen();
-    let st = state(&scene, "obstacles-dual");
-    let mut env = Env::new(&scene, &st).expect("env");
-    for j in ["fridge-door", "cabinet-left-door", "cabinet-right-door", "left-knob", "right-knob", "faucet-handle"] {
-        let r = try_pull(&mut env, j);
-        println!("{j}: {:?}", r.map(|(p, to)| (to, p.base_start, p.base_end)).map_err(|e| e.to_string()));
-    }
-}
-
-#[test]
-#[ignore]
-fn debug_fridge_reach() {
-    let scene = kitchen();
-    let st = state(&scene, "easy-dual");
-    let mut env = Env::new(&scene, &st).expect("env");
-    let base = BaseConf { x: 1.18, y: 4.85, yaw: std::f64::consts::PI, torso: 0.3 };
-    let mut s = st.clone();
-    base.write(&scene, &mut s.robot);
-    s.robot = env.canonical(&s.robot);
-    env.set_state(&s);
-    let cw = world::CollisionWorld::new(&scene, &s).unwrap();
-    let f = scene.body_index("fridge").unwrap();
-    let door = scene.bodies[f].model.link_id("door").unwrap();
-    println!("stance: door at {} link pose {:?}", scene.joint_value(&s, "fridge-door").unwrap(), scene.link_pose(&s, f, door).translation.vector);
-    let poses = scene.link_poses(&s, f);
-    for sh in &scene.bodies[f].model.link(door).collisions { println!("stance: door box {:?}", sh.shape.aabb(&(poses[door.0] * sh.link_from_shape))); }
-    let rp = scene.robot_link_poses(&s);
-    let l = scene.robot.model.link_id("l_upper_arm_link").unwrap();
-    println!("stance: l upper arm at {:?}", rp[l.0].translation.vector);
-    let mut sc = cw.scratch();
-    let hits = cw.robot_collisions(&s.robot, &mut sc);
-    for h in hits { println!("stance: {} link {} vs {}", scene.robot.model.link(h.robot_link).name, h.name, scene.bodies[h.body].model.link(h.link).name); }
-    for x in [1.2, 1.25, 1.3, 1.35] {
-        let b = BaseConf { x, ..base };
-        let mut s = st.clone();
-        b.write(&scene, &mut s.robot);
-        s.robot = env.canonical(&s.robot);
-        println!("x {x}: {:?}", cw.robot_collisions(&s.robot, &mut sc).iter().map(|h| format!("{}-{}", scene.robot.model.link(h.robot_link).name, h.name)).collect::<Vec<_>>());
-    }
 }
