@@ -41,7 +41,7 @@ pub use manip::{ManipOptions, Manipulation, pick, place, ready, sprinkle};
 pub use placement::{PlaceKind, Placement, sample_placement, sample_sprinkle_pose};
 pub use plan::{plan_arm, plan_base, plan_base_arm};
 pub use pull::{PullPlan, joint_closed_target, joint_open_target, plan_pull};
-pub use reach::{Reach, ik, sample_base_for};
+pub use reach::{Reach, ik, sample_base_for, sample_base_for_poses};
 pub use rrt::{Rrt, RrtOptions, RrtStats};
 pub use space::JointSpace;
 pub use trajectory::{Attachment, DrivenJoint, Sequence, Step, Trajectory, TrajectoryKind};

@@ -8,6 +8,7 @@ use world::Pose;
 use crate::config::BaseConf;
 use crate::env::Env;
 use crate::failure::{Collided, IkFailure, MotionError, SampleFailure};
+use crate::grasp::Grasp;
 use crate::ik::{IkOptions, IkSolver};
 
 /// Inner and outer radius of the annulus the shoulder is placed in, around the grasp, metres.
@@ -64,10 +65,32 @@ pub struct Reach {
     pub grasp: Vec<f64>,
 }
 
+/// Inverse reachability for `grasp` of an object (or handle) at `world_from_object`: see
+/// [`sample_base_for_poses`]. A movable object is left out of the check at the grasp itself
+/// (the open hand closes around it); a handle is not.
+pub fn sample_base_for(
+    env: &mut Env,
+    arm: usize,
+    world_from_object: &Pose,
+    grasp: &Grasp,
+    rng: &mut ChaCha8Rng,
+) -> Result<Reach, SampleFailure> {
+    let o = env.scene.object(&grasp.object)?;
+    let ignore = o.roles.movable.then_some(o.body);
+    sample_base_for_poses(
+        env,
+        arm,
+        &grasp.world_from_pregrasp(world_from_object),
+        &grasp.world_from_tool(world_from_object),
+        ignore,
+        rng,
+    )
+}
+
 /// Inverse reachability: base confs in an annulus around the grasp, facing it, inside the base
 /// limits and collision-free with the arms as they are, that admit collision-free IK for the
 /// pre-grasp and the grasp (`ignore` is left out of the grasp check: the body being grasped).
-pub fn sample_base_for(
+pub fn sample_base_for_poses(
     env: &mut Env,
     arm: usize,
     world_from_pregrasp: &Pose,

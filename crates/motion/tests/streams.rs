@@ -30,14 +30,7 @@ fn try_pick(
     let mut last = None;
     for g in grasps(scene, object)? {
         let wo = scene.body_pose(env.state(), body);
-        match sample_base_for(
-            env,
-            arm,
-            &g.world_from_pregrasp(&wo),
-            &g.world_from_tool(&wo),
-            Some(body),
-            &mut rng,
-        ) {
+        match sample_base_for(env, arm, &wo, &g, &mut rng) {
             Ok(reach) => match pick(
                 env,
                 arm,
@@ -166,15 +159,7 @@ fn same_seed_same_samples() {
         let g = &grasps(&scene, "pot-lid").expect("grasps")[0];
         let body = scene.body_index("pot-lid").expect("lid");
         let wo = st.poses[body];
-        let r = sample_base_for(
-            &mut env,
-            0,
-            &g.world_from_pregrasp(&wo),
-            &g.world_from_tool(&wo),
-            Some(body),
-            &mut rng,
-        )
-        .expect("base");
+        let r = sample_base_for(&mut env, 0, &wo, g, &mut rng).expect("base");
         let m = pick(&mut env, 0, g, &r.base, &ManipOptions::default(), &mut rng).ok();
         (p, r, m)
     };
