@@ -243,3 +243,115 @@ fn pulling_a_cabinet_door_ends_at_the_asked_angle() {
 fn turning_a_knob_on_ends_at_the_asked_angle() {
     pull_ends_at_the_asked_angle("left-knob");
 }
+
+#[test]
+fn the_lid_picked_from_the_counter_is_placed_on_the_left_stove() {
+    let scene = kitchen();
+    let st = state(&scene, "easy-dual");
+    let mut env = Env::new(&scene, &st).expect("env");
+    let (m, g, _) = try_pick(&mut env, 0, "pot-lid", 1).expect("pick");
+    let mut held = m.end.clone();
+    env.set_state(&held);
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let mut placed = None;
+    for _ in 0..6 {
+        let Ok(p) = motion::sample_placement(
+            &scene,
+            &held,
+            "pot-lid",
+            "left-stove",
+            PlaceKind::On,
+            &mut rng,
+        ) else {
+            continue;
+        };
+        let Ok(reach) = sample_base_for(&mut env, 0, &p.world_from_object, &g, &mut rng) else {
+            continue;
+        };
+        if let Ok(pm) = motion::place(
+            &mut env,
+            0,
+            &p.world_from_object,
+            &reach.base,
+            &ManipOptions::default(),
+            &mut rng,
+        ) {
+            placed = Some(pm);
+            break;
+        }
+    }
+    let pm = placed.expect("a placement the robot can reach");
+    held.robot.clone_from(&pm.start);
+    let end = motion::validate(&scene, &held, &pm.sequence).expect("dense check");
+    let lid = scene.object("pot-lid").expect("lid");
+    let stove = scene.object("left-stove").expect("stove");
+    assert!(world::relations::is_on(&scene, &end, lid, stove));
+    assert_eq!(scene.held_by(&end, 0), None);
+}
+
+#[test]
+fn a_held_shaker_is_sprinkled_over_the_pot() {
+    let scene = kitchen();
+    let base = state(&scene, "easy-dual");
+    let mut env = Env::new(&scene, &base).expect("env");
+    // The robot holds the salt shaker in its left hand at carry (put there, not picked).
+    let g = grasps(&scene, "salt-shaker")
+        .expect("grasps")
+        .into_iter()
+        .find(|g| g.kind == motion::GraspKind::Side)
+        .expect("side grasp");
+    let mut st = base.clone();
+    st.robot = env.canonical(&st.robot);
+    let shaker = scene.body_index("salt-shaker").expect("shaker");
+    st.held[0] = Some(world::Held {
+        body: shaker,
+        hand_from_object: g.hand_from_object,
+    });
+    env.set_state(&st);
+    st.robot = env.canonical(&st.robot);
+    env.set_state(&st);
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let mut done = None;
+    for _ in 0..8 {
+        let Ok(pose) =
+            motion::sample_sprinkle_pose(&scene, &st, "salt-shaker", "pot-body", &mut rng)
+        else {
+            continue;
+        };
+        let Ok(reach) = sample_base_for(&mut env, 0, &pose, &g, &mut rng) else {
+            continue;
+        };
+        if let Ok(m) = motion::sprinkle(
+            &mut env,
+            0,
+            &pose,
+            &reach.base,
+            &ManipOptions::default(),
+            &mut rng,
+        ) {
+            done = Some(m);
+            break;
+        }
+    }
+    let m = done.expect("a sprinkle the robot can reach");
+    let mut start = st.clone();
+    start.robot.clone_from(&m.start);
+    let end = motion::validate(&scene, &start, &m.sequence).expect("dense check");
+    assert_eq!(scene.held_by(&end, 0), Some("salt-shaker"));
+    // Somewhere along the way the shaker was over the pot and upside down.
+    let pot = scene.body_aabb(&base, scene.body_index("pot-body").expect("pot"));
+    let poured = m.sequence.trajectories().any(|t| {
+        (0..t.waypoints.len()).any(|i| {
+            let mut s = start.clone();
+            s.robot = t.configuration_at(&start.robot, i);
+            let p = scene.body_pose(&s, shaker);
+            let c = p.translation.vector;
+            (p.rotation * world::Vec3::z()).z < -0.3
+                && c.x > pot.min.x
+                && c.x < pot.max.x
+                && c.y > pot.min.y
+                && c.y < pot.max.y
+        })
+    });
+    assert!(poured);
+}
