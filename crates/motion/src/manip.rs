@@ -419,11 +419,13 @@ pub fn pick(
                 object: grasp.object.clone(),
                 hand_from_object: grasp.hand_from_object,
             }));
+            // Lifting off, the object's support is out of the checks (see crate::validate).
+            let support = crate::validate::support_of(scene, &run.st, body);
             run.line(
                 env,
                 &solver,
                 &raised(&grasp_pose, opts.lift),
-                None,
+                support,
                 opts,
                 rng,
             )?;
@@ -467,7 +469,12 @@ pub fn place(
         ik_from(env, &solver, &mut qa, &above, &opts.ik, rng)?;
         let above_q = arm_of(env, &qa, arm);
         run.free(env, &above_q, &opts.rrt, rng)?;
-        run.line(env, &solver, &place_pose, None, opts, rng)?;
+        // Setting down, the support it will rest on is out of the checks (see crate::validate).
+        let mut rest = run.st.clone();
+        rest.held[arm] = None;
+        rest.poses[held.body] = *world_from_object;
+        let support = crate::validate::support_of(scene, &rest, held.body);
+        run.line(env, &solver, &place_pose, support, opts, rng)?;
         let arm_name = scene.robot.arms[arm].name.clone();
         let object = scene
             .movable_of_body(held.body)

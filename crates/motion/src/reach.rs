@@ -158,6 +158,18 @@ pub fn sample_base_for_poses(
             collided.merge(&env.collided(&q));
             continue;
         }
+        // A pick ends with the holding carry: with an empty hand the stance must fit both
+        // carries (with a full one the empty carry comes after the release, planned then).
+        if env.state().held.get(arm).is_some_and(|h| h.is_none()) {
+            let mut other = q.clone();
+            for (&d, &v) in arm_dofs.iter().zip(env.carry_holding(arm)) {
+                other[d] = v;
+            }
+            if !env.robot_valid(&other) {
+                collided.merge(&env.collided(&other));
+                continue;
+            }
+        }
         // Reach filter before any IK: the tool must be within the arm's span of the shoulder.
         let shoulder = {
             let m = &robot.model;

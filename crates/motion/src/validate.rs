@@ -5,7 +5,10 @@
 //! density the planner checks its returned paths at), with the objects its attachments name in the hands and the driven
 //! joint (a door being pulled) moving along. One allowance, the same the planner makes: the
 //! hand may touch the object it is about to grasp during the motion just before the grasp,
-//! and the object it has just released during the motion just after the release.
+//! and the object it has just released during the motion just after the release; and during
+//! the lift right after a grasp and the descent right before a release, the object's support
+//! (world's checker covers round objects with slightly larger balls, which touch the support
+//! while the object rests on it).
 //!
 //! Grippers open and close between motions (a trajectory's gripper joints may start away from
 //! where the previous one left them). Attach and detach: [`validate`] plays a whole [`Sequence`] (attaching and detaching as its
@@ -189,16 +192,54 @@ pub(crate) fn check_trajectory(
     result
 }
 
-/// The body the hand may touch during step `i`: the object attached right after it, or the
-/// object detached right before it.
-fn allowance(scene: &Scene, seq: &Sequence, i: usize) -> Option<usize> {
+/// The body `body` rests on or in in `st` (by world's `On` / `In` relations), if any.
+pub(crate) fn support_of(scene: &Scene, st: &WorldState, body: usize) -> Option<usize> {
+    let mut free = st.clone();
+    for h in free.held.iter_mut() {
+        if h.as_ref().is_some_and(|h| h.body == body) {
+            if let Some(held) = h.take() {
+                free.poses[body] = scene.body_pose(st, held.body);
+            }
+        }
+    }
+    let o = scene.movable_of_body(body)?;
+    scene
+        .objects
+        .iter()
+        .filter(|t| t.body != body)
+        .find(|t| {
+            world::relations::is_on(scene, &free, o, t)
+                || world::relations::is_in(scene, &free, o, t)
+        })
+        .map(|t| t.body)
+}
+
+/// The body the hand may touch during step `i` (starting in `st`): the object attached right
+/// after it, the object detached right before it, or the support of the object lifted right
+/// after its grasp or lowered right before its release.
+fn allowance(scene: &Scene, seq: &Sequence, i: usize, st: &WorldState) -> Option<usize> {
     if let Some(Step::Attach(a)) = seq.steps.get(i + 1) {
         return scene.object(&a.object).ok().map(|o| o.body);
     }
-    if i > 0
-        && let Some(Step::Detach { object, .. }) = seq.steps.get(i - 1)
+    if i > 0 {
+        match seq.steps.get(i - 1) {
+            Some(Step::Detach { object, .. }) => {
+                return scene.object(object).ok().map(|o| o.body);
+            }
+            Some(Step::Attach(a)) => {
+                let body = scene.object(&a.object).ok()?.body;
+                return support_of(scene, st, body);
+            }
+            _ => {}
+        }
+    }
+    if let (Some(Step::Detach { object, .. }), Some(Step::Move(t))) =
+        (seq.steps.get(i + 1), seq.steps.get(i))
     {
-        return scene.object(object).ok().map(|o| o.body);
+        let body = scene.object(object).ok()?.body;
+        let mut end = st.clone();
+        t.apply(scene, &mut end).ok()?;
+        return support_of(scene, &end, body);
     }
     None
 }
@@ -221,7 +262,7 @@ pub fn validate_in(env: &mut Env, seq: &Sequence) -> Result<WorldState, Violatio
     for (i, s) in seq.steps.iter().enumerate() {
         match s {
             Step::Move(t) => {
-                check_trajectory(env, &st, t, i, allowance(scene, seq, i))?;
+                check_trajectory(env, &st, t, i, allowance(scene, seq, i, &st))?;
                 t.apply(scene, &mut st)?;
             }
             Step::Attach(a) => {

@@ -355,3 +355,24 @@ fn a_held_shaker_is_sprinkled_over_the_pot() {
     });
     assert!(poured);
 }
+
+#[test]
+fn every_movable_can_be_picked_in_the_easy_variant_and_the_pick_validates() {
+    let scene = kitchen();
+    let st = state(&scene, "easy-dual");
+    for o in [
+        "salt-shaker",
+        "pepper-shaker",
+        "chicken-leg",
+        "pot-lid",
+        "pot-body",
+    ] {
+        let mut env = Env::new(&scene, &st).expect("env");
+        let picked = (0..2).find_map(|arm| try_pick(&mut env, arm, o, 1).ok().map(|m| (arm, m)));
+        let (arm, (m, _, _)) = picked.unwrap_or_else(|| panic!("no arm picks {o}"));
+        let mut start = st.clone();
+        start.robot.clone_from(&m.start);
+        let end = motion::validate(&scene, &start, &m.sequence).expect("dense check");
+        assert_eq!(scene.held_by(&end, arm), Some(o));
+    }
+}
