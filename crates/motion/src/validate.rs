@@ -196,10 +196,10 @@ pub(crate) fn check_trajectory(
 pub(crate) fn support_of(scene: &Scene, st: &WorldState, body: usize) -> Option<usize> {
     let mut free = st.clone();
     for h in free.held.iter_mut() {
-        if h.as_ref().is_some_and(|h| h.body == body) {
-            if let Some(held) = h.take() {
-                free.poses[body] = scene.body_pose(st, held.body);
-            }
+        if h.as_ref().is_some_and(|h| h.body == body)
+            && let Some(held) = h.take()
+        {
+            free.poses[body] = scene.body_pose(st, held.body);
         }
     }
     let o = scene.movable_of_body(body)?;
