@@ -215,7 +215,7 @@ fn pull_ends_at_the_asked_angle(joint: &str) {
     assert!((scene.joint_value(&end, joint).expect("v") - to).abs() < 1e-9);
     let o = scene.object(joint).expect("joint");
     assert_eq!(
-        world::relations::open_fraction(&scene, &end, o).map(|f| f >= 0.25),
+        world::relations::open_fraction(&end, o).map(|f| f >= 0.25),
         Some(true)
     );
     let arc = plan
