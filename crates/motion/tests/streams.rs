@@ -184,7 +184,7 @@ fn try_pull(env: &mut Env, joint: &str) -> Result<(motion::PullPlan, f64), Sampl
     let scene = env.scene;
     let from = scene.joint_value(env.state(), joint).expect("joint");
     let mut last = None;
-    for seed in 0..3 {
+    for seed in 0..8 {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let to = joint_open_target(scene, joint, from, &mut rng)?;
         for g in handle_grasps(scene, joint)? {
