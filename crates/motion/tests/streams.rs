@@ -376,3 +376,16 @@ fn every_movable_can_be_picked_in_the_easy_variant_and_the_pick_validates() {
         assert_eq!(scene.held_by(&end, arm), Some(o));
     }
 }
+
+#[test]
+fn ready_brings_the_tucked_arms_to_carry_and_validates() {
+    let scene = kitchen();
+    for variant in ["obstacles-dual", "obstacles-single"] {
+        let st = state(&scene, variant);
+        let mut env = Env::new(&scene, &st).expect("env");
+        let mut rng = ChaCha8Rng::seed_from_u64(2);
+        let seq = motion::ready(&mut env, &mut rng).expect("ready");
+        let end = motion::validate(&scene, &st, &seq).expect("dense check");
+        assert_eq!(end.robot, env.canonical(&st.robot), "{variant}");
+    }
+}
