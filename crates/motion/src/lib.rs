@@ -17,7 +17,7 @@
 //! | `sample-handle-grasp` | [`handle_grasps`] (door bars, knobs, the faucet lever) |
 //! | `sample-pose-on` / `sample-pose-in` | [`sample_placement`] with [`PlaceKind`] (restrictions respected, relative to a movable supporter) |
 //! | `sample-pose-sprinkle` | [`sample_sprinkle_pose`] |
-//! | `inverse-reachability` | [`sample_base_for`] → [`Reach`] (a [`BaseConf`]: base x, y, yaw and torso) |
+//! | `inverse-reachability` | [`sample_base_for`] (poses) or [`sample_base_for_grasp`] → [`Reach`] (a [`BaseConf`]: base x, y, yaw and torso) |
 //! | `inverse-kinematics` | [`pick`], [`place`] → [`Manipulation`] (a [`Sequence`] from carry back to carry) |
 //! | `plan-sprinkle` | [`sprinkle`] |
 //! | `plan-base-motion` | [`plan_base`] (also [`plan_arm`], [`plan_base_arm`]) |
@@ -74,7 +74,7 @@ pub use manip::{ManipOptions, Manipulation, pick, place, ready, sprinkle};
 pub use placement::{PlaceKind, Placement, sample_placement, sample_sprinkle_pose};
 pub use plan::{plan_arm, plan_base, plan_base_arm};
 pub use pull::{PullPlan, joint_closed_target, joint_open_target, plan_pull};
-pub use reach::{Reach, ik, sample_base_for, sample_base_for_poses};
+pub use reach::{Reach, ik, sample_base_for, sample_base_for_grasp};
 pub use rrt::{Rrt, RrtOptions, RrtStats};
 pub use space::JointSpace;
 pub use trajectory::{Attachment, DrivenJoint, Sequence, Step, Trajectory, TrajectoryKind};

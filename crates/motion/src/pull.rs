@@ -17,7 +17,7 @@ use crate::grasp::{Grasp, world_from_handle};
 use crate::ik::{IkOptions, IkSolver};
 use crate::manip::{arm_of, set_arm, set_gripper, with_gripper};
 use crate::plan::{attachments, plan_arm};
-use crate::reach::{ik_from, sample_base_for_poses};
+use crate::reach::{ik_from, sample_base_for};
 use crate::trajectory::{DrivenJoint, Sequence, Step, Trajectory, TrajectoryKind};
 
 /// Fraction of a joint's range from closed from which it counts as open (turned on): world's
@@ -143,10 +143,9 @@ pub fn plan_pull(
     let mut collided = Collided::new();
     for _ in 0..PULL_STANCES {
         env.set_state(&st);
-        result =
-            sample_base_for_poses(env, arm, &pre_pose, &grasp_pose, None, rng).and_then(|reach| {
-                pull_from(env, arm, joint, role.dof, from, to, grasp, &reach.base, rng)
-            });
+        result = sample_base_for(env, arm, &pre_pose, &grasp_pose, None, rng).and_then(|reach| {
+            pull_from(env, arm, joint, role.dof, from, to, grasp, &reach.base, rng)
+        });
         match &result {
             Ok(_) => break,
             Err(e) => collided.merge(&e.collided()),

@@ -66,9 +66,9 @@ pub struct Reach {
 }
 
 /// Inverse reachability for `grasp` of an object (or handle) at `world_from_object`: see
-/// [`sample_base_for_poses`]. A movable object is left out of the check at the grasp itself
+/// [`sample_base_for`]. A movable object is left out of the check at the grasp itself
 /// (the open hand closes around it); a handle is not.
-pub fn sample_base_for(
+pub fn sample_base_for_grasp(
     env: &mut Env,
     arm: usize,
     world_from_object: &Pose,
@@ -77,7 +77,7 @@ pub fn sample_base_for(
 ) -> Result<Reach, SampleFailure> {
     let o = env.scene.object(&grasp.object)?;
     let ignore = o.roles.movable.then_some(o.body);
-    sample_base_for_poses(
+    sample_base_for(
         env,
         arm,
         &grasp.world_from_pregrasp(world_from_object),
@@ -90,7 +90,7 @@ pub fn sample_base_for(
 /// Inverse reachability: base confs in an annulus around the grasp, facing it, inside the base
 /// limits and collision-free with the arms as they are, that admit collision-free IK for the
 /// pre-grasp and the grasp (`ignore` is left out of the grasp check: the body being grasped).
-pub fn sample_base_for_poses(
+pub fn sample_base_for(
     env: &mut Env,
     arm: usize,
     world_from_pregrasp: &Pose,

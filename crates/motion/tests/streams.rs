@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use motion::{
     BaseConf, Env, ManipOptions, PlaceKind, SampleFailure, grasps, handle_grasps,
-    joint_open_target, pick, plan_pull, sample_base_for, sample_placement,
+    joint_open_target, pick, plan_pull, sample_base_for_grasp, sample_placement,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -30,7 +30,7 @@ fn try_pick(
     let mut last = None;
     for g in grasps(scene, object)? {
         let wo = scene.body_pose(env.state(), body);
-        match sample_base_for(env, arm, &wo, &g, &mut rng) {
+        match sample_base_for_grasp(env, arm, &wo, &g, &mut rng) {
             Ok(reach) => match pick(
                 env,
                 arm,
@@ -159,7 +159,7 @@ fn same_seed_same_samples() {
         let g = &grasps(&scene, "pot-lid").expect("grasps")[0];
         let body = scene.body_index("pot-lid").expect("lid");
         let wo = st.poses[body];
-        let r = sample_base_for(&mut env, 0, &wo, g, &mut rng).expect("base");
+        let r = sample_base_for_grasp(&mut env, 0, &wo, g, &mut rng).expect("base");
         let m = pick(&mut env, 0, g, &r.base, &ManipOptions::default(), &mut rng).ok();
         (p, r, m)
     };
@@ -265,7 +265,8 @@ fn the_lid_picked_from_the_counter_is_placed_on_the_left_stove() {
         ) else {
             continue;
         };
-        let Ok(reach) = sample_base_for(&mut env, 0, &p.world_from_object, &g, &mut rng) else {
+        let Ok(reach) = sample_base_for_grasp(&mut env, 0, &p.world_from_object, &g, &mut rng)
+        else {
             continue;
         };
         if let Ok(pm) = motion::place(
@@ -318,7 +319,7 @@ fn a_held_shaker_is_sprinkled_over_the_pot() {
         else {
             continue;
         };
-        let Ok(reach) = sample_base_for(&mut env, 0, &pose, &g, &mut rng) else {
+        let Ok(reach) = sample_base_for_grasp(&mut env, 0, &pose, &g, &mut rng) else {
             continue;
         };
         if let Ok(m) = motion::sprinkle(
