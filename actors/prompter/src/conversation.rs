@@ -74,11 +74,40 @@ pub enum PromptError {
     },
 }
 
+/// Something that answers VLM queries with plans: the prompter itself, or (in the pipeline) a
+/// client of the prompter actor.
+pub trait Vlm {
+    /// Asks for a plan.
+    fn query(&mut self, q: &Query) -> Result<PlanAnswer, PromptError>;
+    /// Which backend answers (the offline stand-in says so).
+    fn describe(&self) -> String;
+    /// True when answers come from the offline stand-in.
+    fn is_stand_in(&self) -> bool;
+    /// Seconds spent waiting for the VLM so far.
+    fn vlm_seconds(&self) -> f64;
+}
+
+impl Vlm for Prompter {
+    fn query(&mut self, q: &Query) -> Result<PlanAnswer, PromptError> {
+        Prompter::query(self, q)
+    }
+    fn describe(&self) -> String {
+        Prompter::describe(self)
+    }
+    fn is_stand_in(&self) -> bool {
+        Prompter::is_stand_in(self)
+    }
+    fn vlm_seconds(&self) -> f64 {
+        Prompter::vlm_seconds(self)
+    }
+}
+
 /// Runs queries against one backend and keeps the transcript of every call.
 pub struct Prompter {
     backend: Box<dyn Backend>,
     settings: Settings,
     transcript: Vec<Exchange>,
+    waited: f64,
 }
 
 impl Prompter {
@@ -88,6 +117,7 @@ impl Prompter {
             backend,
             settings,
             transcript: Vec::new(),
+            waited: 0.0,
         }
     }
 
@@ -99,6 +129,11 @@ impl Prompter {
     /// True when answers come from the offline stand-in.
     pub fn is_stand_in(&self) -> bool {
         self.backend.is_stand_in()
+    }
+
+    /// Seconds spent waiting for the VLM over all queries so far.
+    pub fn vlm_seconds(&self) -> f64 {
+        self.waited
     }
 
     /// Every VLM call so far, for recording and replay.
@@ -120,7 +155,9 @@ impl Prompter {
             temperature: self.settings.temperature,
             max_tokens: self.settings.max_tokens,
         })?;
-        *waited += started.elapsed().as_secs_f64();
+        let took = started.elapsed().as_secs_f64();
+        *waited += took;
+        self.waited += took;
         let question = chat.last().map(|m| m.text.as_str()).unwrap_or_default();
         self.transcript.push(Exchange {
             backend: self.backend.describe(),

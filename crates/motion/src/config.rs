@@ -179,7 +179,19 @@ fn carry_with(scene: &Scene, arm: usize, wrist_weight: f64) -> Result<Vec<f64>, 
             // A straight wrist keeps what the hand holds away from the forearm.
             + wrist_weight * q[a.dofs[a.dofs.len().saturating_sub(2)]].abs();
         if best.as_ref().is_none_or(|(s, _)| score < *s) {
-            best = Some((score, a.dofs.iter().map(|&d| q[d]).collect()));
+            // Continuous joints in (-pi, pi], as world states keep them.
+            let values = a
+                .dofs
+                .iter()
+                .map(|&d| {
+                    if m.joint(m.dofs[d]).kind == JointKind::Continuous {
+                        crate::trajectory::wrap_angle(q[d])
+                    } else {
+                        q[d]
+                    }
+                })
+                .collect();
+            best = Some((score, values));
         }
     }
     best.map(|(_, v)| v)

@@ -93,7 +93,13 @@ pub(crate) fn check_trajectory(
         let j = m.joint(m.dofs[d]);
         let start = t.waypoints[0][i];
         let gripper = scene.robot.arms.iter().any(|a| a.gripper_dofs.contains(&d));
-        if !gripper && (start - state.robot[d]).abs() > 1e-6 {
+        // States keep continuous joints in (-pi, pi]; plans may carry them unwrapped.
+        let gap = if j.kind == world::JointKind::Continuous {
+            crate::trajectory::wrap_angle(start - state.robot[d])
+        } else {
+            start - state.robot[d]
+        };
+        if !gripper && gap.abs() > 1e-6 {
             return Err(Violation::Discontinuity {
                 step,
                 joint: j.name.clone(),

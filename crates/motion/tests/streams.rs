@@ -387,6 +387,13 @@ fn ready_brings_the_tucked_arms_to_carry_and_validates() {
         let mut rng = ChaCha8Rng::seed_from_u64(2);
         let seq = motion::ready(&mut env, &mut rng).expect("ready");
         let end = motion::validate(&scene, &st, &seq).expect("dense check");
-        assert_eq!(end.robot, env.canonical(&st.robot), "{variant}");
+        let want = env.canonical(&st.robot);
+        let off = end
+            .robot
+            .iter()
+            .zip(&want)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(off < 1e-9, "{variant}: {:?} vs {want:?}", end.robot);
     }
 }
