@@ -103,6 +103,9 @@ fn tool_rotation(approach: Vec3) -> UnitQuaternion<f64> {
     )))
 }
 
+/// A goal of an arm reach: the arm and its joint values.
+pub type ArmGoal = (usize, Vec<f64>);
+
 /// A reach problem: a stance and a box of tool positions with one approach direction.
 struct ReachSpec {
     name: &'static str,
@@ -112,13 +115,14 @@ struct ReachSpec {
     approach: Vec3,
 }
 
-/// Goal arm configurations for a reach spec, by collision-aware IK from carry: (arm, goal).
+/// The stance used (backed off until free) and goal arm configurations for a reach spec, by
+/// collision-aware IK from carry: (arm, goal).
 fn reach_goals(
     env: &mut Env,
     spec: &ReachSpec,
     count: usize,
     rng: &mut ChaCha8Rng,
-) -> Vec<(usize, Vec<f64>)> {
+) -> (BaseConf, Vec<(usize, Vec<f64>)>) {
     let scene = env.scene;
     let mut st = env.state().clone();
     // Back off from the furniture until the stance (arms at carry) is free.
@@ -140,14 +144,12 @@ fn reach_goals(
         restarts: 10,
         ..IkOptions::default()
     };
-    if std::env::var("MOTION_DEBUG").is_ok() {
-        eprintln!(
-            "{}: stance valid {} {:?}",
-            spec.name,
-            env.robot_valid(&st.robot),
-            env.obstacles(&st.robot)
-        );
-    }
+    tracing::debug!(
+        "{}: stance {:?} free: {}",
+        spec.name,
+        base,
+        env.robot_valid(&st.robot)
+    );
     let rot = tool_rotation(spec.approach);
     let mut out = Vec::new();
     for _ in 0..count * 30 {
@@ -166,13 +168,8 @@ fn reach_goals(
             };
             let mut q = st.robot.clone();
             let r = ik_from(env, &solver, &mut q, &target, &opts, rng);
-            if std::env::var("MOTION_DEBUG").is_ok() && out.is_empty() {
-                eprintln!(
-                    "  {} arm {arm} {:?}: {:?}",
-                    spec.name,
-                    p,
-                    r.as_ref().err().map(|e| e.to_string())
-                );
+            if let Err(e) = &r {
+                tracing::debug!("{} goal at {:?} by arm {arm}: {e}", spec.name, p);
             }
             if r.is_ok() {
                 let goal: Vec<f64> = scene.robot.arms[arm].dofs.iter().map(|&d| q[d]).collect();
@@ -181,7 +178,68 @@ fn reach_goals(
             }
         }
     }
-    out
+    (base, out)
+}
+
+/// The arm reach problems of the suite: stance, goal box, approach.
+fn reach_specs() -> [ReachSpec; 3] {
+    [
+        ReachSpec {
+            name: "fridge",
+            base: BaseConf {
+                x: 1.18,
+                y: 4.85,
+                yaw: std::f64::consts::PI,
+                torso: 0.3,
+            },
+            min: Vec3::new(0.5, 4.55, 1.12),
+            max: Vec3::new(0.68, 5.0, 1.4),
+            approach: -Vec3::x(),
+        },
+        ReachSpec {
+            name: "cabinet",
+            base: BaseConf {
+                x: 1.05,
+                y: 7.15,
+                yaw: std::f64::consts::PI,
+                torso: 0.25,
+            },
+            min: Vec3::new(0.25, 6.9, 1.0),
+            max: Vec3::new(0.38, 7.4, 1.25),
+            approach: -Vec3::x(),
+        },
+        ReachSpec {
+            name: "stove",
+            base: BaseConf {
+                x: 1.05,
+                y: 8.0,
+                yaw: std::f64::consts::PI,
+                torso: 0.2,
+            },
+            min: Vec3::new(0.45, 7.7, 1.05),
+            max: Vec3::new(0.6, 8.3, 1.25),
+            approach: -Vec3::z(),
+        },
+    ]
+}
+
+/// A reach problem of the suite (`fridge`, `cabinet`, `stove`) in the easy variant: an env
+/// with the robot at its stance, arms at carry, and up to `count` goal configurations (arm,
+/// values) found by collision-aware IK. For the criterion benches.
+pub fn reach_problem<'s>(
+    scene: &'s Scene,
+    name: &str,
+    count: usize,
+) -> Result<(Env<'s>, Vec<ArmGoal>), MotionError> {
+    let spec = reach_specs()
+        .into_iter()
+        .find(|s| s.name == name)
+        .ok_or_else(|| MotionError::Input(format!("no reach problem `{name}`")))?;
+    let easy = scene.state("easy-dual", Some(7))?;
+    let mut env = Env::new(scene, &easy)?;
+    let mut rng = ChaCha8Rng::seed_from_u64(2024);
+    let (_, goals) = reach_goals(&mut env, &spec, count, &mut rng);
+    Ok((env, goals))
 }
 
 /// Runs the suite on `scene` with `trials` timed calls per kind.
@@ -244,61 +302,13 @@ pub fn run(scene: &Scene, trials: usize) -> Result<BenchReport, MotionError> {
     }
 
     // Arm reaches from carry into the fridge, the cabinet, over the stove.
-    let specs = [
-        ReachSpec {
-            name: "fridge",
-            base: BaseConf {
-                x: 1.18,
-                y: 4.85,
-                yaw: std::f64::consts::PI,
-                torso: 0.3,
-            },
-            min: Vec3::new(0.5, 4.55, 1.12),
-            max: Vec3::new(0.68, 5.0, 1.4),
-            approach: -Vec3::x(),
-        },
-        ReachSpec {
-            name: "cabinet",
-            base: BaseConf {
-                x: 1.05,
-                y: 7.15,
-                yaw: std::f64::consts::PI,
-                torso: 0.25,
-            },
-            min: Vec3::new(0.25, 6.9, 1.0),
-            max: Vec3::new(0.38, 7.4, 1.25),
-            approach: -Vec3::x(),
-        },
-        ReachSpec {
-            name: "stove",
-            base: BaseConf {
-                x: 1.05,
-                y: 8.0,
-                yaw: std::f64::consts::PI,
-                torso: 0.2,
-            },
-            min: Vec3::new(0.45, 7.7, 1.05),
-            max: Vec3::new(0.6, 8.3, 1.25),
-            approach: -Vec3::z(),
-        },
-    ];
-    let mut rrt = RrtOptions::default();
-    if let Some(v) = std::env::var("MOTION_SHORTCUTS")
-        .ok()
-        .and_then(|v| v.parse().ok())
-    {
-        rrt.shortcuts = v;
-    }
-    if let Some(v) = std::env::var("MOTION_RANGE")
-        .ok()
-        .and_then(|v| v.parse().ok())
-    {
-        rrt.range = v;
-    }
+    let specs = reach_specs();
+    let rrt = RrtOptions::default();
     let mut cabinet_goals = Vec::new();
+    let mut cabinet_stance = specs[1].base;
     for spec in &specs {
         let mut env = Env::new(scene, &easy)?;
-        let goals = reach_goals(&mut env, spec, trials.clamp(1, 40), &mut setup_rng);
+        let (stance, goals) = reach_goals(&mut env, spec, trials.clamp(1, 40), &mut setup_rng);
         let mut times = Vec::new();
         let mut ok = 0;
         if !goals.is_empty() {
@@ -312,6 +322,7 @@ pub fn run(scene: &Scene, trials: usize) -> Result<BenchReport, MotionError> {
         }
         if spec.name == "cabinet" {
             cabinet_goals = goals.clone();
+            cabinet_stance = stance;
         }
         kinds.insert(spec.name.to_string(), report(&mut times, ok));
     }
@@ -328,7 +339,7 @@ pub fn run(scene: &Scene, trials: usize) -> Result<BenchReport, MotionError> {
             let b = BaseConf {
                 x: setup_rng.random_range(1.1..2.2),
                 y: setup_rng.random_range(4.4..9.2),
-                yaw: setup_rng.random_range(-3.14..3.14),
+                yaw: setup_rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
                 torso: setup_rng.random_range(0.0..0.33),
             };
             let mut q = canonical.clone();
@@ -356,7 +367,7 @@ pub fn run(scene: &Scene, trials: usize) -> Result<BenchReport, MotionError> {
         let mut ok = 0;
         if !cabinet_goals.is_empty() {
             let canonical = env.canonical(&easy.robot);
-            let cabinet = &specs[1].base;
+            let cabinet = &cabinet_stance;
             for t in 0..trials {
                 let mut s = easy.clone();
                 s.robot.clone_from(&canonical);

@@ -8,6 +8,7 @@
 //! While the open hand closes in on the object (and backs off a released one) that object is
 //! left out of the checks: the grasp's fit was checked exactly when the grasp was made.
 
+use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use world::{Pose, Vec3, WorldState};
@@ -51,8 +52,11 @@ impl Default for ManipOptions {
     }
 }
 
+/// Seeds near the previous step a straight-line step tries when its solution collides.
+const LOCAL_RETRIES: usize = 12;
+
 /// Pre-grasp IK branches a pick tries.
-const PICK_TRIES: usize = 3;
+const PICK_TRIES: usize = 4;
 
 /// A planned manipulation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -175,11 +179,23 @@ pub(crate) fn cartesian(
                 .into(),
             from.rotation.slerp(&to.rotation, t),
         );
+        let prev_q = q.clone();
         ik_from(env, solver, q, &pose, &opts, rng)?;
-        if !env.robot_valid(q) {
-            if std::env::var("MOTION_DEBUG").is_ok() {
-                eprintln!("  line step {k}/{n} hits {:?}", env.obstacles(q));
+        // In collision (an elbow dropping onto a counter): the arm is redundant, so look for
+        // another solution near the previous step before giving up.
+        let mut tries = 0;
+        while !env.robot_valid(q) && tries < LOCAL_RETRIES {
+            tries += 1;
+            q.clone_from(&prev_q);
+            for &d in &dofs {
+                q[d] += rng.random_range(-0.35..0.35);
             }
+            if ik_from(env, solver, q, &pose, &opts, rng).is_err() {
+                q.clone_from(&prev_q);
+            }
+        }
+        if !env.robot_valid(q) {
+            tracing::debug!("straight line step {k}/{n} hits {:?}", env.obstacles(q));
             return Err(IkFailure::InCollision {
                 collided: env.collided(q),
             }
@@ -197,10 +213,7 @@ pub(crate) fn cartesian(
             .into());
         }
         env.set_buffer(q);
-        if space
-            .edge_valid(&prev, &next, &mut buf, &mut |x| env.sub_valid(&dofs, x))
-            .is_err()
-        {
+        if !space.edge_valid(&prev, &next, &mut buf, &mut |x| env.sub_valid(&dofs, x)) {
             let mut hit_q = q.clone();
             for (&d, &v) in dofs.iter().zip(&buf) {
                 hit_q[d] = v;
@@ -287,14 +300,11 @@ impl Run {
             env.set_ignored(b, false);
         }
         if let Err(e) = &r {
-            if std::env::var("MOTION_DEBUG").is_ok() {
-                eprintln!(
-                    "line to {:?} after {} steps: {e} / {:?}",
-                    to.translation.vector,
-                    self.steps.len(),
-                    env.obstacles(&q)
-                );
-            }
+            tracing::debug!(
+                "straight line to {:?} after {} steps: {e}",
+                to.translation.vector,
+                self.steps.len()
+            );
         }
         let path = r?;
         let dofs = env.scene.robot.arms[self.arm].dofs.clone();
@@ -376,7 +386,8 @@ pub fn pick(
     // Different IK branches at the pre-grasp give different approach and lift lines: a few
     // are tried before the pick gives up.
     let mut last = None;
-    for _ in 0..PICK_TRIES {
+    let space = crate::config::arm_space(scene, arm);
+    for attempt in 0..PICK_TRIES {
         let r = guarded(env, arm, base, |env, run| {
             let world_from_object = scene.body_pose(&run.st, body);
             let grasp_pose = grasp.world_from_tool(&world_from_object);
@@ -384,6 +395,12 @@ pub fn pick(
             run.gripper(env, true);
             env.set_state(&run.st);
             let mut qp = run.st.robot.clone();
+            if attempt > 0 {
+                // Another branch: IK from a random arm configuration.
+                let mut x = vec![0.0; space.dim()];
+                space.sample(rng, &mut x);
+                set_arm(env, &mut qp, arm, &x);
+            }
             ik_from(env, &solver, &mut qp, &pre_pose, &opts.ik, rng)?;
             let pre = arm_of(env, &qp, arm);
             run.free(env, &pre, &opts.rrt, rng)?;
@@ -402,16 +419,18 @@ pub fn pick(
                 object: grasp.object.clone(),
                 hand_from_object: grasp.hand_from_object,
             }));
+            // Lifting off, the object's support is out of the checks (see crate::validate).
+            let support = crate::validate::support_of(scene, &run.st, body);
             run.line(
                 env,
                 &solver,
                 &raised(&grasp_pose, opts.lift),
-                None,
+                support,
                 opts,
                 rng,
             )?;
             run.line(env, &solver, &raised(&pre_pose, opts.lift), None, opts, rng)?;
-            let carry = env.carry(arm).to_vec();
+            let carry = env.carry_holding(arm).to_vec();
             run.free(env, &carry, &opts.rrt, rng)
         });
         match r {
@@ -450,7 +469,12 @@ pub fn place(
         ik_from(env, &solver, &mut qa, &above, &opts.ik, rng)?;
         let above_q = arm_of(env, &qa, arm);
         run.free(env, &above_q, &opts.rrt, rng)?;
-        run.line(env, &solver, &place_pose, None, opts, rng)?;
+        // Setting down, the support it will rest on is out of the checks (see crate::validate).
+        let mut rest = run.st.clone();
+        rest.held[arm] = None;
+        rest.poses[held.body] = *world_from_object;
+        let support = crate::validate::support_of(scene, &rest, held.body);
+        run.line(env, &solver, &place_pose, support, opts, rng)?;
         let arm_name = scene.robot.arms[arm].name.clone();
         let object = scene
             .movable_of_body(held.body)
@@ -508,7 +532,7 @@ pub fn sprinkle(
         let t = Trajectory::new(scene, TrajectoryKind::Arm, &dofs, shake, attachments(env));
         let t = with_gripper(env, t, arm, &run.st.robot);
         run.steps.push(Step::Move(t));
-        let carry = env.carry(arm).to_vec();
+        let carry = env.carry_holding(arm).to_vec();
         run.free(env, &carry, &opts.rrt, rng)
     })
 }
@@ -525,9 +549,7 @@ fn check_path(
     env.set_buffer(&q);
     let mut buf = vec![0.0; dofs.len()];
     for w in path.windows(2) {
-        if space
-            .edge_valid(&w[0], &w[1], &mut buf, &mut |x| env.sub_valid(&dofs, x))
-            .is_err()
+        if !space.edge_valid(&w[0], &w[1], &mut buf, &mut |x| env.sub_valid(&dofs, x))
             || !env.sub_valid(&dofs, &w[1])
         {
             let hit = crate::plan::with(&q, &dofs, &buf);

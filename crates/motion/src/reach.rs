@@ -8,12 +8,13 @@ use world::Pose;
 use crate::config::BaseConf;
 use crate::env::Env;
 use crate::failure::{Collided, IkFailure, MotionError, SampleFailure};
+use crate::grasp::Grasp;
 use crate::ik::{IkOptions, IkSolver};
 
 /// Inner and outer radius of the annulus the shoulder is placed in, around the grasp, metres.
 pub const REACH_ANNULUS: (f64, f64) = (0.3, 0.8);
 /// Largest deviation of the base's heading from facing the target, radians.
-pub const HEADING_NOISE: f64 = 0.5;
+pub const HEADING_NOISE: f64 = 0.3;
 /// Base poses given to IK by one inverse-reachability call.
 pub const REACH_ATTEMPTS: usize = 25;
 /// Base poses drawn (most fail the cheap collision and reach tests before any IK).
@@ -64,6 +65,28 @@ pub struct Reach {
     pub grasp: Vec<f64>,
 }
 
+/// Inverse reachability for `grasp` of an object (or handle) at `world_from_object`: see
+/// [`sample_base_for`]. A movable object is left out of the check at the grasp itself
+/// (the open hand closes around it); a handle is not.
+pub fn sample_base_for_grasp(
+    env: &mut Env,
+    arm: usize,
+    world_from_object: &Pose,
+    grasp: &Grasp,
+    rng: &mut ChaCha8Rng,
+) -> Result<Reach, SampleFailure> {
+    let o = env.scene.object(&grasp.object)?;
+    let ignore = o.roles.movable.then_some(o.body);
+    sample_base_for(
+        env,
+        arm,
+        &grasp.world_from_pregrasp(world_from_object),
+        &grasp.world_from_tool(world_from_object),
+        ignore,
+        rng,
+    )
+}
+
 /// Inverse reachability: base confs in an annulus around the grasp, facing it, inside the base
 /// limits and collision-free with the arms as they are, that admit collision-free IK for the
 /// pre-grasp and the grasp (`ignore` is left out of the grasp check: the body being grasped).
@@ -81,6 +104,7 @@ pub fn sample_base_for(
         return Err(MotionError::Input(format!("arm index {arm} does not exist")).into());
     }
     let solver = IkSolver::new(robot, arm, false)?;
+    let torso_solver = IkSolver::new(robot, arm, true)?;
     let torso = robot.model.joint(robot.model.dofs[robot.torso_dof]);
     let target = world_from_grasp.translation.vector;
     let limits = *env.base_limits();
@@ -134,6 +158,18 @@ pub fn sample_base_for(
             collided.merge(&env.collided(&q));
             continue;
         }
+        // A pick ends with the holding carry: with an empty hand the stance must fit both
+        // carries (with a full one the empty carry comes after the release, planned then).
+        if env.state().held.get(arm).is_some_and(|h| h.is_none()) {
+            let mut other = q.clone();
+            for (&d, &v) in arm_dofs.iter().zip(env.carry_holding(arm)) {
+                other[d] = v;
+            }
+            if !env.robot_valid(&other) {
+                collided.merge(&env.collided(&other));
+                continue;
+            }
+        }
         // Reach filter before any IK: the tool must be within the arm's span of the shoulder.
         let shoulder = {
             let m = &robot.model;
@@ -150,10 +186,9 @@ pub fn sample_base_for(
         for (&d, &v) in a.gripper_dofs.iter().zip(&a.gripper_open) {
             qp[d] = v;
         }
-        if let Err(e) = ik_from(env, &solver, &mut qp, world_from_pregrasp, &opts, rng) {
-            if std::env::var("MOTION_DEBUG").is_ok() {
-                eprintln!("pre {base:?}: {e}");
-            }
+        // The torso joins the pre-grasp IK; the stance keeps the height it finds.
+        if let Err(e) = ik_from(env, &torso_solver, &mut qp, world_from_pregrasp, &opts, rng) {
+            tracing::trace!("pre-grasp IK from {base:?}: {e}");
             collided.merge(&e.collided());
             continue;
         }
@@ -170,12 +205,14 @@ pub fn sample_base_for(
             env.set_ignored(b, false);
         }
         if let Err(e) = g {
-            if std::env::var("MOTION_DEBUG").is_ok() {
-                eprintln!("grasp {base:?}: {e}");
-            }
+            tracing::trace!("grasp IK from {base:?}: {e}");
             collided.merge(&e.collided());
             continue;
         }
+        let base = BaseConf {
+            torso: qg[robot.torso_dof],
+            ..base
+        };
         return Ok(Reach {
             base,
             pregrasp: arm_dofs.iter().map(|&d| qp[d]).collect(),

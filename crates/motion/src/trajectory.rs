@@ -262,6 +262,13 @@ impl Sequence {
     }
 }
 
+/// An angle in (-pi, pi].
+pub fn wrap_angle(a: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    let w = (a + PI).rem_euclid(TAU) - PI;
+    if w <= -PI { w + TAU } else { w }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -288,11 +295,4 @@ mod tests {
         t.apply(&scene, &mut st2).expect("apply");
         assert!((st2.robot[dofs[0]] - st.robot[dofs[0]] - 0.5).abs() < 1e-12);
     }
-}
-
-/// An angle in (-pi, pi].
-pub fn wrap_angle(a: f64) -> f64 {
-    use std::f64::consts::{PI, TAU};
-    let w = (a + PI).rem_euclid(TAU) - PI;
-    if w <= -PI { w + TAU } else { w }
 }

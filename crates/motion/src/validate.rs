@@ -5,7 +5,10 @@
 //! density the planner checks its returned paths at), with the objects its attachments name in the hands and the driven
 //! joint (a door being pulled) moving along. One allowance, the same the planner makes: the
 //! hand may touch the object it is about to grasp during the motion just before the grasp,
-//! and the object it has just released during the motion just after the release.
+//! and the object it has just released during the motion just after the release; and during
+//! the lift right after a grasp and the descent right before a release, the object's support
+//! (world's checker covers round objects with slightly larger balls, which touch the support
+//! while the object rests on it).
 //!
 //! Grippers open and close between motions (a trajectory's gripper joints may start away from
 //! where the previous one left them). Attach and detach: [`validate`] plays a whole [`Sequence`] (attaching and detaching as its
@@ -73,25 +76,14 @@ impl From<world::Error> for Violation {
 /// Largest change between two densely checked states, in tree-resolution steps.
 const DENSE: f64 = 1.0 / crate::space::FINAL_REFINEMENT;
 
-/// Where a trajectory may start or end in contact: the lift right after a grasp starts with the
-/// object still resting on its support, and the lowering right before a release ends with it
-/// resting there. The planners check those straight lines from their first step away (one
-/// `cartesian_step`), so the first (last) interval is not checked here either.
-#[derive(Debug, Clone, Copy, Default)]
-struct Resting {
-    start: bool,
-    end: bool,
-}
-
 /// Checks one trajectory from `state` (whose hands are set from its attachments); `allowed` is
 /// a body the hand may touch.
-fn check_trajectory(
+pub(crate) fn check_trajectory(
     env: &mut Env,
     state: &WorldState,
     t: &Trajectory,
     step: usize,
     allowed: Option<usize>,
-    resting: Resting,
 ) -> Result<(), Violation> {
     let scene = env.scene;
     t.check(scene)?;
@@ -101,6 +93,7 @@ fn check_trajectory(
         let j = m.joint(m.dofs[d]);
         let start = t.waypoints[0][i];
         let gripper = scene.robot.arms.iter().any(|a| a.gripper_dofs.contains(&d));
+        // States keep continuous joints in (-pi, pi]; plans may carry them unwrapped.
         let gap = if j.kind == world::JointKind::Continuous {
             crate::trajectory::wrap_angle(start - state.robot[d])
         } else {
@@ -157,11 +150,7 @@ fn check_trajectory(
     let mut q = st.robot.clone();
     let mut buf = vec![0.0; t.dofs.len()];
     let mut result = Ok(());
-    let last = t.waypoints.len().saturating_sub(1);
     'outer: for k in 0..t.waypoints.len() {
-        if (resting.start && k <= 1) || (resting.end && k == last && k > 0) {
-            continue;
-        }
         let (a, b) = if k == 0 {
             (&t.waypoints[0], &t.waypoints[0])
         } else {
@@ -209,17 +198,54 @@ fn check_trajectory(
     result
 }
 
-/// The body the hand may touch during step `i`: the object attached right after it, or the
-/// object detached right before it.
-fn allowance(scene: &Scene, seq: &Sequence, i: usize) -> Option<usize> {
+/// The body `body` rests on or in in `st` (by world's `On` / `In` relations), if any.
+pub(crate) fn support_of(scene: &Scene, st: &WorldState, body: usize) -> Option<usize> {
+    let mut free = st.clone();
+    for h in free.held.iter_mut() {
+        if h.as_ref().is_some_and(|h| h.body == body)
+            && let Some(held) = h.take()
+        {
+            free.poses[body] = scene.body_pose(st, held.body);
+        }
+    }
+    let o = scene.movable_of_body(body)?;
+    scene
+        .objects
+        .iter()
+        .filter(|t| t.body != body)
+        .find(|t| {
+            world::relations::is_on(scene, &free, o, t)
+                || world::relations::is_in(scene, &free, o, t)
+        })
+        .map(|t| t.body)
+}
+
+/// The body the hand may touch during step `i` (starting in `st`): the object attached right
+/// after it, the object detached right before it, or the support of the object lifted right
+/// after its grasp or lowered right before its release.
+fn allowance(scene: &Scene, seq: &Sequence, i: usize, st: &WorldState) -> Option<usize> {
     if let Some(Step::Attach(a)) = seq.steps.get(i + 1) {
         return scene.object(&a.object).ok().map(|o| o.body);
     }
-
-    if i > 0
-        && let Some(Step::Detach { object, .. }) = seq.steps.get(i - 1)
+    if i > 0 {
+        match seq.steps.get(i - 1) {
+            Some(Step::Detach { object, .. }) => {
+                return scene.object(object).ok().map(|o| o.body);
+            }
+            Some(Step::Attach(a)) => {
+                let body = scene.object(&a.object).ok()?.body;
+                return support_of(scene, st, body);
+            }
+            _ => {}
+        }
+    }
+    if let (Some(Step::Detach { object, .. }), Some(Step::Move(t))) =
+        (seq.steps.get(i + 1), seq.steps.get(i))
     {
-        return scene.object(object).ok().map(|o| o.body);
+        let body = scene.object(object).ok()?.body;
+        let mut end = st.clone();
+        t.apply(scene, &mut end).ok()?;
+        return support_of(scene, &end, body);
     }
     None
 }
@@ -242,11 +268,7 @@ pub fn validate_in(env: &mut Env, seq: &Sequence) -> Result<WorldState, Violatio
     for (i, s) in seq.steps.iter().enumerate() {
         match s {
             Step::Move(t) => {
-                let resting = Resting {
-                    start: i > 0 && matches!(seq.steps.get(i - 1), Some(Step::Attach(_))),
-                    end: matches!(seq.steps.get(i + 1), Some(Step::Detach { .. })),
-                };
-                check_trajectory(env, &st, t, i, allowance(scene, seq, i), resting)?;
+                check_trajectory(env, &st, t, i, allowance(scene, seq, i, &st))?;
                 t.apply(scene, &mut st)?;
             }
             Step::Attach(a) => {
@@ -268,7 +290,7 @@ pub fn validate_trajectory(
     t: &Trajectory,
 ) -> Result<(), Violation> {
     let mut env = Env::new(scene, state)?;
-    check_trajectory(&mut env, state, t, 0, None, Resting::default())
+    check_trajectory(&mut env, state, t, 0, None)
 }
 
 /// Moves `state` along a sequence without checking it.
