@@ -81,7 +81,6 @@ fn picks_the_chicken_from_the_open_fridge() {
 }
 
 #[test]
-#[ignore = "plan_pull fails on both arms for this seed (motion: pull planning robustness)"]
 fn a_closed_fridge_blocks_the_pick_and_is_named_then_opened_when_allowed() {
     let (scene, state, k) = setup("obstacles-dual");
     let goal = "(or (Holding left chicken-leg) (Holding right chicken-leg))";
