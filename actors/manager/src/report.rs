@@ -135,37 +135,30 @@ pub struct EpisodeReport {
 impl EpisodeReport {
     /// An empty report for an episode about to run.
     pub fn new(config: &EpisodeConfig, prompter: &dyn Vlm) -> Self {
-        EpisodeReport {
-            goal: config.goal.clone(),
-            mode: config.mode,
-            vlm: prompter.describe(),
-            vlm_stand_in: prompter.is_stand_in(),
-            success: false,
-            completion: 0.0,
-            subproblems: 0,
-            solved: 0,
-            skipped: 0,
-            actions: 0,
-            inserted: 0,
-            queries: 0,
-            reprompts: 0,
-            rejected_items: 0,
-            planning_s: 0.0,
-            vlm_s: 0.0,
-            wall_s: 0.0,
-            failure: None,
-            subproblem_log: Vec::new(),
-            last_plan_unfinished: 0,
-        }
+        Self::blank(
+            &config.goal,
+            config.mode,
+            prompter.describe(),
+            prompter.is_stand_in(),
+        )
     }
 
     /// An empty report for an episode without a VLM (the pure-TAMP baseline).
     pub fn without_vlm(goal: &str) -> Self {
+        Self::blank(
+            goal,
+            Mode::Subgoals,
+            "none (pure TAMP on the whole goal)".to_string(),
+            false,
+        )
+    }
+
+    fn blank(goal: &str, mode: Mode, vlm: String, vlm_stand_in: bool) -> Self {
         EpisodeReport {
             goal: goal.to_string(),
-            mode: Mode::Subgoals,
-            vlm: "none (pure TAMP on the whole goal)".to_string(),
-            vlm_stand_in: false,
+            mode,
+            vlm,
+            vlm_stand_in,
             success: false,
             completion: 0.0,
             subproblems: 0,

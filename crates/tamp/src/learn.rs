@@ -96,17 +96,25 @@ pub(crate) fn learn(
             return Learned::Blockers(added);
         }
     }
-    let o = &mut ground.ops[op as usize];
+    if disable(&mut ground.ops[op as usize]) {
+        Learned::Disabled
+    } else {
+        Learned::Nothing
+    }
+}
+
+/// Makes an operator inapplicable (an atom and its negation as preconditions); false when it
+/// already was, or has no atom to use.
+pub(crate) fn disable(o: &mut pddl::Op) -> bool {
     let Some(&atom) = o.pre_pos.first().or(o.add.first()).or(o.del.first()) else {
-        return Learned::Nothing;
+        return false;
     };
     if o.pre_pos.contains(&atom) && o.pre_neg.contains(&atom) {
-        return Learned::Nothing;
+        return false;
     }
-    // `atom` and `not atom` together: never applicable.
     if !o.pre_pos.contains(&atom) {
         o.pre_pos.push(atom);
     }
     o.pre_neg.push(atom);
-    Learned::Disabled
+    true
 }

@@ -262,11 +262,7 @@ fn restrict(ground: &mut GroundTask, patterns: &[ActionPattern], motion: &[Strin
                 })
         });
         if !allowed {
-            let o = &mut ground.ops[i];
-            if let Some(&atom) = o.pre_pos.first().or(o.add.first()).or(o.del.first()) {
-                o.pre_pos.push(atom);
-                o.pre_neg.push(atom);
-            }
+            crate::learn::disable(&mut ground.ops[i]);
         }
     }
 }
