@@ -1,0 +1,17 @@
+<?xml version="1.0"?>
+<!-- A free-standing table: the robot can reach it from its front (+x) side. Written by
+     scripts/gen-tabletop.py. -->
+<robot name="table">
+  <link name="legs">
+    <visual><origin xyz="0 0 0.35" rpy="0 0 0"/><geometry><box size="0.39999999999999997 0.9 0.7"/></geometry><material name="legs"><color rgba="0.55 0.42 0.30 1"/></material></visual>
+    <collision><origin xyz="0 0 0.35" rpy="0 0 0"/><geometry><box size="0.39999999999999997 0.9 0.7"/></geometry></collision>
+  </link>
+  <link name="top">
+    <visual><origin xyz="0 0 0.72" rpy="0 0 0"/><geometry><box size="0.6 1.0 0.04"/></geometry><material name="top"><color rgba="0.80 0.78 0.72 1"/></material></visual>
+    <collision><origin xyz="0 0 0.72" rpy="0 0 0"/><geometry><box size="0.6 1.0 0.04"/></geometry></collision>
+  </link>
+  <joint name="top_joint" type="fixed">
+    <parent link="legs"/><child link="top"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+  </joint>
+</robot>
