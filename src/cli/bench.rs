@@ -17,6 +17,25 @@ use super::pure::tamp_episode;
 pub enum BenchCommand {
     /// The paper's study: {subgoals, actions} x N_reprompt {0, 1, 2} x four variants x trials.
     Paper(PaperArgs),
+    /// Pure TAMP on tabletop rearrangements: N blocks onto a small tray in one call.
+    Tabletop(TabletopArgs),
+}
+
+/// Flags of `vlm-tamp bench tabletop`.
+#[derive(Debug, Args)]
+pub struct TabletopArgs {
+    /// Numbers of blocks (scenes `tabletop-N`).
+    #[arg(long, value_delimiter = ',', default_value = "3,5,8,12")]
+    pub n: Vec<u32>,
+    /// Seeds per size.
+    #[arg(long, default_value_t = 10)]
+    pub seeds: u64,
+    /// Time limit of one call, seconds.
+    #[arg(long, default_value_t = 120.0)]
+    pub time_limit: f64,
+    /// Print the results as JSON.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Flags of `vlm-tamp bench paper`.
@@ -55,6 +74,7 @@ pub struct PaperArgs {
 pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
     match cmd {
         BenchCommand::Paper(args) => paper(args),
+        BenchCommand::Tabletop(args) => tabletop(args),
     }
 }
 
@@ -177,5 +197,89 @@ fn paper(args: PaperArgs) -> anyhow::Result<ExitCode> {
         args.out.join("figure.png").display(),
         args.out.join("figure.svg").display()
     );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn median(mut xs: Vec<f64>) -> Option<f64> {
+    if xs.is_empty() {
+        return None;
+    }
+    xs.sort_by(f64::total_cmp);
+    Some(xs[xs.len() / 2])
+}
+
+fn tabletop(args: TabletopArgs) -> anyhow::Result<ExitCode> {
+    let mut rows = Vec::new();
+    for &n in &args.n {
+        let s = setup(&format!("tabletop-{n}"), None, 0)?;
+        let objects: Vec<String> = s.scene.objects.iter().map(|o| o.name.clone()).collect();
+        let goal = format!(
+            "(and {})",
+            (1..=n)
+                .map(|i| format!("(On block-{i} tray)"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        );
+        let mut kitchen = s.kitchen.clone();
+        kitchen.settings_mut().time_limit = Some(Duration::from_secs_f64(args.time_limit));
+        kitchen.settings_mut().max_samples = u64::MAX;
+        let (mut times, mut lengths, mut solved) = (Vec::new(), Vec::new(), 0u64);
+        for seed in 0..args.seeds {
+            let started = std::time::Instant::now();
+            let r = kitchen.solve(
+                &s.scene,
+                &s.state,
+                &Default::default(),
+                &objects,
+                &goal,
+                None,
+                seed,
+                None,
+            )?;
+            let t = started.elapsed().as_secs_f64();
+            let ok = match &r {
+                Ok(plan) => tamp::kitchen::execute(&s.scene, &s.state, plan).is_ok(),
+                Err(_) => false,
+            };
+            if ok {
+                solved += 1;
+                times.push(t);
+                lengths.push(r.as_ref().map(|p| p.steps.len() as f64).unwrap_or(0.0));
+            }
+            eprintln!(
+                "tabletop-{n} seed {seed}: {} in {t:.2} s",
+                if ok { "solved" } else { "not solved" }
+            );
+        }
+        rows.push(serde_json::json!({
+            "n": n,
+            "seeds": args.seeds,
+            "solved": solved,
+            "solve_rate": solved as f64 / args.seeds.max(1) as f64,
+            "median_s": median(times),
+            "median_actions": median(lengths),
+        }));
+    }
+    if args.json {
+        println!("{}", serde_json::to_string(&rows)?);
+    } else {
+        println!("| blocks | solved | median time (solved) | median plan length |");
+        println!("|---:|---:|---:|---:|");
+        for r in &rows {
+            let f = |k: &str| {
+                r[k].as_f64()
+                    .map(|x| format!("{x:.2}"))
+                    .unwrap_or_else(|| "–".into())
+            };
+            println!(
+                "| {} | {}/{} | {} s | {} |",
+                r["n"],
+                r["solved"],
+                r["seeds"],
+                f("median_s"),
+                f("median_actions")
+            );
+        }
+    }
     Ok(ExitCode::SUCCESS)
 }
