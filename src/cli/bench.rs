@@ -156,7 +156,7 @@ fn paper(args: PaperArgs) -> anyhow::Result<ExitCode> {
     let note = if stand_in {
         format!(
             "VLM: the offline stand-in (not a real VLM; deterministic recipe player whose mistake rates come from the \
-             published gpt-4o-mini conversations, see scenes/recipes.toml). {} trials per cell, 5 VLM plans per task, seed {}.",
+             published gpt-4o-mini conversations, see scenes/kitchen/recipes.toml). {} trials per cell, 5 VLM plans per task, seed {}.",
             args.trials, args.seed
         )
     } else {

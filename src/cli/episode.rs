@@ -107,11 +107,11 @@ fn ready(scene: &Scene, state: WorldState) -> anyhow::Result<WorldState> {
     motion::validate(scene, &state, &seq).context("the arms' first motion failed its check")
 }
 
-/// The recipe file: `--recipes`, else `recipes.toml` in the scenes folder.
+/// The recipe file: `--recipes`, else `kitchen/recipes.toml` in the scenes folder.
 pub fn recipes_path(vlm: &VlmArgs) -> PathBuf {
     vlm.recipes
         .clone()
-        .unwrap_or_else(|| super::scene::scenes_dir().join("recipes.toml"))
+        .unwrap_or_else(|| super::scene::scenes_dir().join("kitchen").join("recipes.toml"))
 }
 
 /// Builds the VLM backend `--vlm` names; `seed` selects the stand-in's plan.

@@ -136,7 +136,7 @@ impl Engine for Symbolic {
 fn episode(engine: &mut Symbolic, mode: Mode, reprompts: u32, seed: u64) -> EpisodeReport {
     let scene = Scene::load(repo().join("scenes/chicken-soup.toml")).expect("scene loads");
     let state = scene.state("obstacles-dual", None).expect("variant");
-    let book = RecipeBook::load(&repo().join("scenes/recipes.toml")).expect("recipes");
+    let book = RecipeBook::load(&repo().join("scenes/kitchen/recipes.toml")).expect("recipes");
     let mut prompter = Prompter::new(Box::new(Offline::new(book, seed)), Settings::default());
     let config = EpisodeConfig {
         goal: "make chicken soup".into(),

@@ -1,4 +1,4 @@
-//! The recipe file the offline stand-in answers from (`scenes/recipes.toml`).
+//! The recipe file the offline stand-in answers from (`scenes/kitchen/recipes.toml`).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

@@ -6,7 +6,7 @@ use crate::objects::kitchen_for_tests;
 use crate::prompt::{Failed, Query};
 
 fn recipes_path() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenes/recipes.toml")
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenes/kitchen/recipes.toml")
 }
 
 fn book() -> RecipeBook {
