@@ -237,19 +237,22 @@ fn tabletop(args: TabletopArgs) -> anyhow::Result<ExitCode> {
                 None,
             )?;
             let t = started.elapsed().as_secs_f64();
-            let ok = match &r {
-                Ok(plan) => tamp::kitchen::execute(&s.scene, &s.state, plan).is_ok(),
-                Err(_) => false,
+            let why = match &r {
+                Ok(plan) => tamp::kitchen::execute(&s.scene, &s.state, plan)
+                    .err()
+                    .map(|e| format!("the executor rejected the plan: {e}")),
+                Err(f) => Some(f.reason.clone()),
             };
+            let ok = why.is_none();
             if ok {
                 solved += 1;
                 times.push(t);
                 lengths.push(r.as_ref().map(|p| p.steps.len() as f64).unwrap_or(0.0));
             }
-            eprintln!(
-                "tabletop-{n} seed {seed}: {} in {t:.2} s",
-                if ok { "solved" } else { "not solved" }
-            );
+            match &why {
+                None => eprintln!("tabletop-{n} seed {seed}: solved in {t:.2} s"),
+                Some(why) => eprintln!("tabletop-{n} seed {seed}: not solved in {t:.2} s: {why}"),
+            }
         }
         rows.push(serde_json::json!({
             "n": n,

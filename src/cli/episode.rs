@@ -109,9 +109,11 @@ fn ready(scene: &Scene, state: WorldState) -> anyhow::Result<WorldState> {
 
 /// The recipe file: `--recipes`, else `kitchen/recipes.toml` in the scenes folder.
 pub fn recipes_path(vlm: &VlmArgs) -> PathBuf {
-    vlm.recipes
-        .clone()
-        .unwrap_or_else(|| super::scene::scenes_dir().join("kitchen").join("recipes.toml"))
+    vlm.recipes.clone().unwrap_or_else(|| {
+        super::scene::scenes_dir()
+            .join("kitchen")
+            .join("recipes.toml")
+    })
 }
 
 /// Builds the VLM backend `--vlm` names; `seed` selects the stand-in's plan.

@@ -190,6 +190,7 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
                 let v = json!({
                     "solved": true,
                     "actions": plan.steps.iter().map(|s| s.text()).collect::<Vec<_>>(),
+                    "details": plan.steps.iter().map(|s| s.detail()).collect::<Vec<_>>(),
                     "inserted": inserted,
                     "collided": plan.collided,
                     "skeletons": plan.stats.skeletons,
@@ -203,7 +204,7 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
                     plan.stats.skeletons, plan.stats.refine.samples
                 );
                 for step in &plan.steps {
-                    println!("  {}", step.text());
+                    println!("  {:<40} ; {}", step.text(), step.detail());
                 }
                 println!("{inserted} action(s) inserted beyond what the goal itself needs");
             }

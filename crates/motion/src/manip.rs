@@ -295,7 +295,17 @@ impl Run {
             env.set_ignored(b, true);
         }
         let mut q = self.st.robot.clone();
-        let r = cartesian(env, solver, self.arm, &mut q, to, opts.cartesian_step, rng);
+        // The line's first configuration is checked too: the gripper may have just opened
+        // (fingers spreading into the support), which no earlier check saw.
+        let r = if env.robot_valid(&q) {
+            cartesian(env, solver, self.arm, &mut q, to, opts.cartesian_step, rng)
+        } else {
+            Err(SampleFailure::Exhausted {
+                what: "starting a straight tool line".into(),
+                attempts: 1,
+                collided: env.collided(&q),
+            })
+        };
         if let Some(b) = ignore {
             env.set_ignored(b, false);
         }

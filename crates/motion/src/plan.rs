@@ -76,20 +76,27 @@ pub fn plan_dofs(
     let mut rrt = std::mem::take(&mut env.rrt);
     let mut blocked = Collided::new();
     let mut result = None;
-    // Every edge of a returned path was checked at the coarse resolution; checking the
-    // midpoints too gives the fine one (FINAL_REFINEMENT = 2). A path that fails is planned
-    // again.
+    // The validator checks every edge at j / 2n (n = the edge's coarse intervals). Tree edges
+    // were checked at k / n, but shortcutting splits edges, and a piece of an old edge was
+    // checked on the old edge's lattice, not its own: so every returned edge is checked at
+    // k / n again (cheap: a shortcut path has few edges) and at the midpoints (2k + 1) / 2n.
+    // A path that fails is planned again.
     for _ in 0..FINE_RETRIES {
         match rrt.plan(space, &start, goal, opts, rng, &mut |x| {
             env.sub_valid(dofs, x)
         }) {
             Ok((path, stats)) => {
                 let mut buf = vec![0.0; dofs.len()];
-                let bad = path.windows(2).find_map(|w| {
-                    let ok = space.edge_midpoints_valid(&w[0], &w[1], &mut buf, &mut |x| {
-                        env.sub_valid(dofs, x)
-                    });
-                    (!ok).then(|| buf.clone())
+                let bad_vertex = path.iter().find(|x| !env.sub_valid(dofs, x)).cloned();
+                let bad = bad_vertex.or_else(|| {
+                    path.windows(2).find_map(|w| {
+                        let ok = space
+                            .edge_valid(&w[0], &w[1], &mut buf, &mut |x| env.sub_valid(dofs, x))
+                            && space.edge_midpoints_valid(&w[0], &w[1], &mut buf, &mut |x| {
+                                env.sub_valid(dofs, x)
+                            });
+                        (!ok).then(|| buf.clone())
+                    })
                 });
                 match bad {
                     None => {

@@ -360,7 +360,11 @@ impl Rrt {
             if space.distance(&p, &r) >= old - 1e-9 {
                 continue;
             }
-            if self.edge(space, &p, &r, checker, opts, rng) {
+            // `p` and `r` are new vertices: an edge check covers only its interior.
+            if checker.check(&p)
+                && checker.check(&r)
+                && self.edge(space, &p, &r, checker, opts, rng)
+            {
                 let mut next = Vec::with_capacity(path.len());
                 next.extend_from_slice(&path[..=i]);
                 next.push(p);

@@ -18,8 +18,10 @@ pub mod kitchen;
 mod learn;
 mod optimistic;
 mod problem;
+mod progress;
 mod refine;
 mod samplers;
+mod skeletons;
 mod solver;
 mod support;
 
@@ -64,6 +66,8 @@ pub struct Settings {
     pub cancel: Option<Arc<AtomicBool>>,
     /// Seed of every sampler call.
     pub seed: u64,
+    /// Time optimal top-k gets per round before a greedy search supplies the skeleton instead.
+    pub optimal_skeleton_time: Duration,
 }
 
 impl Default for Settings {
@@ -82,6 +86,7 @@ impl Default for Settings {
             time_limit: Some(Duration::from_secs(30)),
             cancel: None,
             seed: 0,
+            optimal_skeleton_time: Duration::from_secs(2),
         }
     }
 }

@@ -1,17 +1,19 @@
 //! The solve loop: optimistic instantiation, top-k skeletons, refinement, learning.
 
 use std::collections::{BTreeMap, HashSet};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use pddl::ast::{Domain, StreamFile};
-use pddl::{GroundTask, Task, TopKOptions, top_k};
+use pddl::{GroundTask, Task};
 
 use crate::error::TampError;
 use crate::learn::{Learned, learn};
 use crate::optimistic::{CompiledStream, compile, instantiate};
 use crate::problem::{ActionPattern, Problem};
+use crate::progress::Progress;
 use crate::refine::{Refiner, SkeletonFailure};
 use crate::samplers::Samplers;
+use crate::skeletons::{RoundLimits, next_round};
 use crate::{Failure, Settings, Solution, Stats};
 
 /// A solver for one domain and stream file; cheap to reuse across problems.
@@ -124,6 +126,8 @@ impl Solver {
         let mut tried: HashSet<Vec<String>> = HashSet::new();
         let mut best: Option<SkeletonFailure> = None;
         let mut no_skeleton_reason = String::new();
+        let mut optimal_timed_out = false;
+        let mut progress = Progress::new(started);
         'rounds: while stats.skeletons < self.settings.max_skeletons {
             let remaining = deadline.map(|d| d.saturating_duration_since(Instant::now()));
             if remaining.is_some_and(|r| r.is_zero()) {
@@ -131,28 +135,22 @@ impl Solver {
             }
             stats.rounds += 1;
             let planning = Instant::now();
-            let result = top_k(
+            let round = next_round(
                 &ground,
-                &TopKOptions {
-                    k: (self.settings.max_skeletons - stats.skeletons).max(1),
-                    forbid_superset: false,
-                    time_limit: remaining.map(|r| r.min(Duration::from_secs(60))),
+                &tried,
+                &RoundLimits {
+                    k: self.settings.max_skeletons - stats.skeletons,
+                    remaining,
+                    optimal_slice: self.settings.optimal_skeleton_time,
                     cancel: self.settings.cancel.clone(),
-                    ..TopKOptions::default()
                 },
+                optimal_timed_out,
             );
+            optimal_timed_out |= round.satisficing;
             stats.planning_s += planning.elapsed().as_secs_f64();
-            let fresh: Vec<_> = result
-                .plans
-                .into_iter()
-                .filter(|p| !tried.contains(&p.steps(&ground)))
-                .collect();
+            let fresh = round.plans;
             if fresh.is_empty() {
-                no_skeleton_reason = if result.exhausted {
-                    "no further plan skeleton exists".into()
-                } else {
-                    "no further plan skeleton was found in time".into()
-                };
+                no_skeleton_reason = round.why_none;
                 break;
             }
             for plan in fresh {
@@ -186,6 +184,16 @@ impl Solver {
                             "skeleton failed"
                         );
                         let aborted = f.aborted;
+                        progress.tick(|| {
+                            format!(
+                                "skeleton {} ({} steps{}) failed at step {}; {} samples drawn",
+                                stats.skeletons,
+                                plan.ops.len(),
+                                if optimal_timed_out { ", greedy" } else { "" },
+                                f.step + 1,
+                                refiner.stats.samples
+                            )
+                        });
                         if !aborted {
                             match learn(
                                 &mut ground,

@@ -102,7 +102,35 @@ pub struct PlanStep {
 impl PlanStep {
     /// `(pick left chicken-leg)`.
     pub fn text(&self) -> String {
-        format!("({} {})", self.action, self.args.join(" "))
+        if self.args.is_empty() {
+            format!("({})", self.action)
+        } else {
+            format!("({} {})", self.action, self.args.join(" "))
+        }
+    }
+
+    /// The continuous values worth showing a user: where the base ends (`base_x_joint = 1.20`,
+    /// the arms' 7 angles would drown the plan) and how long the step takes.
+    pub fn detail(&self) -> String {
+        let mut base = Vec::new();
+        for t in self.sequence.trajectories() {
+            if let Some(q) = t.waypoints.last() {
+                base = t
+                    .joints
+                    .iter()
+                    .zip(q)
+                    .filter(|(j, _)| j.starts_with("base_") || j.starts_with("torso"))
+                    .map(|(j, v)| format!("{j} = {v:.2}"))
+                    .collect::<Vec<_>>();
+            }
+        }
+        let motions = self.sequence.trajectories().count();
+        let time = format!("{motions} motion(s), {:.1} s", self.sequence.duration());
+        if base.is_empty() {
+            time
+        } else {
+            format!("to {}; {time}", base.join(", "))
+        }
     }
 }
 

@@ -173,7 +173,9 @@ impl Samplers for KitchenSamplers<'_> {
             match held {
                 Some(hd) => {
                     hd.body.hash(&mut h);
-                    for x in hd.hand_from_object.translation.vector.iter() {
+                    // Rotation too: grasps of a block a quarter turn apart share a translation.
+                    let t = &hd.hand_from_object;
+                    for x in t.translation.vector.iter().chain(t.rotation.coords.iter()) {
                         hash_f64(&mut h, *x);
                     }
                 }
