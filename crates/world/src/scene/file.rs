@@ -14,7 +14,8 @@ pub(crate) struct SceneFile {
     #[serde(default)]
     pub default_variant: Option<String>,
     pub robot_start: RobotStart,
-    pub camera: CameraFile,
+    #[serde(default)]
+    pub camera: Option<CameraFile>,
     #[serde(default)]
     pub body: Vec<BodyFile>,
     #[serde(default)]

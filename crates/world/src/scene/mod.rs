@@ -386,13 +386,16 @@ impl Scene {
                 joint,
             });
         }
-        let camera = CameraSpec {
-            eye: Point::from(file.camera.eye),
-            target: Point::from(file.camera.target),
-            up: Vec3::from(file.camera.up),
-            fov_y: file.camera.fov_y_deg.to_radians(),
-            width: file.camera.width,
-            height: file.camera.height,
+        let camera = match &file.camera {
+            Some(c) => CameraSpec {
+                eye: Point::from(c.eye),
+                target: Point::from(c.target),
+                up: Vec3::from(c.up),
+                fov_y: c.fov_y_deg.to_radians(),
+                width: c.width,
+                height: c.height,
+            },
+            None => default_camera(&file),
         };
         let variants: Vec<String> = file.variant.keys().cloned().collect();
         let default_variant = file
@@ -553,4 +556,48 @@ pub(crate) fn pose_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Pose {
         Translation3::new(xyz[0], xyz[1], xyz[2]),
         UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2]),
     )
+}
+
+/// For scene files without a `[camera]`: a view over the robot's shoulder (from behind its
+/// start, raised, turned 30° off its line of sight so it hides less) of every body placed by
+/// coordinates.
+fn default_camera(file: &file::SceneFile) -> CameraSpec {
+    let pts: Vec<[f64; 2]> = file
+        .body
+        .iter()
+        .filter_map(|b| b.place.xyz.map(|p| [p[0], p[1]]))
+        .collect();
+    let robot = [file.robot_start.base[0], file.robot_start.base[1]];
+    let n = pts.len().max(1) as f64;
+    let (cx, cy) = if pts.is_empty() {
+        (robot[0], robot[1])
+    } else {
+        (
+            pts.iter().map(|p| p[0]).sum::<f64>() / n,
+            pts.iter().map(|p| p[1]).sum::<f64>() / n,
+        )
+    };
+    let radius = pts
+        .iter()
+        .chain(std::iter::once(&robot))
+        .map(|p| (p[0] - cx).hypot(p[1] - cy))
+        .fold(1.0, f64::max);
+    let (dx, dy) = (robot[0] - cx, robot[1] - cy);
+    let len = dx.hypot(dy);
+    let (ux, uy) = if len > 1e-6 {
+        (dx / len, dy / len)
+    } else {
+        (1.0, 0.0)
+    };
+    let (sin, cos) = 30f64.to_radians().sin_cos();
+    let (vx, vy) = (ux * cos - uy * sin, ux * sin + uy * cos);
+    let d = radius * 1.4 + 1.2;
+    CameraSpec {
+        eye: Point::new(cx + d * vx, cy + d * vy, 0.8 + d * 0.9),
+        target: Point::new(cx, cy, 0.6),
+        up: Vec3::new(0.0, 0.0, 1.0),
+        fov_y: 55f64.to_radians(),
+        width: 1024,
+        height: 640,
+    }
 }
