@@ -16,4 +16,4 @@ pub use episode::{
     Engine, EpisodeConfig, EpisodeError, Event, Job, JobFailure, Observation, Solved, run_episode,
 };
 pub use goal::{EpisodeFacts, Target};
-pub use report::{EpisodeReport, SubproblemRecord};
+pub use report::{EpisodeReport, Method, SubproblemRecord};

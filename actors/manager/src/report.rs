@@ -85,13 +85,34 @@ impl SubproblemRecord {
     }
 }
 
+/// How an episode was planned: the VLM's subgoals or actions, or one TAMP call without a VLM.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// VLM subgoals, each refined by full TAMP (the paper's method).
+    Subgoals,
+    /// VLM actions, each refined with only base motions added (the paper's baseline).
+    Actions,
+    /// The whole goal in one TAMP call (the pure-TAMP baseline).
+    Tamp,
+}
+
+impl From<Mode> for Method {
+    fn from(m: Mode) -> Self {
+        match m {
+            Mode::Subgoals => Method::Subgoals,
+            Mode::Actions => Method::Actions,
+        }
+    }
+}
+
 /// The metrics of one episode, as the paper defines them.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EpisodeReport {
     /// The goal.
     pub goal: String,
-    /// Subgoals or actions.
-    pub mode: Mode,
+    /// Subgoals, actions or pure TAMP.
+    pub mode: Method,
     /// Which VLM answered (the offline stand-in says so).
     pub vlm: String,
     /// True when the answers came from the offline stand-in, not a VLM.
@@ -137,7 +158,7 @@ impl EpisodeReport {
     pub fn new(config: &EpisodeConfig, prompter: &dyn Vlm) -> Self {
         Self::blank(
             &config.goal,
-            config.mode,
+            config.mode.into(),
             prompter.describe(),
             prompter.is_stand_in(),
         )
@@ -147,13 +168,13 @@ impl EpisodeReport {
     pub fn without_vlm(goal: &str) -> Self {
         Self::blank(
             goal,
-            Mode::Subgoals,
+            Method::Tamp,
             "none (pure TAMP on the whole goal)".to_string(),
             false,
         )
     }
 
-    fn blank(goal: &str, mode: Mode, vlm: String, vlm_stand_in: bool) -> Self {
+    fn blank(goal: &str, mode: Method, vlm: String, vlm_stand_in: bool) -> Self {
         EpisodeReport {
             goal: goal.to_string(),
             mode,
