@@ -13,8 +13,8 @@
     <collision><origin xyz="0 0 0.15" rpy="0 0 0"/><geometry><box size="0.75 0.8 0.3"/></geometry></collision>
   </link>
   <link name="shelf">
-    <visual><origin xyz="-0.01 0 1.04" rpy="0 0 0"/><geometry><box size="0.65 0.72 0.02"/></geometry><material name="shelf_color"><color rgba="0.85 0.9 0.95 1"/></material></visual>
-    <collision><origin xyz="-0.01 0 1.04" rpy="0 0 0"/><geometry><box size="0.65 0.72 0.02"/></geometry></collision>
+    <visual><origin xyz="-0.01 0 0.89" rpy="0 0 0"/><geometry><box size="0.65 0.72 0.02"/></geometry><material name="shelf_color"><color rgba="0.85 0.9 0.95 1"/></material></visual>
+    <collision><origin xyz="-0.01 0 0.89" rpy="0 0 0"/><geometry><box size="0.65 0.72 0.02"/></geometry></collision>
   </link>
   <joint name="shelf_joint" type="fixed">
     <parent link="body"/><child link="shelf"/>

@@ -92,7 +92,9 @@ def fridge():
         box((-d, -w, H - t), (d, w, H)),             # top
         box((-d, -w, 0), (d, w, 0.30)),              # bottom compartment
     ])
-    a.link("shelf", (0.85, 0.9, 0.95, 1), [box((-d + t, -w + t, 1.03), (d - 0.06, w - t, 1.05))])
+    # The shelf at counter height: a top grasp of what lies on it (the only grasp that can put
+    # the chicken leg down into the pot) is within the arm's reach from outside the door.
+    a.link("shelf", (0.85, 0.9, 0.95, 1), [box((-d + t, -w + t, 0.88), (d - 0.06, w - t, 0.90))])
     a.joint("shelf_joint", "fixed", "body", "shelf")
     # Door hinged on the -y front edge; positive angles swing it out towards +x.
     a.link("door", WHITE, [box((0.0, 0.0, 0.02), (0.05, W, H - 0.02))])
@@ -149,30 +151,35 @@ def sink():
     a = Asset("sink")
     D, W = 0.65, 1.00
     d, w = D / 2, W / 2
-    bx, by, bottom = 0.20, 0.25, 0.70
+    # A small basin near the front (the robot must reach into it from outside the counter),
+    # the faucet column just behind it with its spout over the basin's back half.
+    cx, bx, by, bottom = 0.10, 0.17, 0.22, 0.74
     a.link("body", WOOD, [box((-d, -w, 0), (d - 0.03, w, bottom - 0.02))])
-    a.link("basin_bottom", STEEL, [box((-bx, -by, bottom - 0.02), (bx, by, bottom))])
+    a.link("basin_bottom", STEEL, [box((cx - bx, -by, bottom - 0.02), (cx + bx, by, bottom))])
     a.joint("basin_bottom_joint", "fixed", "body", "basin_bottom")
     a.link("counter", TOP, [
-        box((bx, -w, bottom - 0.02), (d, w, H_COUNTER)),        # front rim
-        box((-d, -w, bottom - 0.02), (-bx, w, H_COUNTER)),      # back
-        box((-bx, -w, bottom - 0.02), (bx, -by, H_COUNTER)),    # sides
-        box((-bx, by, bottom - 0.02), (bx, w, H_COUNTER)),
+        box((cx + bx, -w, bottom - 0.02), (d, w, H_COUNTER)),          # front rim
+        box((-d, -w, bottom - 0.02), (cx - bx, w, H_COUNTER)),         # back
+        box((cx - bx, -w, bottom - 0.02), (cx + bx, -by, H_COUNTER)),  # sides
+        box((cx - bx, by, bottom - 0.02), (cx + bx, w, H_COUNTER)),
     ])
     a.joint("counter_joint", "fixed", "body", "counter")
+    # Low enough that the lever is within the arm's reach from outside the counter, high
+    # enough that the pot (lid on) lifts out of the basin under the spout.
+    fx, top = -0.12, H_COUNTER + 0.22
     a.link("faucet", STEEL, [
-        cyl(0.022, H_COUNTER, H_COUNTER + 0.32, x=-0.27),
-        box((-0.27, -0.018, H_COUNTER + 0.29), (-0.10, 0.018, H_COUNTER + 0.33)),
-        cyl(0.016, H_COUNTER + 0.26, H_COUNTER + 0.30, x=-0.11),
+        cyl(0.022, H_COUNTER, top, x=fx),
+        box((fx, -0.018, top - 0.03), (0.02, 0.018, top + 0.01)),
+        cyl(0.016, top - 0.06, top - 0.02, x=0.01),
     ])
     a.joint("faucet_joint", "fixed", "body", "faucet")
     # Single-lever handle on top of the faucet column, pointing at the robot when off.
     a.link("faucet_handle", STEEL, [
         cyl(0.022, 0.0, 0.06),
-        box((0.0, -0.009, 0.045), (0.12, 0.009, 0.06)),
+        box((0.0, -0.009, 0.045), (0.13, 0.009, 0.06)),
     ])
     a.joint("faucet_handle_joint", "revolute", "body", "faucet_handle",
-            xyz=(-0.27, 0.0, H_COUNTER + 0.32), axis=(0, 0, 1), lim=(0, 1.57))
+            xyz=(fx, 0.0, top), axis=(0, 0, 1), lim=(0, 1.57))
     return a
 
 
@@ -186,8 +193,9 @@ def pot():
         seg = 2 * r * math.tan(math.pi / n) + 0.002
         walls.append(("box", (t, seg, h - t), (math.cos(ang) * (r - t / 2), math.sin(ang) * (r - t / 2),
                                                 t + (h - t) / 2), (0, 0, ang)))
-    walls.append(box((-0.015, r - 0.005, h - 0.04), (0.015, r + 0.045, h - 0.02)))
-    walls.append(box((-0.015, -r - 0.045, h - 0.04), (0.015, -r + 0.005, h - 0.02)))
+    # Handles long enough that a hand on one clears the lid's overhang.
+    walls.append(box((-0.015, r - 0.005, h - 0.04), (0.015, r + 0.055, h - 0.02)))
+    walls.append(box((-0.015, -r - 0.055, h - 0.04), (0.015, -r + 0.005, h - 0.02)))
     a.link("body", (0.55, 0.58, 0.62, 1), walls)
     a.link("bottom", (0.4, 0.42, 0.45, 1), [cyl(r, 0.0, t)])
     a.joint("bottom_joint", "fixed", "body", "bottom")
@@ -196,7 +204,7 @@ def pot():
 
 def pot_lid():
     a = Asset("pot_lid")
-    a.link("lid", (0.65, 0.68, 0.72, 1), [cyl(0.128, 0.0, 0.012), cyl(0.018, 0.012, 0.045)])
+    a.link("lid", (0.65, 0.68, 0.72, 1), [cyl(0.124, 0.0, 0.012), cyl(0.018, 0.012, 0.045)])
     return a
 
 

@@ -25,10 +25,10 @@
     <collision><origin xyz="0.0575 -0.0995929 0.075" rpy="0 0 5.23599"/><geometry><box size="0.01 0.0663078 0.13"/></geometry></collision>
     <visual><origin xyz="0.0995929 -0.0575 0.075" rpy="0 0 5.75959"/><geometry><box size="0.01 0.0663078 0.13"/></geometry><material name="body_color"><color rgba="0.55 0.58 0.62 1"/></material></visual>
     <collision><origin xyz="0.0995929 -0.0575 0.075" rpy="0 0 5.75959"/><geometry><box size="0.01 0.0663078 0.13"/></geometry></collision>
-    <visual><origin xyz="0 0.14 0.11" rpy="0 0 0"/><geometry><box size="0.03 0.05 0.02"/></geometry><material name="body_color"><color rgba="0.55 0.58 0.62 1"/></material></visual>
-    <collision><origin xyz="0 0.14 0.11" rpy="0 0 0"/><geometry><box size="0.03 0.05 0.02"/></geometry></collision>
-    <visual><origin xyz="0 -0.14 0.11" rpy="0 0 0"/><geometry><box size="0.03 0.05 0.02"/></geometry><material name="body_color"><color rgba="0.55 0.58 0.62 1"/></material></visual>
-    <collision><origin xyz="0 -0.14 0.11" rpy="0 0 0"/><geometry><box size="0.03 0.05 0.02"/></geometry></collision>
+    <visual><origin xyz="0 0.145 0.11" rpy="0 0 0"/><geometry><box size="0.03 0.06 0.02"/></geometry><material name="body_color"><color rgba="0.55 0.58 0.62 1"/></material></visual>
+    <collision><origin xyz="0 0.145 0.11" rpy="0 0 0"/><geometry><box size="0.03 0.06 0.02"/></geometry></collision>
+    <visual><origin xyz="0 -0.145 0.11" rpy="0 0 0"/><geometry><box size="0.03 0.06 0.02"/></geometry><material name="body_color"><color rgba="0.55 0.58 0.62 1"/></material></visual>
+    <collision><origin xyz="0 -0.145 0.11" rpy="0 0 0"/><geometry><box size="0.03 0.06 0.02"/></geometry></collision>
   </link>
   <link name="bottom">
     <visual><origin xyz="0 0 0.005" rpy="0 0 0"/><geometry><cylinder radius="0.12" length="0.01"/></geometry><material name="bottom_color"><color rgba="0.4 0.42 0.45 1"/></material></visual>

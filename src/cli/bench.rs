@@ -19,6 +19,8 @@ pub enum BenchCommand {
     Paper(PaperArgs),
     /// Pure TAMP on tabletop rearrangements: N blocks onto a small tray in one call.
     Tabletop(TabletopArgs),
+    /// TAMP alone on the chicken-soup recipe, subgoal by subgoal: times, skeletons, samples.
+    Subgoals(super::bench_subgoals::SubgoalsArgs),
 }
 
 /// Flags of `vlm-tamp bench tabletop`.
@@ -75,6 +77,7 @@ pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
     match cmd {
         BenchCommand::Paper(args) => paper(args),
         BenchCommand::Tabletop(args) => tabletop(args),
+        BenchCommand::Subgoals(args) => super::bench_subgoals::run(args),
     }
 }
 

@@ -1,6 +1,7 @@
 //! Command-line surface: one module per sub-command group.
 
 mod bench;
+mod bench_subgoals;
 mod episode;
 mod motion;
 mod pddl;

@@ -380,8 +380,17 @@ pub fn handle_grasps(scene: &Scene, joint: &str) -> Result<Vec<Grasp>, SampleFai
             } else {
                 Vec3::x()
             };
-            let at = Vec3::new(lc.x, lc.y, lever.max.z - 0.01);
             let closing = Vec3::z().cross(&radial);
+            // From the lever's free end, towards the turning axis, fingers either side of it:
+            // the arm stays level, which reaches a lever at head height from farther away.
+            let reach = extent_along_bb(&lever, &radial) / 2.0;
+            let end =
+                Vec3::new(lc.x, lc.y, (lever.min.z + lever.max.z) / 2.0) + radial * (reach - 0.03);
+            for flip in [1.0, -1.0] {
+                candidates.push(object_from_tool(-radial, closing * flip, end));
+            }
+            // Down onto the lever (tried second: at head height it is rarely within reach).
+            let at = Vec3::new(lc.x, lc.y, lever.max.z - 0.01);
             for flip in [1.0, -1.0] {
                 candidates.push(object_from_tool(-Vec3::z(), closing * flip, at));
             }

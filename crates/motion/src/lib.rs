@@ -79,5 +79,6 @@ pub use rrt::{Rrt, RrtOptions, RrtStats};
 pub use space::JointSpace;
 pub use trajectory::{Attachment, DrivenJoint, Sequence, Step, Trajectory, TrajectoryKind};
 pub use validate::{
-    Violation, apply, test_pose_pose, test_traj_pose, validate, validate_in, validate_trajectory,
+    Violation, apply, support_at, test_pose_pose, test_traj_pose, validate, validate_in,
+    validate_trajectory,
 };

@@ -295,7 +295,18 @@ impl Run {
             env.set_ignored(b, true);
         }
         let mut q = self.st.robot.clone();
-        let r = cartesian(env, solver, self.arm, &mut q, to, opts.cartesian_step, rng);
+        // The line starts where the last motion ended, but a gripper that opened or closed in
+        // between (no motion of its own) may now touch something: the executor checks it.
+        let r = if env.robot_valid(&q) {
+            cartesian(env, solver, self.arm, &mut q, to, opts.cartesian_step, rng)
+        } else {
+            Err(PlanFailure::NoPath {
+                iterations: 0,
+                restarts: 0,
+                collided: env.collided(&q),
+            }
+            .into())
+        };
         if let Some(b) = ignore {
             env.set_ignored(b, false);
         }

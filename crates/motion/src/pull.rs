@@ -17,7 +17,7 @@ use crate::grasp::{Grasp, world_from_handle};
 use crate::ik::{IkOptions, IkSolver};
 use crate::manip::{arm_of, set_arm, set_gripper, with_gripper};
 use crate::plan::{attachments, plan_arm};
-use crate::reach::{ik_from, sample_base_for};
+use crate::reach::{ik_from, sample_base};
 use crate::trajectory::{DrivenJoint, Sequence, Step, Trajectory, TrajectoryKind};
 
 /// Fraction of a joint's range from closed from which it counts as open (turned on): world's
@@ -141,9 +141,16 @@ pub fn plan_pull(
     // a few stances are tried.
     let mut result = Err(SampleFailure::NotApplicable("no stance tried".into()));
     let mut collided = Collided::new();
+    // A door sweeps through the room that is open in front of it while closed: its stances
+    // are drawn all around; knobs and the faucet stay put, so the open directions help.
+    let bias = if role.kind == JointSemantic::Door {
+        0.0
+    } else {
+        crate::reach::OPEN_BIAS
+    };
     for _ in 0..PULL_STANCES {
         env.set_state(&st);
-        result = sample_base_for(env, arm, &pre_pose, &grasp_pose, None, rng).and_then(|reach| {
+        result = sample_base(env, arm, &pre_pose, &grasp_pose, None, bias, rng).and_then(|reach| {
             pull_from(env, arm, joint, role.dof, from, to, grasp, &reach.base, rng)
         });
         match &result {

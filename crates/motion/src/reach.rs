@@ -11,14 +11,22 @@ use crate::failure::{Collided, IkFailure, MotionError, SampleFailure};
 use crate::grasp::Grasp;
 use crate::ik::{IkOptions, IkSolver};
 
-/// Inner and outer radius of the annulus the shoulder is placed in, around the grasp, metres.
-pub const REACH_ANNULUS: (f64, f64) = (0.3, 0.8);
+/// Inner and outer radius of the annulus the shoulder is placed in, around the grasp, metres
+/// (horizontally). The outer radius is about the arm's reach: the furniture keeps the base
+/// 0.35 m and more from what it reaches into, so the shoulder usually stands far out.
+pub const REACH_ANNULUS: (f64, f64) = (0.25, 0.9);
 /// Largest deviation of the base's heading from facing the target, radians.
 pub const HEADING_NOISE: f64 = 0.3;
 /// Base poses given to IK by one inverse-reachability call.
 pub const REACH_ATTEMPTS: usize = 25;
 /// Base poses drawn (most fail the cheap collision and reach tests before any IK).
 pub const BASE_DRAWS: usize = 600;
+/// Directions around the target probed for room for the base before drawing.
+const OPEN_DIRECTIONS: usize = 16;
+/// Distance of the shoulder from the target at which those directions are probed, metres.
+const OPEN_RADIUS: f64 = 0.7;
+/// Share of the draws made in those directions (the rest anywhere around the target).
+pub(crate) const OPEN_BIAS: f64 = 0.8;
 
 /// IK for arm `arm` to `world_from_tool` from the env's current robot configuration, rejecting
 /// solutions in collision when `opts.check_collisions`. Returns the whole robot configuration.
@@ -98,6 +106,29 @@ pub fn sample_base_for(
     ignore: Option<usize>,
     rng: &mut ChaCha8Rng,
 ) -> Result<Reach, SampleFailure> {
+    sample_base(
+        env,
+        arm,
+        world_from_pregrasp,
+        world_from_grasp,
+        ignore,
+        OPEN_BIAS,
+        rng,
+    )
+}
+
+/// [`sample_base_for`] with the share of draws made in the open directions (`open_bias`, 0
+/// for none): pulls want stances out of the way of what they move, which the directions open
+/// at the start do not know about.
+pub(crate) fn sample_base(
+    env: &mut Env,
+    arm: usize,
+    world_from_pregrasp: &Pose,
+    world_from_grasp: &Pose,
+    ignore: Option<usize>,
+    open_bias: f64,
+    rng: &mut ChaCha8Rng,
+) -> Result<Reach, SampleFailure> {
     let scene = env.scene;
     let robot = &scene.robot;
     if arm >= robot.arms.len() {
@@ -125,6 +156,37 @@ pub fn sample_base_for(
         let poses = m.forward_kinematics(&q0, &Pose::identity());
         (poses[j.parent.0] * j.parent_from_joint).translation.vector
     };
+    let stance = |r: f64, a: f64, noise: f64| {
+        let sx = target.x + r * a.cos();
+        let sy = target.y + r * a.sin();
+        let yaw = (target.y - sy).atan2(target.x - sx) + noise;
+        let (s, c) = yaw.sin_cos();
+        let x = sx - (c * shoulder_offset.x - s * shoulder_offset.y);
+        let y = sy - (s * shoulder_offset.x + c * shoulder_offset.y);
+        (x, y, yaw)
+    };
+    // Directions around the target where the base fits at all (furniture fills the others):
+    // most draws go there, a few anywhere.
+    let open: Vec<f64> = (0..if open_bias > 0.0 { OPEN_DIRECTIONS } else { 0 })
+        .map(|k| k as f64 * std::f64::consts::TAU / OPEN_DIRECTIONS as f64)
+        .filter(|&a| {
+            let (x, y, yaw) = stance(OPEN_RADIUS, a, 0.0);
+            if !limits.contains(x, y) {
+                return false;
+            }
+            let mut q = start.clone();
+            BaseConf {
+                x,
+                y,
+                yaw,
+                torso: torso.lower,
+            }
+            .write(scene, &mut q);
+            let q = env.canonical(&q);
+            env.robot_valid(&q)
+        })
+        .collect();
+    let half_step = std::f64::consts::PI / OPEN_DIRECTIONS as f64;
     let mut tried = 0;
     for _ in 0..BASE_DRAWS {
         if tried >= REACH_ATTEMPTS {
@@ -132,15 +194,15 @@ pub fn sample_base_for(
         }
         // The annulus is around the arm's shoulder, not the base centre: the base stands back
         // and to the side so that the shoulder faces the target.
-        let r = rng.random_range(REACH_ANNULUS.0..REACH_ANNULUS.1);
-        let a = rng.random_range(0.0..std::f64::consts::TAU);
-        let sx = target.x + r * a.cos();
-        let sy = target.y + r * a.sin();
-        let yaw =
-            (target.y - sy).atan2(target.x - sx) + rng.random_range(-HEADING_NOISE..HEADING_NOISE);
-        let (s, c) = yaw.sin_cos();
-        let x = sx - (c * shoulder_offset.x - s * shoulder_offset.y);
-        let y = sy - (s * shoulder_offset.x + c * shoulder_offset.y);
+        // Uniform over the annulus' area: most free stances are near its outer edge.
+        let (r0, r1) = REACH_ANNULUS;
+        let r = (rng.random_range(0.0..1.0) * (r1 * r1 - r0 * r0) + r0 * r0).sqrt();
+        let a = if !open.is_empty() && rng.random_range(0.0..1.0) < open_bias {
+            open[rng.random_range(0..open.len())] + rng.random_range(-half_step..half_step)
+        } else {
+            rng.random_range(0.0..std::f64::consts::TAU)
+        };
+        let (x, y, yaw) = stance(r, a, rng.random_range(-HEADING_NOISE..HEADING_NOISE));
         if !limits.contains(x, y) {
             continue;
         }

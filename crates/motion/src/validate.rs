@@ -129,6 +129,7 @@ pub(crate) fn check_trajectory(
         st.held[arm] = Some(Held {
             body: o.body,
             hand_from_object: a.hand_from_object,
+            riders: riders_held(state, arm, o.body),
         });
     }
     let driven = match &t.driven {
@@ -196,6 +197,36 @@ pub(crate) fn check_trajectory(
         env.set_ignored(b, false);
     }
     result
+}
+
+/// What rides on `body` when arm `arm` holds it in `st` (nothing when it does not).
+fn riders_held(st: &WorldState, arm: usize, body: usize) -> Vec<world::Rider> {
+    st.held
+        .get(arm)
+        .and_then(|h| h.as_ref())
+        .filter(|h| h.body == body)
+        .map(|h| h.riders.clone())
+        .unwrap_or_default()
+}
+
+/// The body a held `body` would rest on or in when released at `world_from_object`: the
+/// body a placement may touch at its end (the pot's bottom under the chicken leg).
+pub fn support_at(
+    scene: &Scene,
+    st: &WorldState,
+    body: usize,
+    world_from_object: &Pose,
+) -> Option<usize> {
+    let mut rest = st.clone();
+    for h in rest.held.iter_mut() {
+        if h.as_ref().is_some_and(|h| h.body == body) {
+            *h = None;
+        }
+    }
+    if let Some(p) = rest.poses.get_mut(body) {
+        *p = *world_from_object;
+    }
+    support_of(scene, &rest, body)
 }
 
 /// The body `body` rests on or in in `st` (by world's `On` / `In` relations), if any.
@@ -337,7 +368,7 @@ pub fn test_traj_pose(env: &mut Env, seq: &Sequence, o2: &str, p2: &Pose) -> Res
     let carried = seq
         .trajectories()
         .any(|t| t.attached.iter().any(|a| a.object == o2));
-    if carried || st.held.iter().flatten().any(|h| h.body == body) {
+    if carried || scene.carried_bodies(&st).contains(&body) {
         return Ok(());
     }
     st.poses[body] = *p2;
@@ -347,8 +378,26 @@ pub fn test_traj_pose(env: &mut Env, seq: &Sequence, o2: &str, p2: &Pose) -> Res
     }
     let mut hits = 0;
     let mut cur = st.clone();
-    for s in &seq.steps {
-        let Step::Move(t) = s else { continue };
+    // The world along the sequence, for the validator's allowance: a trajectory that sets an
+    // object down on `o2` (or lifts one off it) may touch it, as the validator lets it.
+    let mut full = st.clone();
+    for (i, s) in seq.steps.iter().enumerate() {
+        let Step::Move(t) = s else {
+            let _ = match s {
+                Step::Attach(a) => {
+                    scene.attach_with(&mut full, &a.arm, &a.object, a.hand_from_object)
+                }
+                Step::Detach { arm, .. } => scene.detach(&mut full, arm),
+                Step::Move(_) => Ok(()),
+            };
+            continue;
+        };
+        let allowed = allowance(scene, seq, i, &full) == Some(body);
+        let _ = t.apply(scene, &mut full);
+        if allowed {
+            cur.robot = t.configuration_at(&cur.robot, t.waypoints.len().saturating_sub(1));
+            continue;
+        }
         for h in cur.held.iter_mut() {
             *h = None;
         }
@@ -357,6 +406,7 @@ pub fn test_traj_pose(env: &mut Env, seq: &Sequence, o2: &str, p2: &Pose) -> Res
                 cur.held[arm] = Some(Held {
                     body: obj.body,
                     hand_from_object: a.hand_from_object,
+                    riders: riders_held(&full, arm, obj.body),
                 });
             }
         }

@@ -304,10 +304,7 @@ fn a_held_shaker_is_sprinkled_over_the_pot() {
     let mut st = base.clone();
     st.robot = env.canonical(&st.robot);
     let shaker = scene.body_index("salt-shaker").expect("shaker");
-    st.held[0] = Some(world::Held {
-        body: shaker,
-        hand_from_object: g.hand_from_object,
-    });
+    st.held[0] = Some(world::Held::new(shaker, g.hand_from_object));
     env.set_state(&st);
     st.robot = env.canonical(&st.robot);
     env.set_state(&st);

@@ -639,11 +639,20 @@ impl<'a, S: Samplers> Refiner<'a, S> {
             let mut rng = entry.rng.clone();
             let attempt = entry.calls;
             self.stats.samples += 1;
+            let began = Instant::now();
             let result = {
                 let inputs = materialise(self.opt, &self.values, &key.1);
                 self.samplers
                     .sample(&name, &inputs, state, attempt, &mut rng)
             };
+            tracing::trace!(
+                stream = %name,
+                attempt,
+                ms = began.elapsed().as_secs_f64() * 1e3,
+                ok = result.is_ok(),
+                reason = result.as_ref().err().map_or("", |f| f.reason.as_str()),
+                "sample"
+            );
             let entry = self.cache.get_mut(key)?;
             entry.rng = rng;
             entry.calls += 1;

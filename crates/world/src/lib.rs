@@ -30,4 +30,4 @@ pub use geometry::{Aabb, Point, Pose, Rgba, Shape, Vec3};
 pub use model::{Joint, JointId, JointKind, Link, LinkId, LinkShape, Model};
 pub use relations::Relation;
 pub use robot::{Arm, Robot};
-pub use scene::{Held, JointSemantic, Object, Roles, Scene, WorldState};
+pub use scene::{Held, JointSemantic, Object, Rider, Roles, Scene, WorldState};

@@ -313,3 +313,24 @@ fn compiled_self_check_never_misses_an_exact_self_contact() {
         "the sample should self-collide often: {exact_hits}"
     );
 }
+
+#[test]
+fn object_held_inside_the_pot_does_not_touch_its_walls() {
+    let s = kitchen();
+    let mut st = s.state("easy-dual", None).expect("state");
+    let pot = s.body_index("pot-body").expect("pot");
+    // The chicken leg 2 cm above the pot's bottom, near its round wall (its box's corner 4 mm
+    // from the wall), as a hand lowers it in: the capsule's fitted balls must not bulge out.
+    let inside = st.poses[pot]
+        * Pose::from_parts(
+            Translation3::new(-0.015, -0.007, 0.03),
+            UnitQuaternion::from_euler_angles(0.0, 0.0, 0.7),
+        );
+    let hand_from_object = s.tool_pose(&st, 0).inverse() * inside;
+    s.attach_with(&mut st, "left", "chicken-leg", hand_from_object)
+        .expect("attach");
+    let cw = CollisionWorld::new(&s, &st).expect("compile");
+    let mut sc = cw.scratch();
+    let hits = cw.robot_collisions(&st.robot, &mut sc);
+    assert!(hits.iter().all(|h| !h.by_held_object), "{hits:?}");
+}

@@ -96,7 +96,14 @@ fn state_round_trips_through_json_and_rejects_bad_values() {
     assert_eq!(st.usable_arms, ["left"]);
     let json = serde_json::to_string(&st).expect("serialize");
     let back: world::WorldState = serde_json::from_str(&json).expect("deserialize");
-    assert_eq!(back, st);
+    // serde_json's default float parsing may be off by one unit in the last place.
+    for (a, b) in back.poses.iter().zip(&st.poses) {
+        assert!((a.translation.vector - b.translation.vector).norm() < 1e-12);
+        assert!(a.rotation.angle_to(&b.rotation) < 1e-12);
+    }
+    let mut same = back.clone();
+    same.poses.clone_from(&st.poses);
+    assert_eq!(same, st);
     s.check_state(&back).expect("a state of this scene");
     let mut short = back.clone();
     short.joints.pop();

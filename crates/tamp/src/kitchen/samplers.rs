@@ -251,9 +251,16 @@ impl Samplers for KitchenSamplers<'_> {
                 let w = self.world_pose(state, pose(i, 2)?);
                 let g = grasp(i, 3)?;
                 let body = scene.object(o).map(|x| x.body).ok();
+                // Picking, the hand closes around the object; placing, the object comes to
+                // rest on its support (the pot's bottom under the chicken leg).
+                let ignore = if scene.held_by(state, arm) == Some(o) {
+                    body.and_then(|b| motion::support_at(scene, state, b, &w))
+                } else {
+                    body
+                };
                 let (pre, at) = (g.world_from_pregrasp(&w), g.world_from_tool(&w));
                 let env = self.env(state)?;
-                let r = motion::sample_base_for(env, arm, &pre, &at, body, rng);
+                let r = motion::sample_base_for(env, arm, &pre, &at, ignore, rng);
                 r.map(|r| vec![KValue::Base(r.base)])
                     .map_err(|e| self.failure(&format!("standing to reach {o}"), &e))
             }

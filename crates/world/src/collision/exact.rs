@@ -102,7 +102,7 @@ pub fn robot_distance(scene: &Scene, st: &WorldState, q: &[f64], body: usize) ->
 /// their hand are not included (the compiled checker handles those).
 pub fn robot_collisions(scene: &Scene, st: &WorldState, q: &[f64]) -> Vec<(LinkId, usize, LinkId)> {
     let robot = robot_shapes(scene, q);
-    let held: Vec<usize> = st.held.iter().flatten().map(|h| h.body).collect();
+    let held = scene.carried_bodies(st);
     let mut out = Vec::new();
     for b in 0..scene.bodies.len() {
         if held.contains(&b) {

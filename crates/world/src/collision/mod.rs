@@ -35,6 +35,9 @@ use prims::{Obb, Sphere};
 
 /// Default fitting tolerance for balls over capsules (metres).
 pub const DEFAULT_TOLERANCE: f64 = 0.01;
+/// Fitting tolerance for held objects: they go into tight places (the chicken leg into the pot,
+/// near its round wall), where a centimetre of bulge is a false contact.
+pub const HELD_TOLERANCE: f64 = 0.002;
 const GRID_CELL: f64 = 0.1;
 const GRID_LEVELS: [f64; 2] = [0.12, 0.25];
 
@@ -342,22 +345,24 @@ impl CollisionWorld {
         self.attached_bodies.clear();
         for (arm, held) in st.held.iter().enumerate() {
             self.attached[arm] = held.as_ref().and_then(|h| {
-                self.ignored[h.body] = true;
-                self.attached_bodies.push(h.body);
-                let m = &scene.bodies[h.body].model;
-                let poses =
-                    m.forward_kinematics(scene.body_joints(st, h.body), &h.hand_from_object);
-                let shapes: Vec<(Shape, Pose)> = m
-                    .links
-                    .iter()
-                    .zip(&poses)
-                    .flat_map(|(l, p)| {
+                // The held object and what rides on it move with the hand as one part.
+                let mut shapes: Vec<(Shape, Pose)> = Vec::new();
+                for (body, hand_from_body) in h.carried() {
+                    self.ignored[body] = true;
+                    self.attached_bodies.push(body);
+                    let m = &scene.bodies[body].model;
+                    let poses = m.forward_kinematics(scene.body_joints(st, body), &hand_from_body);
+                    shapes.extend(m.links.iter().zip(&poses).flat_map(|(l, p)| {
                         l.collisions
                             .iter()
                             .map(move |s| (s.shape, p * s.link_from_shape))
-                    })
-                    .collect();
-                Part::fit(self.tool_links[arm], &shapes, self.tolerance)
+                    }));
+                }
+                Part::fit(
+                    self.tool_links[arm],
+                    &shapes,
+                    self.tolerance.min(HELD_TOLERANCE),
+                )
             });
         }
         if self

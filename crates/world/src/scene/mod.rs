@@ -12,7 +12,7 @@ use std::sync::Arc;
 use nalgebra::{Translation3, UnitQuaternion};
 use serde::{Deserialize, Serialize};
 
-pub use state::{Held, WorldState};
+pub use state::{Held, Rider, WorldState};
 
 use crate::error::{Error, Location, Result, line_of};
 use crate::geometry::{Aabb, Point, Pose, Vec3};

@@ -18,6 +18,39 @@ pub struct Held {
     pub body: usize,
     /// The object's frame in the tool frame: `world_from_object = world_from_tool * this`.
     pub hand_from_object: Pose,
+    /// Movables resting on or in the held one when it was picked up (the lid on the pot, the
+    /// chicken leg in it): they move with it until it is released.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub riders: Vec<Rider>,
+}
+
+impl Held {
+    /// Holding `body` at `hand_from_object`, nothing riding along.
+    pub fn new(body: usize, hand_from_object: Pose) -> Held {
+        Held {
+            body,
+            hand_from_object,
+            riders: Vec::new(),
+        }
+    }
+
+    /// The held body and every rider, each with its frame in the tool frame.
+    pub fn carried(&self) -> impl Iterator<Item = (usize, Pose)> + '_ {
+        std::iter::once((self.body, self.hand_from_object)).chain(
+            self.riders
+                .iter()
+                .map(|r| (r.body, self.hand_from_object * r.object_from_rider)),
+        )
+    }
+}
+
+/// A movable carried along with a held object.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Rider {
+    /// Index of the riding body in [`Scene::bodies`].
+    pub body: usize,
+    /// The rider's frame in the held object's frame.
+    pub object_from_rider: Pose,
 }
 
 /// The state of a scene at one moment.
@@ -274,16 +307,59 @@ impl Scene {
         &st.joints[b.joint_offset..b.joint_offset + b.model.dof_count()]
     }
 
-    /// World pose of a body's root (follows the hand when held).
+    /// World pose of a body's root (follows the hand when held or riding on what is held).
     pub fn body_pose(&self, st: &WorldState, body: usize) -> Pose {
         for (arm, held) in st.held.iter().enumerate() {
             if let Some(h) = held
-                && h.body == body
+                && let Some((_, hand_from_body)) = h.carried().find(|(b, _)| *b == body)
             {
-                return self.tool_pose(st, arm) * h.hand_from_object;
+                return self.tool_pose(st, arm) * hand_from_body;
             }
         }
         st.poses[body]
+    }
+
+    /// Bodies a hand carries: held ones and what rides on them.
+    pub fn carried_bodies(&self, st: &WorldState) -> Vec<usize> {
+        st.held
+            .iter()
+            .flatten()
+            .flat_map(|h| h.carried().map(|(b, _)| b))
+            .collect()
+    }
+
+    /// The movables resting on or in `body` (and on or in those, and so on), with their frames
+    /// in `body`'s frame: what rides along when `body` is picked up.
+    pub fn riders_of(&self, st: &WorldState, body: usize) -> Vec<Rider> {
+        let carried = self.carried_bodies(st);
+        let mut on: Vec<usize> = vec![body];
+        let mut changed = true;
+        while changed {
+            changed = false;
+            for m in self.objects.iter().filter(|o| o.roles.movable) {
+                if on.contains(&m.body) || carried.contains(&m.body) {
+                    continue;
+                }
+                let rests = self.objects.iter().any(|t| {
+                    on.contains(&t.body)
+                        && t.body != m.body
+                        && (crate::relations::is_on(self, st, m, t)
+                            || crate::relations::is_in(self, st, m, t))
+                });
+                if rests {
+                    on.push(m.body);
+                    changed = true;
+                }
+            }
+        }
+        let body_from_world = self.body_pose(st, body).inverse();
+        on.into_iter()
+            .skip(1)
+            .map(|b| Rider {
+                body: b,
+                object_from_rider: body_from_world * self.body_pose(st, b),
+            })
+            .collect()
     }
 
     /// World pose of every link of a body.
@@ -391,7 +467,7 @@ impl Scene {
         if !o.roles.movable {
             return Err(Error::State(format!("`{name}` is not movable")));
         }
-        if st.held.iter().flatten().any(|h| h.body == o.body) {
+        if self.carried_bodies(st).contains(&o.body) {
             return Err(Error::State(format!(
                 "`{name}` is held: release it before moving it"
             )));
@@ -421,10 +497,17 @@ impl Scene {
         if st.held.iter().flatten().any(|h| h.body == o.body) {
             return Err(Error::State(format!("`{name}` is already held")));
         }
+        if self.carried_bodies(st).contains(&o.body) {
+            return Err(Error::State(format!(
+                "`{name}` rides on what the other hand holds"
+            )));
+        }
+        let riders = self.riders_of(st, o.body);
         let hand_from_object = self.tool_pose(st, a).inverse() * st.poses[o.body];
         st.held[a] = Some(Held {
             body: o.body,
             hand_from_object,
+            riders,
         });
         Ok(())
     }
@@ -451,7 +534,10 @@ impl Scene {
         let held = st.held[a]
             .take()
             .ok_or_else(|| Error::State(format!("the {arm} hand holds nothing")))?;
-        st.poses[held.body] = self.tool_pose(st, a) * held.hand_from_object;
+        let world_from_tool = self.tool_pose(st, a);
+        for (b, hand_from_body) in held.carried() {
+            st.poses[b] = world_from_tool * hand_from_body;
+        }
         Ok(())
     }
 
