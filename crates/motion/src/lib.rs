@@ -80,5 +80,5 @@ pub use space::JointSpace;
 pub use trajectory::{Attachment, DrivenJoint, Sequence, Step, Trajectory, TrajectoryKind};
 pub use validate::{
     Violation, apply, support_at, test_pose_pose, test_traj_pose, validate, validate_in,
-    validate_trajectory,
+    validate_trajectory, validate_trajectory_in,
 };

@@ -275,6 +275,26 @@ impl Run {
         env.set_state(&self.st);
         let t = plan_arm(env, self.arm, goal, opts, rng)?;
         let t = with_gripper(env, t, self.arm, &self.st.robot);
+        // The planner checks edges at its own resolution; what it returns must also pass the
+        // executor's dense check, or another sample is wanted.
+        if let Err(v) = crate::validate::check_trajectory(env, &self.st, &t, 0, None) {
+            env.set_state(&self.st);
+            let mut collided = Collided::new();
+            if let crate::validate::Violation::Collision { names, .. } = &v {
+                for n in names {
+                    if env.scene.object(n).is_ok() {
+                        collided.add(n);
+                    }
+                }
+            }
+            return Err(PlanFailure::NoPath {
+                iterations: 0,
+                restarts: 0,
+                collided,
+            }
+            .into());
+        }
+        env.set_state(&self.st);
         set_arm(env, &mut self.st.robot, self.arm, goal);
         self.steps.push(Step::Move(t));
         Ok(())

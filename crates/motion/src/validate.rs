@@ -314,6 +314,14 @@ pub fn validate_in(env: &mut Env, seq: &Sequence) -> Result<WorldState, Violatio
     Ok(st)
 }
 
+/// [`validate_trajectory`] in an env already compiled for its start state.
+pub fn validate_trajectory_in(env: &mut Env, t: &Trajectory) -> Result<(), Violation> {
+    let state = env.state().clone();
+    let r = check_trajectory(env, &state, t, 0, None);
+    env.set_state(&state);
+    r
+}
+
 /// Checks one trajectory densely from `state` (holding what its attachments say).
 pub fn validate_trajectory(
     scene: &Scene,

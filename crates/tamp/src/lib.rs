@@ -64,6 +64,10 @@ pub struct Settings {
     pub cancel: Option<Arc<AtomicBool>>,
     /// Seed of every sampler call.
     pub seed: u64,
+    /// Give up when this many skeletons fail at the same discrete action (0: never):
+    /// a subgoal whose last step cannot be refined, whatever is moved out of its way first,
+    /// fails in a few skeletons instead of its whole time budget.
+    pub max_stuck: usize,
 }
 
 impl Default for Settings {
@@ -82,6 +86,7 @@ impl Default for Settings {
             time_limit: Some(Duration::from_secs(30)),
             cancel: None,
             seed: 0,
+            max_stuck: 4,
         }
     }
 }

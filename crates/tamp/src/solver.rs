@@ -124,6 +124,10 @@ impl Solver {
         let mut tried: HashSet<Vec<String>> = HashSet::new();
         let mut best: Option<SkeletonFailure> = None;
         let mut no_skeleton_reason = String::new();
+        // How many skeletons failed at each discrete action: when clearing other things out
+        // of its way (what the failures taught) does not help it, more skeletons will not.
+        let mut stuck: BTreeMap<String, usize> = BTreeMap::new();
+        let mut hopeless: Option<String> = None;
         'rounds: while stats.skeletons < self.settings.max_skeletons {
             let remaining = deadline.map(|d| d.saturating_duration_since(Instant::now()));
             if remaining.is_some_and(|r| r.is_zero()) {
@@ -202,6 +206,20 @@ impl Solver {
                         }
                         let deeper = best.as_ref().is_none_or(|b| f.step >= b.step);
                         let skeleton = plan.steps(&ground);
+                        let at = skeleton
+                            .get(f.step)
+                            .map(|s| discrete(s))
+                            .unwrap_or_default();
+                        let n = stuck.entry(at.clone()).or_insert(0);
+                        if !aborted && !at.is_empty() {
+                            *n += 1;
+                        }
+                        if self.settings.max_stuck > 0 && *n >= self.settings.max_stuck {
+                            hopeless = Some(format!(
+                                "{at} failed in {n} skeletons, whatever came before it: {}",
+                                f.reason
+                            ));
+                        }
                         if deeper {
                             let mut f = f;
                             if let Some(step) = skeleton.get(f.step) {
@@ -209,7 +227,7 @@ impl Solver {
                             }
                             best = Some(f);
                         }
-                        if aborted {
+                        if aborted || hopeless.is_some() {
                             break 'rounds;
                         }
                     }
@@ -227,6 +245,11 @@ impl Solver {
                 .as_ref()
                 .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed));
         let reason = match best {
+            _ if hopeless.is_some() => format!(
+                "gave up after {} skeletons: {}",
+                stats.skeletons,
+                hopeless.unwrap_or_default()
+            ),
             Some(b) => format!(
                 "no skeleton of {} could be refined; deepest failure at step {}: {}",
                 stats.skeletons,
@@ -241,6 +264,17 @@ impl Solver {
         };
         fail(reason, stats, collided, aborted)
     }
+}
+
+/// `(pull right faucet-handle x-faucet-handle #x3 #g1 ...)` without its sampled values:
+/// `(pull right faucet-handle x-faucet-handle)`.
+fn discrete(step: &str) -> String {
+    let inner = step.trim_start_matches('(').trim_end_matches(')');
+    let kept: Vec<&str> = inner
+        .split_whitespace()
+        .filter(|w| !w.starts_with('#'))
+        .collect();
+    format!("({})", kept.join(" "))
 }
 
 /// Action-refinement mode: only motion actions and operators matching a pattern remain.

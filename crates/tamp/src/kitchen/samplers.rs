@@ -302,8 +302,26 @@ impl Samplers for KitchenSamplers<'_> {
                 let rrt = self.opts.rrt.clone();
                 let env = self.env(state)?;
                 motion::plan_base(env, &to, &rrt, rng)
+                    .map_err(motion::SampleFailure::from)
+                    .and_then(|t| {
+                        // What the executor will check, densely, from this state.
+                        motion::validate_trajectory_in(env, &t).map_err(|v| {
+                            let mut collided = motion::Collided::new();
+                            if let motion::Violation::Collision { names, .. } = &v {
+                                for n in names {
+                                    collided.add(n);
+                                }
+                            }
+                            motion::SampleFailure::Plan(motion::PlanFailure::NoPath {
+                                iterations: 0,
+                                restarts: 0,
+                                collided,
+                            })
+                        })?;
+                        Ok(t)
+                    })
                     .map(|t| vec![KValue::BaseMotion(Box::new(t))])
-                    .map_err(|e| self.failure("moving the base", &SampleFailure::Plan(e)))
+                    .map_err(|e| self.failure("moving the base", &e))
             }
             "sample-joint-open" => {
                 let j = obj(i, 0)?;
