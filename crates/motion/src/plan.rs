@@ -91,12 +91,28 @@ pub fn plan_dofs(
                     });
                     (!ok).then(|| buf.clone())
                 });
-                match bad {
+                // And what the executor checks (its own interpolation of the timed path).
+                let dense = match bad {
+                    Some(x) => Err(x),
                     None => {
+                        let t =
+                            Trajectory::new(env.scene, kind, dofs, path.clone(), attachments(env));
+                        let state = env.state().clone();
+                        let r = crate::validate::check_trajectory(env, &state, &t, 0, None);
+                        env.set_state(&state);
+                        env.set_buffer(&full);
+                        r.map_err(|_| path.last().cloned().unwrap_or_default())
+                    }
+                };
+                match dense {
+                    Ok(()) => {
                         result = Some(Ok((path, stats)));
                         break;
                     }
-                    Some(x) => blocked.merge(&env.collided(&with(&full, dofs, &x))),
+                    Err(x) if x.len() == dofs.len() => {
+                        blocked.merge(&env.collided(&with(&full, dofs, &x)))
+                    }
+                    Err(_) => {}
                 }
             }
             Err(f) => {

@@ -63,7 +63,9 @@ pub fn joint_open_target(
 ) -> Result<f64, SampleFailure> {
     let (closed, open, kind) = joint_range(scene, joint)?;
     let (lo, hi): (f64, f64) = match kind {
-        JointSemantic::Door => (0.7, 1.0),
+        // Half open and more: enough to reach in, and the shorter arc keeps the base and the
+        // arm out of the door's way far more often than a full swing does.
+        JointSemantic::Door => (0.5, 0.85),
         JointSemantic::Knob | JointSemantic::Faucet => (0.26, 0.3),
     };
     let f0 = (from - closed) / (open - closed);
@@ -242,7 +244,12 @@ fn pull_from(
     let limits = *env.base_limits();
     let arc_start = st.clone();
     for k in 1..=n {
-        let v = from + (to - from) * k as f64 / n as f64;
+        // Exactly `to` at the end (the interpolation may miss it by a rounding step).
+        let v = if k == n {
+            to
+        } else {
+            from + (to - from) * k as f64 / n as f64
+        };
         st.joints[joint_dof] = v;
         env.set_state(&st);
         let target = tool_at(&st, v)?;
@@ -361,7 +368,10 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(1);
         for _ in 0..20 {
             let door = joint_open_target(&scene, "fridge-door", 0.0, &mut rng).expect("door");
-            assert!((0.7 * 1.75 - 1e-9..=1.75 + 1e-9).contains(&door), "{door}");
+            assert!(
+                (0.5 * 1.75 - 1e-9..=0.85 * 1.75 + 1e-9).contains(&door),
+                "{door}"
+            );
             assert!(is_open(&scene, "fridge-door", door).expect("open"));
             let faucet = joint_open_target(&scene, "faucet-handle", 0.0, &mut rng).expect("f");
             assert!(

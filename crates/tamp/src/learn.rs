@@ -27,14 +27,16 @@ fn optimistic(name: &str) -> bool {
 /// When the samplers at the failing step collided with objects that are in the task, the
 /// failing operator and its siblings (same schema, same non-placeholder arguments) get a
 /// precondition that those objects are no longer where they are now (`not (AtPose o p)`, `not
-/// (AtPosition j x)`). Objects the operator itself acts on are not blockers of it. Otherwise the
-/// failing operator is disabled.
+/// (AtPosition j x)`). Objects the operator itself acts on are not blockers of it. Otherwise,
+/// when a hand held something (`hand_preds` atoms true in that state), the failing operator
+/// requires it released first; else it is disabled.
 pub(crate) fn learn(
     ground: &mut GroundTask,
     plan: &[u32],
     states: &[Vec<u64>],
     failure: &SkeletonFailure,
     blocker_preds: &[String],
+    hand_preds: &[String],
     motion_actions: &[String],
 ) -> Learned {
     let (Some(&op), Some(state)) = (plan.get(failure.step), states.get(failure.step)) else {
@@ -95,6 +97,23 @@ pub(crate) fn learn(
         if added > 0 {
             return Learned::Blockers(added);
         }
+    }
+    // Nothing named in the way, but a hand was full: the held object (at its carry pose) may
+    // be what failed the step, so the operator waits for the hands to be free first rather
+    // than being lost for every state.
+    let holding: Vec<u32> = (0..ground.num_fluents as u32)
+        .filter(|&a| pddl::state::test(state, a))
+        .filter(|&a| {
+            hand_preds
+                .iter()
+                .any(|p| p.eq_ignore_ascii_case(&ground.atoms[a as usize].pred))
+        })
+        .filter(|a| !target.pre_pos.contains(a) && !target.pre_neg.contains(a))
+        .collect();
+    if !holding.is_empty() {
+        let o = &mut ground.ops[op as usize];
+        o.pre_neg.extend(&holding);
+        return Learned::Blockers(holding.len());
     }
     if disable(&mut ground.ops[op as usize]) {
         Learned::Disabled

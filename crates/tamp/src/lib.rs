@@ -56,6 +56,9 @@ pub struct Settings {
     pub motion_actions: Vec<String>,
     /// Fluent predicates whose atoms may be learned as blockers, `(pred object ...)`.
     pub blocker_fluents: Vec<String>,
+    /// Fluent predicates saying a hand holds something: when a step fails with nothing named
+    /// in the way while one holds, the step is made to wait for the release (not disabled).
+    pub hand_fluents: Vec<String>,
     /// Optimistic stream instances at most.
     pub max_instances: usize,
     /// Wall-clock budget of the whole solve.
@@ -82,6 +85,7 @@ impl Default for Settings {
             max_samples_per_skeleton: 400,
             motion_actions: vec!["move_base".into()],
             blocker_fluents: vec!["atpose".into(), "atposition".into()],
+            hand_fluents: vec!["atgrasp".into()],
             max_instances: 50_000,
             time_limit: Some(Duration::from_secs(30)),
             cancel: None,

@@ -197,6 +197,7 @@ impl Solver {
                                 &states,
                                 &f,
                                 &self.settings.blocker_fluents,
+                                &self.settings.hand_fluents,
                                 &self.settings.motion_actions,
                             ) {
                                 Learned::Blockers(n) => stats.learned += n,

@@ -334,3 +334,54 @@ fn object_held_inside_the_pot_does_not_touch_its_walls() {
     let hits = cw.robot_collisions(&st.robot, &mut sc);
     assert!(hits.iter().all(|h| !h.by_held_object), "{hits:?}");
 }
+
+#[test]
+fn what_rests_in_a_carried_pot_rides_along_and_is_set_down_with_it() {
+    let s = kitchen();
+    let mut st = s.state("obstacles-dual", None).expect("state");
+    let pot = s.body_index("pot-body").expect("pot");
+    let lid = s.body_index("pot-lid").expect("lid");
+    let chicken = s.body_index("chicken-leg").expect("chicken");
+    // The chicken leg into the pot (the lid is on it in this variant).
+    st.poses[chicken] = st.poses[pot]
+        * Pose::from_parts(
+            Translation3::new(0.0, 0.0, 0.0101),
+            UnitQuaternion::identity(),
+        );
+    let rel = |st: &WorldState, b: usize| s.body_pose(st, pot).inverse() * s.body_pose(st, b);
+    let (lid_rel, chicken_rel) = (rel(&st, lid), rel(&st, chicken));
+    let hand_from_pot = s.tool_pose(&st, 0).inverse() * st.poses[pot];
+    s.attach_with(&mut st, "left", "pot-body", hand_from_pot)
+        .expect("attach");
+    let riders: Vec<usize> = st.held[0]
+        .as_ref()
+        .map(|h| h.riders.iter().map(|r| r.body).collect())
+        .unwrap_or_default();
+    assert!(
+        riders.contains(&lid) && riders.contains(&chicken),
+        "{riders:?}"
+    );
+    // The robot drives 1.5 m along the wall: pot, lid and chicken go with the hand.
+    let b = s.robot.base_dofs;
+    st.robot[b[1]] += 1.5;
+    let moved = s.body_pose(&st, chicken).translation.vector;
+    assert!((moved - st.poses[chicken].translation.vector).norm() > 1.4);
+    let cw = CollisionWorld::new(&s, &st).expect("compile");
+    let mut sc = cw.scratch();
+    // Carried, the riders are part of the hand's load, never obstacles of their own.
+    assert!(
+        cw.robot_collisions(&st.robot, &mut sc)
+            .iter()
+            .all(|h| h.body != lid && h.body != chicken)
+    );
+    s.detach(&mut st, "left").expect("detach");
+    for (b, before) in [(lid, lid_rel), (chicken, chicken_rel)] {
+        let after = rel(&st, b);
+        assert!((after.translation.vector - before.translation.vector).norm() < 1e-9);
+    }
+    assert!(
+        (st.poses[pot].translation.y - 7.1).abs() < 0.2,
+        "{:?}",
+        st.poses[pot]
+    );
+}

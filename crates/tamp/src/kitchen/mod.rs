@@ -151,7 +151,7 @@ pub fn default_settings() -> Settings {
     samples.insert("plan-base-motion".to_string(), 2);
     samples.insert("sample-joint-open".to_string(), 3);
     samples.insert("sample-joint-closed".to_string(), 1);
-    samples.insert("inverse-kinematics-pull".to_string(), 3);
+    samples.insert("inverse-kinematics-pull".to_string(), 6);
     Settings {
         level_free: [
             "inverse-kinematics",
