@@ -275,6 +275,26 @@ impl Run {
         env.set_state(&self.st);
         let t = plan_arm(env, self.arm, goal, opts, rng)?;
         let t = with_gripper(env, t, self.arm, &self.st.robot);
+        // The planner checks edges at its own resolution; what it returns must also pass the
+        // executor's dense check, or another sample is wanted.
+        if let Err(v) = crate::validate::check_trajectory(env, &self.st, &t, 0, None) {
+            env.set_state(&self.st);
+            let mut collided = Collided::new();
+            if let crate::validate::Violation::Collision { names, .. } = &v {
+                for n in names {
+                    if env.scene.object(n).is_ok() {
+                        collided.add(n);
+                    }
+                }
+            }
+            return Err(PlanFailure::NoPath {
+                iterations: 0,
+                restarts: 0,
+                collided,
+            }
+            .into());
+        }
+        env.set_state(&self.st);
         set_arm(env, &mut self.st.robot, self.arm, goal);
         self.steps.push(Step::Move(t));
         Ok(())
@@ -295,16 +315,17 @@ impl Run {
             env.set_ignored(b, true);
         }
         let mut q = self.st.robot.clone();
-        // The line's first configuration is checked too: the gripper may have just opened
-        // (fingers spreading into the support), which no earlier check saw.
+        // The line starts where the last motion ended, but a gripper that opened or closed in
+        // between (no motion of its own) may now touch something: the executor checks it.
         let r = if env.robot_valid(&q) {
             cartesian(env, solver, self.arm, &mut q, to, opts.cartesian_step, rng)
         } else {
-            Err(SampleFailure::Exhausted {
-                what: "starting a straight tool line".into(),
-                attempts: 1,
+            Err(PlanFailure::NoPath {
+                iterations: 0,
+                restarts: 0,
                 collided: env.collided(&q),
-            })
+            }
+            .into())
         };
         if let Some(b) = ignore {
             env.set_ignored(b, false);

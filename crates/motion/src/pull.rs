@@ -17,7 +17,7 @@ use crate::grasp::{Grasp, world_from_handle};
 use crate::ik::{IkOptions, IkSolver};
 use crate::manip::{arm_of, set_arm, set_gripper, with_gripper};
 use crate::plan::{attachments, plan_arm};
-use crate::reach::{ik_from, sample_base_for};
+use crate::reach::{ik_from, sample_base};
 use crate::trajectory::{DrivenJoint, Sequence, Step, Trajectory, TrajectoryKind};
 
 /// Fraction of a joint's range from closed from which it counts as open (turned on): world's
@@ -63,7 +63,9 @@ pub fn joint_open_target(
 ) -> Result<f64, SampleFailure> {
     let (closed, open, kind) = joint_range(scene, joint)?;
     let (lo, hi): (f64, f64) = match kind {
-        JointSemantic::Door => (0.7, 1.0),
+        // Half open and more: enough to reach in, and the shorter arc keeps the base and the
+        // arm out of the door's way far more often than a full swing does.
+        JointSemantic::Door => (0.5, 0.85),
         JointSemantic::Knob | JointSemantic::Faucet => (0.26, 0.3),
     };
     let f0 = (from - closed) / (open - closed);
@@ -141,9 +143,16 @@ pub fn plan_pull(
     // a few stances are tried.
     let mut result = Err(SampleFailure::NotApplicable("no stance tried".into()));
     let mut collided = Collided::new();
+    // A door sweeps through the room that is open in front of it while closed: its stances
+    // are drawn all around; knobs and the faucet stay put, so the open directions help.
+    let bias = if role.kind == JointSemantic::Door {
+        0.0
+    } else {
+        crate::reach::OPEN_BIAS
+    };
     for _ in 0..PULL_STANCES {
         env.set_state(&st);
-        result = sample_base_for(env, arm, &pre_pose, &grasp_pose, None, rng).and_then(|reach| {
+        result = sample_base(env, arm, &pre_pose, &grasp_pose, None, bias, rng).and_then(|reach| {
             pull_from(env, arm, joint, role.dof, from, to, grasp, &reach.base, rng)
         });
         match &result {
@@ -235,7 +244,12 @@ fn pull_from(
     let limits = *env.base_limits();
     let arc_start = st.clone();
     for k in 1..=n {
-        let v = from + (to - from) * k as f64 / n as f64;
+        // Exactly `to` at the end (the interpolation may miss it by a rounding step).
+        let v = if k == n {
+            to
+        } else {
+            from + (to - from) * k as f64 / n as f64
+        };
         st.joints[joint_dof] = v;
         env.set_state(&st);
         let target = tool_at(&st, v)?;
@@ -354,7 +368,10 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(1);
         for _ in 0..20 {
             let door = joint_open_target(&scene, "fridge-door", 0.0, &mut rng).expect("door");
-            assert!((0.7 * 1.75 - 1e-9..=1.75 + 1e-9).contains(&door), "{door}");
+            assert!(
+                (0.5 * 1.75 - 1e-9..=0.85 * 1.75 + 1e-9).contains(&door),
+                "{door}"
+            );
             assert!(is_open(&scene, "fridge-door", door).expect("open"));
             let faucet = joint_open_target(&scene, "faucet-handle", 0.0, &mut rng).expect("f");
             assert!(

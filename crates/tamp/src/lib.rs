@@ -58,6 +58,9 @@ pub struct Settings {
     pub motion_actions: Vec<String>,
     /// Fluent predicates whose atoms may be learned as blockers, `(pred object ...)`.
     pub blocker_fluents: Vec<String>,
+    /// Fluent predicates saying a hand holds something: when a step fails with nothing named
+    /// in the way while one holds, the step is made to wait for the release (not disabled).
+    pub hand_fluents: Vec<String>,
     /// Optimistic stream instances at most.
     pub max_instances: usize,
     /// Wall-clock budget of the whole solve.
@@ -68,6 +71,10 @@ pub struct Settings {
     pub seed: u64,
     /// Time optimal top-k gets per round before a greedy search supplies the skeleton instead.
     pub optimal_skeleton_time: Duration,
+    /// Give up when this many skeletons fail at the same discrete action (0: never):
+    /// a subgoal whose last step cannot be refined, whatever is moved out of its way first,
+    /// fails in a few skeletons instead of its whole time budget.
+    pub max_stuck: usize,
 }
 
 impl Default for Settings {
@@ -82,11 +89,13 @@ impl Default for Settings {
             max_samples_per_skeleton: 400,
             motion_actions: vec!["move_base".into()],
             blocker_fluents: vec!["atpose".into(), "atposition".into()],
+            hand_fluents: vec!["atgrasp".into()],
             max_instances: 50_000,
             time_limit: Some(Duration::from_secs(30)),
             cancel: None,
             seed: 0,
             optimal_skeleton_time: Duration::from_secs(2),
+            max_stuck: 4,
         }
     }
 }
