@@ -3,6 +3,8 @@
 
 use std::collections::{BTreeMap, hash_map::DefaultHasher};
 use std::hash::{Hash, Hasher};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
@@ -28,6 +30,8 @@ struct Line {
     /// samples are uniform and the collision test rejects them.
     state_aware: bool,
     calls: usize,
+    /// Raise this flag at this many sampler calls (a worker told to stop from outside).
+    cancel_at: Option<(usize, Arc<AtomicBool>)>,
 }
 
 fn x(i: &Input<'_, V>) -> f64 {
@@ -60,6 +64,11 @@ impl Samplers for Line {
         rng: &mut ChaCha8Rng,
     ) -> Result<Vec<V>, StreamFailure> {
         self.calls += 1;
+        if let Some((n, flag)) = &self.cancel_at
+            && self.calls >= *n
+        {
+            flag.store(true, Ordering::Relaxed);
+        }
         match stream {
             "sample-pose" => {
                 let b = inputs[0].object().unwrap_or_default();
@@ -191,6 +200,7 @@ fn problem(goal_region: (f64, f64)) -> (Problem<V>, World, Line) {
         .collect(),
         state_aware: false,
         calls: 0,
+        cancel_at: None,
     };
     (problem, world, line)
 }
@@ -285,6 +295,37 @@ fn an_impossible_goal_fails_within_budget_with_a_reason() {
     );
     assert!(f.stats.skeletons <= 12);
     assert!(!f.aborted);
+}
+
+#[test]
+fn a_cancelled_solve_stops_and_says_so() {
+    let (p, w, mut line) = problem((8.0, 8.5));
+    let full = solver(Settings::default())
+        .solve(&p, &mut line, w.clone())
+        .expect("valid input")
+        .expect_err("a does not fit");
+    let full_calls = line.calls;
+    let flag = Arc::new(AtomicBool::new(false));
+    let (p, w, mut line) = problem((8.0, 8.5));
+    line.cancel_at = Some((2, flag.clone()));
+    let f = solver(Settings {
+        cancel: Some(flag),
+        ..Settings::default()
+    })
+    .solve(&p, &mut line, w)
+    .expect("valid input")
+    .expect_err("cancelled");
+    assert!(
+        f.aborted,
+        "a cancelled solve is marked aborted: {}",
+        f.reason
+    );
+    assert!(!full.aborted);
+    assert!(
+        line.calls < full_calls,
+        "cancelled after {} sampler calls, the full run made {full_calls}",
+        line.calls
+    );
 }
 
 #[test]
