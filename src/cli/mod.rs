@@ -25,6 +25,17 @@ pub struct Cli {
     command: Command,
 }
 
+impl Cli {
+    /// Log filter unless `VLM_TAMP_LOG` says otherwise: warnings, plus the progress of long
+    /// TAMP calls for `solve` (episodes and benches print their own progress).
+    pub fn default_log_filter(&self) -> &'static str {
+        match self.command {
+            Command::Solve(_) => "warn,progress=info",
+            _ => "warn",
+        }
+    }
+}
+
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Kitchen scenes: list them, show one's relations and labelled image.
