@@ -37,12 +37,13 @@ pub mod fb;
 
 pub use fb::vlm_tamp::Mode;
 pub use messages::{
-    Budget, Cancel, CollisionCount, EpisodeReport, Execute, Executed, Failure, Goal, Heartbeat,
-    ImageRef, Plan, PlanItem, SceneImage, StateRequest, StepCheck, Subproblem, Turn, VlmQuery,
+    ActionPattern, Budget, Cancel, EpisodeReport, Execute, Executed, Failure, Goal, Heartbeat,
+    ImageRef, Plan, PlanItem, SceneImage, StateRequest, StepCheck, Subproblem, Turn, VlmExchange,
+    VlmQuery,
 };
 pub use types::{
-    Base2, GroundedAction, Held, NamedPose, NamedValue, Pose, RobotState, Solution, Timings,
-    Trajectory, WorldState,
+    Base2, CollisionCount, GroundedAction, Held, MotionEvent, MotionEventKind, NamedPose,
+    NamedValue, Pose, RobotState, Solution, Sprinkled, Timings, Trajectory, WorldState,
 };
 
 use flatbuffers::{Allocator, FlatBufferBuilder, Follow, Verifiable, WIPOffset};
@@ -50,7 +51,7 @@ use flatbuffers::{Allocator, FlatBufferBuilder, Follow, Verifiable, WIPOffset};
 /// The schema version every message written by this build carries in its `version` field.
 ///
 /// Bump it with every change to a `.fbs` file (see README: fields are only ever appended).
-pub const SCHEMA_VERSION: u32 = 1;
+pub const SCHEMA_VERSION: u32 = 2;
 
 /// The oldest schema version this build can still read; raise it only on a deliberate break.
 pub const MIN_READABLE_VERSION: u32 = 1;

@@ -117,6 +117,131 @@ pub struct WorldState {
     pub holding: Vec<Held>,
     /// Relations that hold, one English line each.
     pub relations: Vec<String>,
+    /// Scene name (checked by receivers against the scene they loaded).
+    pub scene: String,
+    /// Scene variant.
+    pub variant: String,
+    /// Arms the planner may use.
+    pub usable_arms: Vec<String>,
+    /// The relations as formal literals (`On(chicken-leg, fridge-shelf)`).
+    pub facts: Vec<String>,
+}
+
+/// `SprinkledTo(shaker, region)`, achieved earlier in the episode.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Default)]
+pub struct Sprinkled {
+    /// The shaker.
+    pub shaker: String,
+    /// The region sprinkled.
+    pub region: String,
+}
+
+/// Writes a vector of Sprinkled tables.
+pub(crate) fn write_sprinkled<'b, A: Allocator + 'b>(
+    fbb: &mut FlatBufferBuilder<'b, A>,
+    items: &[Sprinkled],
+) -> WIPOffset<flatbuffers::Vector<'b, flatbuffers::ForwardsUOffset<fb::Sprinkled<'b>>>> {
+    tables(fbb, items, |x, fbb| {
+        let shaker = fbb.create_string(&x.shaker);
+        let region = fbb.create_string(&x.region);
+        fb::Sprinkled::create(
+            fbb,
+            &fb::SprinkledArgs {
+                shaker: Some(shaker),
+                region: Some(region),
+            },
+        )
+    })
+}
+
+/// Reads a vector of Sprinkled tables (absent reads as empty).
+pub(crate) fn read_sprinkled(
+    v: Option<flatbuffers::Vector<'_, flatbuffers::ForwardsUOffset<fb::Sprinkled<'_>>>>,
+) -> Vec<Sprinkled> {
+    v.map(|v| {
+        v.iter()
+            .map(|x| Sprinkled {
+                shaker: read_str(x.shaker()),
+                region: read_str(x.region()),
+            })
+            .collect()
+    })
+    .unwrap_or_default()
+}
+
+/// How often an object got in the way.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct CollisionCount {
+    /// Object name.
+    pub object: String,
+    /// Collisions counted while sampling, IK and motion planning.
+    pub count: u32,
+}
+
+/// Writes a vector of CollisionCount tables.
+pub(crate) fn write_collided<'b, A: Allocator + 'b>(
+    fbb: &mut FlatBufferBuilder<'b, A>,
+    items: &[CollisionCount],
+) -> WIPOffset<flatbuffers::Vector<'b, flatbuffers::ForwardsUOffset<fb::CollisionCount<'b>>>> {
+    tables(fbb, items, |c, fbb| {
+        let object = fbb.create_string(&c.object);
+        fb::CollisionCount::create(
+            fbb,
+            &fb::CollisionCountArgs {
+                object: Some(object),
+                count: c.count,
+            },
+        )
+    })
+}
+
+/// Reads a vector of CollisionCount tables (absent reads as empty).
+pub(crate) fn read_collided(
+    v: Option<flatbuffers::Vector<'_, flatbuffers::ForwardsUOffset<fb::CollisionCount<'_>>>>,
+) -> Vec<CollisionCount> {
+    v.map(|v| {
+        v.iter()
+            .map(|c| CollisionCount {
+                object: read_str(c.object()),
+                count: c.count(),
+            })
+            .collect()
+    })
+    .unwrap_or_default()
+}
+
+fn write_held<'b, A: Allocator + 'b>(
+    fbb: &mut FlatBufferBuilder<'b, A>,
+    items: &[Held],
+) -> WIPOffset<flatbuffers::Vector<'b, flatbuffers::ForwardsUOffset<fb::Held<'b>>>> {
+    tables(fbb, items, |h, fbb| {
+        let arm = fbb.create_string(&h.arm);
+        let object = fbb.create_string(&h.object);
+        fb::Held::create(
+            fbb,
+            &fb::HeldArgs {
+                arm: Some(arm),
+                object: Some(object),
+                hand_from_object: Some(&h.hand_from_object.to_fb()),
+            },
+        )
+    })
+}
+
+fn read_held(
+    v: Option<flatbuffers::Vector<'_, flatbuffers::ForwardsUOffset<fb::Held<'_>>>>,
+) -> Result<Vec<Held>, DecodeError> {
+    read_tables(v, |h| {
+        Ok(Held {
+            arm: read_str(h.arm()),
+            object: read_str(h.object()),
+            hand_from_object: Pose::required(
+                h.hand_from_object(),
+                "vlm_tamp.Held",
+                "hand_from_object",
+            )?,
+        })
+    })
 }
 
 fn named_values<'b, A: Allocator + 'b>(
@@ -176,19 +301,12 @@ impl Message for WorldState {
                 joints: Some(robot_joints),
             },
         );
-        let holding = tables(fbb, &self.holding, |h, fbb| {
-            let arm = fbb.create_string(&h.arm);
-            let object = fbb.create_string(&h.object);
-            fb::Held::create(
-                fbb,
-                &fb::HeldArgs {
-                    arm: Some(arm),
-                    object: Some(object),
-                    hand_from_object: Some(&h.hand_from_object.to_fb()),
-                },
-            )
-        });
+        let holding = write_held(fbb, &self.holding);
         let relations = strings(fbb, &self.relations);
+        let scene = fbb.create_string(&self.scene);
+        let variant = fbb.create_string(&self.variant);
+        let usable_arms = strings(fbb, &self.usable_arms);
+        let facts = strings(fbb, &self.facts);
         fb::WorldState::create(
             fbb,
             &fb::WorldStateArgs {
@@ -199,6 +317,10 @@ impl Message for WorldState {
                 robot: Some(robot),
                 holding: Some(holding),
                 relations: Some(relations),
+                scene: Some(scene),
+                variant: Some(variant),
+                usable_arms: Some(usable_arms),
+                facts: Some(facts),
             },
         )
     }
@@ -237,17 +359,7 @@ impl Message for WorldState {
                 });
             }
         };
-        let holding = read_tables(root.holding(), |h| {
-            Ok(Held {
-                arm: read_str(h.arm()),
-                object: read_str(h.object()),
-                hand_from_object: Pose::required(
-                    h.hand_from_object(),
-                    "vlm_tamp.Held",
-                    "hand_from_object",
-                )?,
-            })
-        })?;
+        let holding = read_held(root.holding())?;
         Ok(WorldState {
             request_id: root.request_id(),
             objects,
@@ -255,6 +367,10 @@ impl Message for WorldState {
             robot,
             holding,
             relations: read_strings(root.relations()),
+            scene: read_str(root.scene()),
+            variant: read_str(root.variant()),
+            usable_arms: read_strings(root.usable_arms()),
+            facts: read_strings(root.facts()),
         })
     }
 }
@@ -281,6 +397,45 @@ pub struct Trajectory {
     pub waypoints: Vec<f64>,
     /// Seconds from the start, one per row.
     pub times: Vec<f64>,
+    /// Which joints move: `arm`, `base` or `base-arm`.
+    pub kind: String,
+    /// Configuration indices of the joints in the robot model.
+    pub dofs: Vec<u32>,
+    /// What the hands hold while it runs.
+    pub attached: Vec<Held>,
+    /// An articulated scene joint dragged along; empty when none.
+    pub driven_object: String,
+    /// Its value at each row (empty when none).
+    pub driven_values: Vec<f64>,
+}
+
+/// What happens between trajectories of an action's motion.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MotionEventKind {
+    /// Run a trajectory.
+    #[default]
+    Move,
+    /// Close a hand on an object.
+    Attach,
+    /// Open a hand.
+    Detach,
+}
+
+/// One step of an action's motion sequence.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct MotionEvent {
+    /// Index into the solution's actions.
+    pub action_index: u32,
+    /// What happens.
+    pub kind: MotionEventKind,
+    /// Index into the solution's trajectories (Move only).
+    pub trajectory: u32,
+    /// The arm (Attach, Detach).
+    pub arm: String,
+    /// The object (Attach, Detach).
+    pub object: String,
+    /// The object in the tool frame (Attach).
+    pub hand_from_object: Pose,
 }
 
 impl Trajectory {
@@ -346,6 +501,14 @@ pub struct Solution {
     pub inserted: u32,
     /// Time spent.
     pub timings: Timings,
+    /// Every action's motion, in order.
+    pub events: Vec<MotionEvent>,
+    /// The portfolio slot that found it.
+    pub slot: u32,
+    /// Plan skeletons tried.
+    pub skeletons: u32,
+    /// Objects collided with while searching.
+    pub collided: Vec<CollisionCount>,
 }
 
 impl Message for Solution {
@@ -373,6 +536,11 @@ impl Message for Solution {
             let joint_names = strings(fbb, &t.joint_names);
             let waypoints = fbb.create_vector(&t.waypoints);
             let times = fbb.create_vector(&t.times);
+            let kind = fbb.create_string(&t.kind);
+            let dofs = fbb.create_vector(&t.dofs);
+            let attached = write_held(fbb, &t.attached);
+            let driven_object = fbb.create_string(&t.driven_object);
+            let driven_values = fbb.create_vector(&t.driven_values);
             fb::Trajectory::create(
                 fbb,
                 &fb::TrajectoryArgs {
@@ -380,10 +548,35 @@ impl Message for Solution {
                     joint_names: Some(joint_names),
                     waypoints: Some(waypoints),
                     times: Some(times),
+                    kind: Some(kind),
+                    dofs: Some(dofs),
+                    attached: Some(attached),
+                    driven_object: Some(driven_object),
+                    driven_values: Some(driven_values),
                 },
             )
         });
         let timings = self.timings.write(fbb);
+        let events = tables(fbb, &self.events, |e, fbb| {
+            let arm = fbb.create_string(&e.arm);
+            let object = fbb.create_string(&e.object);
+            fb::MotionEvent::create(
+                fbb,
+                &fb::MotionEventArgs {
+                    action_index: e.action_index,
+                    kind: match e.kind {
+                        MotionEventKind::Move => fb::MotionEventKind::Move,
+                        MotionEventKind::Attach => fb::MotionEventKind::Attach,
+                        MotionEventKind::Detach => fb::MotionEventKind::Detach,
+                    },
+                    trajectory: e.trajectory,
+                    arm: Some(arm),
+                    object: Some(object),
+                    hand_from_object: Some(&e.hand_from_object.to_fb()),
+                },
+            )
+        });
+        let collided = write_collided(fbb, &self.collided);
         fb::Solution::create(
             fbb,
             &fb::SolutionArgs {
@@ -394,6 +587,10 @@ impl Message for Solution {
                 trajectories: Some(trajectories),
                 inserted: self.inserted,
                 timings: Some(timings),
+                events: Some(events),
+                slot: self.slot,
+                skeletons: self.skeletons,
+                collided: Some(collided),
             },
         )
     }
@@ -412,7 +609,32 @@ impl Message for Solution {
                 joint_names: read_strings(t.joint_names()),
                 waypoints: read_f64s(t.waypoints()),
                 times: read_f64s(t.times()),
+                kind: read_str(t.kind()),
+                dofs: t.dofs().map(|v| v.iter().collect()).unwrap_or_default(),
+                attached: read_held(t.attached())?,
+                driven_object: read_str(t.driven_object()),
+                driven_values: read_f64s(t.driven_values()),
             };
+            if !tr.dofs.is_empty() && tr.dofs.len() != tr.joint_names.len() {
+                return Err(DecodeError::BadShape {
+                    message: "vlm_tamp.Trajectory",
+                    what: format!(
+                        "{} dofs for {} joint names",
+                        tr.dofs.len(),
+                        tr.joint_names.len()
+                    ),
+                });
+            }
+            if !tr.driven_values.is_empty() && tr.driven_values.len() != tr.times.len() {
+                return Err(DecodeError::BadShape {
+                    message: "vlm_tamp.Trajectory",
+                    what: format!(
+                        "{} driven values for {} times",
+                        tr.driven_values.len(),
+                        tr.times.len()
+                    ),
+                });
+            }
             if tr.waypoints.len() != tr.times.len() * tr.joint_names.len() {
                 return Err(DecodeError::BadShape {
                     message: "vlm_tamp.Trajectory",
@@ -426,6 +648,37 @@ impl Message for Solution {
             }
             Ok(tr)
         })?;
+        let events = read_tables(root.events(), |e| {
+            let kind = match e.kind() {
+                fb::MotionEventKind::Move => MotionEventKind::Move,
+                fb::MotionEventKind::Attach => MotionEventKind::Attach,
+                fb::MotionEventKind::Detach => MotionEventKind::Detach,
+                other => {
+                    return Err(DecodeError::BadShape {
+                        message: "vlm_tamp.MotionEvent",
+                        what: format!("unknown event kind {}", other.0),
+                    });
+                }
+            };
+            if kind == MotionEventKind::Move && e.trajectory() as usize >= trajectories.len() {
+                return Err(DecodeError::BadShape {
+                    message: "vlm_tamp.MotionEvent",
+                    what: format!(
+                        "a move names trajectory {} of {}",
+                        e.trajectory(),
+                        trajectories.len()
+                    ),
+                });
+            }
+            Ok(MotionEvent {
+                action_index: e.action_index(),
+                kind,
+                trajectory: e.trajectory(),
+                arm: read_str(e.arm()),
+                object: read_str(e.object()),
+                hand_from_object: e.hand_from_object().map(Pose::from_fb).unwrap_or_default(),
+            })
+        })?;
         Ok(Solution {
             job_id: root.job_id(),
             worker: read_str(root.worker()),
@@ -433,6 +686,10 @@ impl Message for Solution {
             trajectories,
             inserted: root.inserted(),
             timings: Timings::read(root.timings()),
+            events,
+            slot: root.slot(),
+            skeletons: root.skeletons(),
+            collided: read_collided(root.collided()),
         })
     }
 }

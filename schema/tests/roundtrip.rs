@@ -1,10 +1,11 @@
 //! Every message survives encode → decode unchanged; bad bytes and versions are rejected.
 
 use schema::{
-    Base2, Budget, Cancel, CollisionCount, DecodeError, EpisodeReport, Execute, Executed, Failure,
-    Goal, GroundedAction, Heartbeat, Held, ImageRef, Message, Mode, NamedPose, NamedValue, Plan,
-    PlanItem, Pose, RobotState, SceneImage, Solution, StateRequest, StepCheck, Subproblem, Timings,
-    Trajectory, Turn, VlmQuery, WorldState, all_messages, message_by_name,
+    ActionPattern, Base2, Budget, Cancel, CollisionCount, DecodeError, EpisodeReport, Execute,
+    Executed, Failure, Goal, GroundedAction, Heartbeat, Held, ImageRef, Message, Mode, MotionEvent,
+    MotionEventKind, NamedPose, NamedValue, Plan, PlanItem, Pose, RobotState, SceneImage, Solution,
+    Sprinkled, StateRequest, StepCheck, Subproblem, Timings, Trajectory, Turn, VlmExchange,
+    VlmQuery, WorldState, all_messages, message_by_name,
 };
 
 fn world() -> WorldState {
@@ -53,6 +54,10 @@ fn world() -> WorldState {
             },
         }],
         relations: vec!["chicken-leg is on fridge-shelf".into()],
+        scene: "chicken-soup".into(),
+        variant: "easy-dual".into(),
+        usable_arms: vec!["left".into(), "right".into()],
+        facts: vec!["On(chicken-leg, fridge-shelf)".into()],
     }
 }
 
@@ -70,6 +75,51 @@ fn solution() -> Solution {
             joint_names: vec!["a".into(), "b".into()],
             waypoints: vec![0.0, 0.0, 0.5, 0.25, 1.0, 0.5],
             times: vec![0.0, 0.5, 1.0],
+            kind: "arm".into(),
+            dofs: vec![3, 4],
+            attached: vec![Held {
+                arm: "left".into(),
+                object: "chicken-leg".into(),
+                hand_from_object: Pose {
+                    translation: [0.0, 0.0, 0.1],
+                    rotation: [0.0, 0.0, 0.0, 1.0],
+                },
+            }],
+            driven_object: "fridge-door".into(),
+            driven_values: vec![0.0, 0.4, 0.8],
+        }],
+        events: vec![
+            MotionEvent {
+                action_index: 0,
+                kind: MotionEventKind::Move,
+                trajectory: 0,
+                ..MotionEvent::default()
+            },
+            MotionEvent {
+                action_index: 0,
+                kind: MotionEventKind::Attach,
+                trajectory: 0,
+                arm: "left".into(),
+                object: "chicken-leg".into(),
+                hand_from_object: Pose {
+                    translation: [0.0, 0.0, 0.1],
+                    rotation: [0.0, 0.0, 0.0, 1.0],
+                },
+            },
+            MotionEvent {
+                action_index: 0,
+                kind: MotionEventKind::Detach,
+                trajectory: 0,
+                arm: "left".into(),
+                object: "chicken-leg".into(),
+                hand_from_object: Pose::IDENTITY,
+            },
+        ],
+        slot: 1,
+        skeletons: 3,
+        collided: vec![CollisionCount {
+            object: "pot".into(),
+            count: 2,
         }],
         inserted: 2,
         timings: Timings {
@@ -100,6 +150,7 @@ fn every_message_roundtrips() {
         seed: 123,
         max_reprompts: 2,
         max_tamp_attempts: 3,
+        render: true,
     });
     roundtrip(&StateRequest {
         request_id: 9,
@@ -146,6 +197,13 @@ fn every_message_roundtrips() {
             negated: true,
         }],
         answers: vec!["English".into(), "Formal".into()],
+        exchanges: vec![VlmExchange {
+            backend: "offline".into(),
+            question_digest: "0123456789abcdef".into(),
+            question_start: "You are".into(),
+            answer: "1. On(a, b)".into(),
+        }],
+        rejected: vec!["item 2 `On(x)`: needs 2 arguments".into()],
     });
     let sub = Subproblem {
         job_id: 42,
@@ -160,10 +218,27 @@ fn every_message_roundtrips() {
             max_skeletons: 12,
             max_samples: 100,
         },
+        slot: 3,
+        assignee: "solver-2".into(),
+        sprinkled: vec![Sprinkled {
+            shaker: "salt-shaker".into(),
+            region: "pot-bottom".into(),
+        }],
+        only: Some(vec![ActionPattern {
+            schema: "pick".into(),
+            args: vec![None, Some("chicken-leg".into())],
+        }]),
+        item: "pick(chicken-leg)".into(),
+        sent_unix_ns: 1_700_000_000_123_456_789,
     };
     roundtrip(&sub);
     roundtrip(&Subproblem {
         action: None,
+        only: None,
+        ..sub.clone()
+    });
+    roundtrip(&Subproblem {
+        only: Some(Vec::new()),
         ..sub
     });
     roundtrip(&solution());
@@ -176,14 +251,22 @@ fn every_message_roundtrips() {
             count: 5,
         }],
         timings: Timings::default(),
+        slot: 2,
+        cancelled: true,
     });
     roundtrip(&Cancel {
         job_id: 42,
         reason: "solved by solver-1".into(),
+        from_slot: 2,
     });
     roundtrip(&Execute {
         job_id: 42,
         solution: solution(),
+        world: world(),
+        sprinkled: vec![Sprinkled {
+            shaker: "pepper-shaker".into(),
+            region: "pot-bottom".into(),
+        }],
     });
     roundtrip(&Executed {
         job_id: 42,
@@ -194,6 +277,7 @@ fn every_message_roundtrips() {
             ok: false,
             message: "collision with pot at t = 0.4 s".into(),
         }],
+        sprinkled: Vec::new(),
     });
     roundtrip(&EpisodeReport {
         episode: "run-1".into(),
@@ -207,11 +291,16 @@ fn every_message_roundtrips() {
         planning_s: 12.5,
         vlm_s: 3.25,
         wall_s: 20.0,
+        report_json: "{\"success\":true}".into(),
     });
     roundtrip(&Heartbeat {
         actor: "solver-1".into(),
         pid: 4242,
         seq: 17,
+        state: "started".into(),
+        job_id: 42,
+        slot: 1,
+        unix_ns: 1_700_000_000_000_000_000,
     });
 }
 
@@ -249,6 +338,7 @@ fn a_buffer_without_version_is_rejected() {
             actor: Some(actor),
             pid: 1,
             seq: 1,
+            ..Default::default()
         },
     );
     fbb.finish(root, None);

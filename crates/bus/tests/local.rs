@@ -36,6 +36,7 @@ fn heartbeat(seq: u64) -> Heartbeat {
         actor: "test".into(),
         pid: std::process::id(),
         seq,
+        ..Heartbeat::default()
     }
 }
 

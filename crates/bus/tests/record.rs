@@ -13,6 +13,7 @@ fn beat(seq: u64) -> Vec<u8> {
         actor: "recorder-test".into(),
         pid: 1,
         seq,
+        ..Heartbeat::default()
     }
     .encode()
 }
@@ -39,6 +40,8 @@ fn write_recording(path: &Path, n: u64, finish: bool) {
                     negated: false,
                 }],
                 answers: vec![],
+                exchanges: vec![],
+                rejected: vec![],
             };
             rec.record::<Plan>(&topic("plan"), &plan.encode())
                 .expect("record");

@@ -2,6 +2,8 @@
 // @generated
 pub mod vlm_tamp {
   use super::*;
+  mod motion_event_kind_generated;
+  pub use self::motion_event_kind_generated::*;
   mod mode_generated;
   pub use self::mode_generated::*;
   mod vec_3_generated;
@@ -22,6 +24,10 @@ pub mod vlm_tamp {
   pub use self::robot_state_generated::*;
   mod world_state_generated;
   pub use self::world_state_generated::*;
+  mod sprinkled_generated;
+  pub use self::sprinkled_generated::*;
+  mod motion_event_generated;
+  pub use self::motion_event_generated::*;
   mod grounded_action_generated;
   pub use self::grounded_action_generated::*;
   mod trajectory_generated;
@@ -30,6 +36,8 @@ pub mod vlm_tamp {
   pub use self::timings_generated::*;
   mod solution_generated;
   pub use self::solution_generated::*;
+  mod collision_count_generated;
+  pub use self::collision_count_generated::*;
   mod cancel_generated;
   pub use self::cancel_generated::*;
   mod episode_report_generated;
@@ -40,8 +48,6 @@ pub mod vlm_tamp {
   pub use self::step_check_generated::*;
   mod executed_generated;
   pub use self::executed_generated::*;
-  mod collision_count_generated;
-  pub use self::collision_count_generated::*;
   mod failure_generated;
   pub use self::failure_generated::*;
   mod goal_generated;
@@ -52,6 +58,8 @@ pub mod vlm_tamp {
   pub use self::plan_item_generated::*;
   mod plan_generated;
   pub use self::plan_generated::*;
+  mod vlm_exchange_generated;
+  pub use self::vlm_exchange_generated::*;
   mod scene_image_generated;
   pub use self::scene_image_generated::*;
   mod state_request_generated;
@@ -60,6 +68,8 @@ pub mod vlm_tamp {
   pub use self::budget_generated::*;
   mod subproblem_generated;
   pub use self::subproblem_generated::*;
+  mod action_pattern_generated;
+  pub use self::action_pattern_generated::*;
   mod image_ref_generated;
   pub use self::image_ref_generated::*;
   mod turn_generated;

@@ -21,6 +21,8 @@ pub struct Goal {
     pub max_reprompts: u32,
     /// N_TAMP.
     pub max_tamp_attempts: u32,
+    /// Render the labelled image for each VLM query.
+    pub render: bool,
 }
 
 impl Message for Goal {
@@ -42,6 +44,7 @@ impl Message for Goal {
                 seed: self.seed,
                 max_reprompts: self.max_reprompts,
                 max_tamp_attempts: self.max_tamp_attempts,
+                render: self.render,
             },
         )
     }
@@ -54,6 +57,7 @@ impl Message for Goal {
             seed: r.seed(),
             max_reprompts: r.max_reprompts(),
             max_tamp_attempts: r.max_tamp_attempts(),
+            render: r.render(),
         })
     }
 }
@@ -285,6 +289,23 @@ pub struct Plan {
     pub items: Vec<PlanItem>,
     /// The raw VLM answers in order.
     pub answers: Vec<String>,
+    /// The VLM calls behind this plan, as the replay backend reads them.
+    pub exchanges: Vec<VlmExchange>,
+    /// Entries rejected by the checks (and not fixed by the VLM).
+    pub rejected: Vec<String>,
+}
+
+/// One VLM call: who answered, a digest of the question, the answer.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct VlmExchange {
+    /// Which backend answered.
+    pub backend: String,
+    /// FNV-1a digest of the question.
+    pub question_digest: String,
+    /// The start of the question.
+    pub question_start: String,
+    /// The answer.
+    pub answer: String,
 }
 
 impl Message for Plan {
@@ -307,6 +328,22 @@ impl Message for Plan {
             )
         });
         let answers = strings(fbb, &self.answers);
+        let exchanges = tables(fbb, &self.exchanges, |e, fbb| {
+            let backend = fbb.create_string(&e.backend);
+            let question_digest = fbb.create_string(&e.question_digest);
+            let question_start = fbb.create_string(&e.question_start);
+            let answer = fbb.create_string(&e.answer);
+            fb::VlmExchange::create(
+                fbb,
+                &fb::VlmExchangeArgs {
+                    backend: Some(backend),
+                    question_digest: Some(question_digest),
+                    question_start: Some(question_start),
+                    answer: Some(answer),
+                },
+            )
+        });
+        let rejected = strings(fbb, &self.rejected);
         fb::Plan::create(
             fbb,
             &fb::PlanArgs {
@@ -315,6 +352,8 @@ impl Message for Plan {
                 mode: self.mode,
                 items: Some(items),
                 answers: Some(answers),
+                exchanges: Some(exchanges),
+                rejected: Some(rejected),
             },
         )
     }
@@ -332,6 +371,15 @@ impl Message for Plan {
             mode: r.mode(),
             items,
             answers: read_strings(r.answers()),
+            exchanges: read_tables(r.exchanges(), |e| {
+                Ok::<_, DecodeError>(VlmExchange {
+                    backend: read_str(e.backend()),
+                    question_digest: read_str(e.question_digest()),
+                    question_start: read_str(e.question_start()),
+                    answer: read_str(e.answer()),
+                })
+            })?,
+            rejected: read_strings(r.rejected()),
         })
     }
 }
@@ -361,6 +409,8 @@ pub struct EpisodeReport {
     pub vlm_s: f64,
     /// Wall-clock seconds of the episode.
     pub wall_s: f64,
+    /// The manager's whole report (every subproblem) as JSON.
+    pub report_json: String,
 }
 
 impl Message for EpisodeReport {
@@ -371,6 +421,7 @@ impl Message for EpisodeReport {
         fbb: &mut FlatBufferBuilder<'b, A>,
     ) -> WIPOffset<Self::Root<'b>> {
         let episode = fbb.create_string(&self.episode);
+        let report_json = fbb.create_string(&self.report_json);
         fb::EpisodeReport::create(
             fbb,
             &fb::EpisodeReportArgs {
@@ -386,6 +437,7 @@ impl Message for EpisodeReport {
                 planning_s: self.planning_s,
                 vlm_s: self.vlm_s,
                 wall_s: self.wall_s,
+                report_json: Some(report_json),
             },
         )
     }
@@ -403,6 +455,7 @@ impl Message for EpisodeReport {
             planning_s: r.planning_s(),
             vlm_s: r.vlm_s(),
             wall_s: r.wall_s(),
+            report_json: read_str(r.report_json()),
         })
     }
 }
@@ -416,6 +469,15 @@ pub struct Heartbeat {
     pub pid: u32,
     /// Increases by one per heartbeat.
     pub seq: u64,
+    /// `alive` (a periodic beat), `joined`/`left` (liveliness seen by the manager), `started`
+    /// (a worker began job `job_id`).
+    pub state: String,
+    /// The job concerned (0 = none).
+    pub job_id: u64,
+    /// Its portfolio slot.
+    pub slot: u32,
+    /// When (ns since the Unix epoch).
+    pub unix_ns: u64,
 }
 
 impl Message for Heartbeat {
@@ -426,6 +488,7 @@ impl Message for Heartbeat {
         fbb: &mut FlatBufferBuilder<'b, A>,
     ) -> WIPOffset<Self::Root<'b>> {
         let actor = fbb.create_string(&self.actor);
+        let state = fbb.create_string(&self.state);
         fb::Heartbeat::create(
             fbb,
             &fb::HeartbeatArgs {
@@ -433,6 +496,10 @@ impl Message for Heartbeat {
                 actor: Some(actor),
                 pid: self.pid,
                 seq: self.seq,
+                state: Some(state),
+                job_id: self.job_id,
+                slot: self.slot,
+                unix_ns: self.unix_ns,
             },
         )
     }
@@ -442,6 +509,10 @@ impl Message for Heartbeat {
             actor: read_str(r.actor()),
             pid: r.pid(),
             seq: r.seq(),
+            state: read_str(r.state()),
+            job_id: r.job_id(),
+            slot: r.slot(),
+            unix_ns: r.unix_ns(),
         })
     }
 }

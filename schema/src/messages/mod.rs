@@ -5,8 +5,8 @@ mod solver;
 
 pub use episode::{
     EpisodeReport, Goal, Heartbeat, ImageRef, Plan, PlanItem, SceneImage, StateRequest, Turn,
-    VlmQuery,
+    VlmExchange, VlmQuery,
 };
 pub use solver::{
-    Budget, Cancel, CollisionCount, Execute, Executed, Failure, StepCheck, Subproblem,
+    ActionPattern, Budget, Cancel, Execute, Executed, Failure, StepCheck, Subproblem,
 };

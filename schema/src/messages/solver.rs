@@ -3,9 +3,21 @@
 use flatbuffers::{Allocator, FlatBufferBuilder, WIPOffset};
 
 use crate::fb::vlm_tamp as fb;
-use crate::types::Timings;
+use crate::types::{
+    CollisionCount, Sprinkled, Timings, read_collided, read_sprinkled, write_collided,
+    write_sprinkled,
+};
 use crate::wire::{message_meta, read_str, read_strings, read_tables, strings, tables};
 use crate::{DecodeError, Message, SCHEMA_VERSION, Solution, WorldState};
+
+/// An action schema with some arguments fixed (action-refinement mode).
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct ActionPattern {
+    /// The action schema.
+    pub schema: String,
+    /// One per parameter: the required value, or `None` when free.
+    pub args: Vec<Option<String>>,
+}
 
 /// Limits on one solve attempt.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -37,6 +49,18 @@ pub struct Subproblem {
     pub action: Option<String>,
     /// Limits.
     pub budget: Budget,
+    /// Portfolio slot: the worker's seed is derived from `seed` and this (slot 0 = `seed`).
+    pub slot: u32,
+    /// The worker that must solve this slot.
+    pub assignee: String,
+    /// SprinkledTo facts achieved so far.
+    pub sprinkled: Vec<Sprinkled>,
+    /// Action mode: the only actions allowed besides base motions; `None` in subgoal mode.
+    pub only: Option<Vec<ActionPattern>>,
+    /// The VLM item refined, for logs.
+    pub item: String,
+    /// When the manager published it (ns since the Unix epoch).
+    pub sent_unix_ns: u64,
 }
 
 impl Message for Subproblem {
@@ -58,6 +82,30 @@ impl Message for Subproblem {
                 max_samples: self.budget.max_samples,
             },
         );
+        let assignee = fbb.create_string(&self.assignee);
+        let sprinkled = write_sprinkled(fbb, &self.sprinkled);
+        let only = self.only.as_ref().map(|only| {
+            tables(fbb, only, |p, fbb| {
+                let schema = fbb.create_string(&p.schema);
+                let values: Vec<String> = p
+                    .args
+                    .iter()
+                    .map(|a| a.clone().unwrap_or_default())
+                    .collect();
+                let args = strings(fbb, &values);
+                let bound: Vec<bool> = p.args.iter().map(Option::is_some).collect();
+                let bound = fbb.create_vector(&bound);
+                fb::ActionPattern::create(
+                    fbb,
+                    &fb::ActionPatternArgs {
+                        schema: Some(schema),
+                        args: Some(args),
+                        bound: Some(bound),
+                    },
+                )
+            })
+        });
+        let item = fbb.create_string(&self.item);
         fb::Subproblem::create(
             fbb,
             &fb::SubproblemArgs {
@@ -70,6 +118,12 @@ impl Message for Subproblem {
                 goals: Some(goals),
                 action,
                 budget: Some(budget),
+                slot: self.slot,
+                assignee: Some(assignee),
+                sprinkled: Some(sprinkled),
+                only,
+                item: Some(item),
+                sent_unix_ns: self.sent_unix_ns,
             },
         )
     }
@@ -79,7 +133,43 @@ impl Message for Subproblem {
             message: Self::NAME,
             field: "world",
         })?;
+        let only = match r.only() {
+            None => None,
+            Some(v) => Some(
+                v.iter()
+                    .map(|p| {
+                        let args = read_strings(p.args());
+                        let bound: Vec<bool> =
+                            p.bound().map(|b| b.iter().collect()).unwrap_or_default();
+                        if bound.len() != args.len() {
+                            return Err(DecodeError::BadShape {
+                                message: "vlm_tamp.ActionPattern",
+                                what: format!(
+                                    "{} args and {} bound flags",
+                                    args.len(),
+                                    bound.len()
+                                ),
+                            });
+                        }
+                        Ok(ActionPattern {
+                            schema: read_str(p.schema()),
+                            args: args
+                                .into_iter()
+                                .zip(bound)
+                                .map(|(a, b)| b.then_some(a))
+                                .collect(),
+                        })
+                    })
+                    .collect::<Result<Vec<_>, _>>()?,
+            ),
+        };
         Ok(Subproblem {
+            slot: r.slot(),
+            assignee: read_str(r.assignee()),
+            sprinkled: read_sprinkled(r.sprinkled()),
+            only,
+            item: read_str(r.item()),
+            sent_unix_ns: r.sent_unix_ns(),
             job_id: r.job_id(),
             attempt: r.attempt(),
             seed: r.seed(),
@@ -99,15 +189,6 @@ impl Message for Subproblem {
     }
 }
 
-/// How often an object got in the way.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct CollisionCount {
-    /// Object name.
-    pub object: String,
-    /// Collisions counted while sampling, IK and motion planning.
-    pub count: u32,
-}
-
 /// A subproblem a worker could not solve.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Failure {
@@ -121,6 +202,10 @@ pub struct Failure {
     pub collided: Vec<CollisionCount>,
     /// Time spent.
     pub timings: Timings,
+    /// The portfolio slot that failed.
+    pub slot: u32,
+    /// Stopped by a Cancel rather than failing.
+    pub cancelled: bool,
 }
 
 impl Message for Failure {
@@ -132,16 +217,7 @@ impl Message for Failure {
     ) -> WIPOffset<Self::Root<'b>> {
         let worker = fbb.create_string(&self.worker);
         let reason = fbb.create_string(&self.reason);
-        let collided = tables(fbb, &self.collided, |c, fbb| {
-            let object = fbb.create_string(&c.object);
-            fb::CollisionCount::create(
-                fbb,
-                &fb::CollisionCountArgs {
-                    object: Some(object),
-                    count: c.count,
-                },
-            )
-        });
+        let collided = write_collided(fbb, &self.collided);
         let timings = self.timings.write(fbb);
         fb::Failure::create(
             fbb,
@@ -152,18 +228,17 @@ impl Message for Failure {
                 reason: Some(reason),
                 collided: Some(collided),
                 timings: Some(timings),
+                slot: self.slot,
+                cancelled: self.cancelled,
             },
         )
     }
 
     fn from_root(r: Self::Root<'_>) -> Result<Self, DecodeError> {
-        let collided = read_tables(r.collided(), |c| {
-            Ok::<_, DecodeError>(CollisionCount {
-                object: read_str(c.object()),
-                count: c.count(),
-            })
-        })?;
+        let collided = read_collided(r.collided());
         Ok(Failure {
+            slot: r.slot(),
+            cancelled: r.cancelled(),
             job_id: r.job_id(),
             worker: read_str(r.worker()),
             reason: read_str(r.reason()),
@@ -180,6 +255,8 @@ pub struct Cancel {
     pub job_id: u64,
     /// Why ("solved by solver-1", "episode ended").
     pub reason: String,
+    /// Only slots >= this are cancelled (0 = the whole job).
+    pub from_slot: u32,
 }
 
 impl Message for Cancel {
@@ -196,12 +273,14 @@ impl Message for Cancel {
                 version: SCHEMA_VERSION,
                 job_id: self.job_id,
                 reason: Some(reason),
+                from_slot: self.from_slot,
             },
         )
     }
 
     fn from_root(r: Self::Root<'_>) -> Result<Self, DecodeError> {
         Ok(Cancel {
+            from_slot: r.from_slot(),
             job_id: r.job_id(),
             reason: read_str(r.reason()),
         })
@@ -215,6 +294,10 @@ pub struct Execute {
     pub job_id: u64,
     /// What to play.
     pub solution: Solution,
+    /// The state to play it from.
+    pub world: WorldState,
+    /// SprinkledTo facts before it.
+    pub sprinkled: Vec<Sprinkled>,
 }
 
 impl Message for Execute {
@@ -225,12 +308,16 @@ impl Message for Execute {
         fbb: &mut FlatBufferBuilder<'b, A>,
     ) -> WIPOffset<Self::Root<'b>> {
         let solution = self.solution.build(fbb);
+        let world = self.world.build(fbb);
+        let sprinkled = write_sprinkled(fbb, &self.sprinkled);
         fb::Execute::create(
             fbb,
             &fb::ExecuteArgs {
                 version: SCHEMA_VERSION,
                 job_id: self.job_id,
                 solution: Some(solution),
+                world: Some(world),
+                sprinkled: Some(sprinkled),
             },
         )
     }
@@ -240,9 +327,15 @@ impl Message for Execute {
             message: Self::NAME,
             field: "solution",
         })?;
+        let world = r.world().ok_or(DecodeError::MissingField {
+            message: Self::NAME,
+            field: "world",
+        })?;
         Ok(Execute {
             job_id: r.job_id(),
             solution: Solution::from_root(solution)?,
+            world: WorldState::from_root(world)?,
+            sprinkled: read_sprinkled(r.sprinkled()),
         })
     }
 }
@@ -269,6 +362,8 @@ pub struct Executed {
     pub world: WorldState,
     /// One check per action.
     pub steps: Vec<StepCheck>,
+    /// SprinkledTo facts after it.
+    pub sprinkled: Vec<Sprinkled>,
 }
 
 impl Message for Executed {
@@ -290,6 +385,7 @@ impl Message for Executed {
                 },
             )
         });
+        let sprinkled = write_sprinkled(fbb, &self.sprinkled);
         fb::Executed::create(
             fbb,
             &fb::ExecutedArgs {
@@ -298,6 +394,7 @@ impl Message for Executed {
                 ok: self.ok,
                 world: Some(world),
                 steps: Some(steps),
+                sprinkled: Some(sprinkled),
             },
         )
     }
@@ -319,6 +416,7 @@ impl Message for Executed {
             ok: r.ok(),
             world: WorldState::from_root(world)?,
             steps,
+            sprinkled: read_sprinkled(r.sprinkled()),
         })
     }
 }

@@ -22,6 +22,7 @@ impl<'a> Cancel<'a> {
   pub const VT_VERSION: ::flatbuffers::VOffsetT = 4;
   pub const VT_JOB_ID: ::flatbuffers::VOffsetT = 6;
   pub const VT_REASON: ::flatbuffers::VOffsetT = 8;
+  pub const VT_FROM_SLOT: ::flatbuffers::VOffsetT = 10;
 
   #[inline]
   pub unsafe fn init_from_table(table: ::flatbuffers::Table<'a>) -> Self {
@@ -34,6 +35,7 @@ impl<'a> Cancel<'a> {
   ) -> ::flatbuffers::WIPOffset<Cancel<'bldr>> {
     let mut builder = CancelBuilder::new(_fbb);
     builder.add_job_id(args.job_id);
+    builder.add_from_slot(args.from_slot);
     if let Some(x) = args.reason { builder.add_reason(x); }
     builder.add_version(args.version);
     builder.finish()
@@ -61,6 +63,14 @@ impl<'a> Cancel<'a> {
     // which contains a valid value in this slot
     unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<&str>>(Cancel::VT_REASON, None)}
   }
+  /// Only slots >= this are cancelled (0 = the whole job).
+  #[inline]
+  pub fn from_slot(&self) -> u32 {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<u32>(Cancel::VT_FROM_SLOT, Some(0)).unwrap()}
+  }
 }
 
 impl ::flatbuffers::Verifiable for Cancel<'_> {
@@ -72,6 +82,7 @@ impl ::flatbuffers::Verifiable for Cancel<'_> {
      .visit_field::<u32>("version", Self::VT_VERSION, false)?
      .visit_field::<u64>("job_id", Self::VT_JOB_ID, false)?
      .visit_field::<::flatbuffers::ForwardsUOffset<&str>>("reason", Self::VT_REASON, false)?
+     .visit_field::<u32>("from_slot", Self::VT_FROM_SLOT, false)?
      .finish();
     Ok(())
   }
@@ -80,6 +91,7 @@ pub struct CancelArgs<'a> {
     pub version: u32,
     pub job_id: u64,
     pub reason: Option<::flatbuffers::WIPOffset<&'a str>>,
+    pub from_slot: u32,
 }
 impl<'a> Default for CancelArgs<'a> {
   #[inline]
@@ -88,6 +100,7 @@ impl<'a> Default for CancelArgs<'a> {
       version: 0,
       job_id: 0,
       reason: None,
+      from_slot: 0,
     }
   }
 }
@@ -110,6 +123,10 @@ impl<'a: 'b, 'b, A: ::flatbuffers::Allocator + 'a> CancelBuilder<'a, 'b, A> {
     self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(Cancel::VT_REASON, reason);
   }
   #[inline]
+  pub fn add_from_slot(&mut self, from_slot: u32) {
+    self.fbb_.push_slot::<u32>(Cancel::VT_FROM_SLOT, from_slot, 0);
+  }
+  #[inline]
   pub fn new(_fbb: &'b mut ::flatbuffers::FlatBufferBuilder<'a, A>) -> CancelBuilder<'a, 'b, A> {
     let start = _fbb.start_table();
     CancelBuilder {
@@ -130,6 +147,7 @@ impl ::core::fmt::Debug for Cancel<'_> {
       ds.field("version", &self.version());
       ds.field("job_id", &self.job_id());
       ds.field("reason", &self.reason());
+      ds.field("from_slot", &self.from_slot());
       ds.finish()
   }
 }

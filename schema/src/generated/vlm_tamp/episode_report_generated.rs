@@ -31,6 +31,7 @@ impl<'a> EpisodeReport<'a> {
   pub const VT_PLANNING_S: ::flatbuffers::VOffsetT = 22;
   pub const VT_VLM_S: ::flatbuffers::VOffsetT = 24;
   pub const VT_WALL_S: ::flatbuffers::VOffsetT = 26;
+  pub const VT_REPORT_JSON: ::flatbuffers::VOffsetT = 28;
 
   #[inline]
   pub unsafe fn init_from_table(table: ::flatbuffers::Table<'a>) -> Self {
@@ -46,6 +47,7 @@ impl<'a> EpisodeReport<'a> {
     builder.add_vlm_s(args.vlm_s);
     builder.add_planning_s(args.planning_s);
     builder.add_completion(args.completion);
+    if let Some(x) = args.report_json { builder.add_report_json(x); }
     builder.add_reprompts(args.reprompts);
     builder.add_inserted(args.inserted);
     builder.add_actions(args.actions);
@@ -143,6 +145,14 @@ impl<'a> EpisodeReport<'a> {
     // which contains a valid value in this slot
     unsafe { self._tab.get::<f64>(EpisodeReport::VT_WALL_S, Some(0.0)).unwrap()}
   }
+  /// The whole report (manager::EpisodeReport) as JSON, for inspect and replay comparisons.
+  #[inline]
+  pub fn report_json(&self) -> Option<&'a str> {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<&str>>(EpisodeReport::VT_REPORT_JSON, None)}
+  }
 }
 
 impl ::flatbuffers::Verifiable for EpisodeReport<'_> {
@@ -163,6 +173,7 @@ impl ::flatbuffers::Verifiable for EpisodeReport<'_> {
      .visit_field::<f64>("planning_s", Self::VT_PLANNING_S, false)?
      .visit_field::<f64>("vlm_s", Self::VT_VLM_S, false)?
      .visit_field::<f64>("wall_s", Self::VT_WALL_S, false)?
+     .visit_field::<::flatbuffers::ForwardsUOffset<&str>>("report_json", Self::VT_REPORT_JSON, false)?
      .finish();
     Ok(())
   }
@@ -180,6 +191,7 @@ pub struct EpisodeReportArgs<'a> {
     pub planning_s: f64,
     pub vlm_s: f64,
     pub wall_s: f64,
+    pub report_json: Option<::flatbuffers::WIPOffset<&'a str>>,
 }
 impl<'a> Default for EpisodeReportArgs<'a> {
   #[inline]
@@ -197,6 +209,7 @@ impl<'a> Default for EpisodeReportArgs<'a> {
       planning_s: 0.0,
       vlm_s: 0.0,
       wall_s: 0.0,
+      report_json: None,
     }
   }
 }
@@ -255,6 +268,10 @@ impl<'a: 'b, 'b, A: ::flatbuffers::Allocator + 'a> EpisodeReportBuilder<'a, 'b, 
     self.fbb_.push_slot::<f64>(EpisodeReport::VT_WALL_S, wall_s, 0.0);
   }
   #[inline]
+  pub fn add_report_json(&mut self, report_json: ::flatbuffers::WIPOffset<&'b  str>) {
+    self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(EpisodeReport::VT_REPORT_JSON, report_json);
+  }
+  #[inline]
   pub fn new(_fbb: &'b mut ::flatbuffers::FlatBufferBuilder<'a, A>) -> EpisodeReportBuilder<'a, 'b, A> {
     let start = _fbb.start_table();
     EpisodeReportBuilder {
@@ -284,6 +301,7 @@ impl ::core::fmt::Debug for EpisodeReport<'_> {
       ds.field("planning_s", &self.planning_s());
       ds.field("vlm_s", &self.vlm_s());
       ds.field("wall_s", &self.wall_s());
+      ds.field("report_json", &self.report_json());
       ds.finish()
   }
 }

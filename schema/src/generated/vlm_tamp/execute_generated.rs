@@ -22,6 +22,8 @@ impl<'a> Execute<'a> {
   pub const VT_VERSION: ::flatbuffers::VOffsetT = 4;
   pub const VT_JOB_ID: ::flatbuffers::VOffsetT = 6;
   pub const VT_SOLUTION: ::flatbuffers::VOffsetT = 8;
+  pub const VT_WORLD: ::flatbuffers::VOffsetT = 10;
+  pub const VT_SPRINKLED: ::flatbuffers::VOffsetT = 12;
 
   #[inline]
   pub unsafe fn init_from_table(table: ::flatbuffers::Table<'a>) -> Self {
@@ -34,6 +36,8 @@ impl<'a> Execute<'a> {
   ) -> ::flatbuffers::WIPOffset<Execute<'bldr>> {
     let mut builder = ExecuteBuilder::new(_fbb);
     builder.add_job_id(args.job_id);
+    if let Some(x) = args.sprinkled { builder.add_sprinkled(x); }
+    if let Some(x) = args.world { builder.add_world(x); }
     if let Some(x) = args.solution { builder.add_solution(x); }
     builder.add_version(args.version);
     builder.finish()
@@ -61,6 +65,22 @@ impl<'a> Execute<'a> {
     // which contains a valid value in this slot
     unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<Solution>>(Execute::VT_SOLUTION, None)}
   }
+  /// The state to play the solution from.
+  #[inline]
+  pub fn world(&self) -> Option<WorldState<'a>> {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<WorldState>>(Execute::VT_WORLD, None)}
+  }
+  /// SprinkledTo facts achieved before it.
+  #[inline]
+  pub fn sprinkled(&self) -> Option<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<Sprinkled<'a>>>> {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<Sprinkled>>>>(Execute::VT_SPRINKLED, None)}
+  }
 }
 
 impl ::flatbuffers::Verifiable for Execute<'_> {
@@ -72,6 +92,8 @@ impl ::flatbuffers::Verifiable for Execute<'_> {
      .visit_field::<u32>("version", Self::VT_VERSION, false)?
      .visit_field::<u64>("job_id", Self::VT_JOB_ID, false)?
      .visit_field::<::flatbuffers::ForwardsUOffset<Solution>>("solution", Self::VT_SOLUTION, false)?
+     .visit_field::<::flatbuffers::ForwardsUOffset<WorldState>>("world", Self::VT_WORLD, false)?
+     .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, ::flatbuffers::ForwardsUOffset<Sprinkled>>>>("sprinkled", Self::VT_SPRINKLED, false)?
      .finish();
     Ok(())
   }
@@ -80,6 +102,8 @@ pub struct ExecuteArgs<'a> {
     pub version: u32,
     pub job_id: u64,
     pub solution: Option<::flatbuffers::WIPOffset<Solution<'a>>>,
+    pub world: Option<::flatbuffers::WIPOffset<WorldState<'a>>>,
+    pub sprinkled: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<Sprinkled<'a>>>>>,
 }
 impl<'a> Default for ExecuteArgs<'a> {
   #[inline]
@@ -88,6 +112,8 @@ impl<'a> Default for ExecuteArgs<'a> {
       version: 0,
       job_id: 0,
       solution: None,
+      world: None,
+      sprinkled: None,
     }
   }
 }
@@ -110,6 +136,14 @@ impl<'a: 'b, 'b, A: ::flatbuffers::Allocator + 'a> ExecuteBuilder<'a, 'b, A> {
     self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<Solution>>(Execute::VT_SOLUTION, solution);
   }
   #[inline]
+  pub fn add_world(&mut self, world: ::flatbuffers::WIPOffset<WorldState<'b >>) {
+    self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<WorldState>>(Execute::VT_WORLD, world);
+  }
+  #[inline]
+  pub fn add_sprinkled(&mut self, sprinkled: ::flatbuffers::WIPOffset<::flatbuffers::Vector<'b , ::flatbuffers::ForwardsUOffset<Sprinkled<'b >>>>) {
+    self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(Execute::VT_SPRINKLED, sprinkled);
+  }
+  #[inline]
   pub fn new(_fbb: &'b mut ::flatbuffers::FlatBufferBuilder<'a, A>) -> ExecuteBuilder<'a, 'b, A> {
     let start = _fbb.start_table();
     ExecuteBuilder {
@@ -130,6 +164,8 @@ impl ::core::fmt::Debug for Execute<'_> {
       ds.field("version", &self.version());
       ds.field("job_id", &self.job_id());
       ds.field("solution", &self.solution());
+      ds.field("world", &self.world());
+      ds.field("sprinkled", &self.sprinkled());
       ds.finish()
   }
 }

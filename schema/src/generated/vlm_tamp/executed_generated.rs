@@ -24,6 +24,7 @@ impl<'a> Executed<'a> {
   pub const VT_OK: ::flatbuffers::VOffsetT = 8;
   pub const VT_WORLD: ::flatbuffers::VOffsetT = 10;
   pub const VT_STEPS: ::flatbuffers::VOffsetT = 12;
+  pub const VT_SPRINKLED: ::flatbuffers::VOffsetT = 14;
 
   #[inline]
   pub unsafe fn init_from_table(table: ::flatbuffers::Table<'a>) -> Self {
@@ -36,6 +37,7 @@ impl<'a> Executed<'a> {
   ) -> ::flatbuffers::WIPOffset<Executed<'bldr>> {
     let mut builder = ExecutedBuilder::new(_fbb);
     builder.add_job_id(args.job_id);
+    if let Some(x) = args.sprinkled { builder.add_sprinkled(x); }
     if let Some(x) = args.steps { builder.add_steps(x); }
     if let Some(x) = args.world { builder.add_world(x); }
     builder.add_version(args.version);
@@ -79,6 +81,14 @@ impl<'a> Executed<'a> {
     // which contains a valid value in this slot
     unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<StepCheck>>>>(Executed::VT_STEPS, None)}
   }
+  /// SprinkledTo facts after it.
+  #[inline]
+  pub fn sprinkled(&self) -> Option<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<Sprinkled<'a>>>> {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<Sprinkled>>>>(Executed::VT_SPRINKLED, None)}
+  }
 }
 
 impl ::flatbuffers::Verifiable for Executed<'_> {
@@ -92,6 +102,7 @@ impl ::flatbuffers::Verifiable for Executed<'_> {
      .visit_field::<bool>("ok", Self::VT_OK, false)?
      .visit_field::<::flatbuffers::ForwardsUOffset<WorldState>>("world", Self::VT_WORLD, false)?
      .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, ::flatbuffers::ForwardsUOffset<StepCheck>>>>("steps", Self::VT_STEPS, false)?
+     .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, ::flatbuffers::ForwardsUOffset<Sprinkled>>>>("sprinkled", Self::VT_SPRINKLED, false)?
      .finish();
     Ok(())
   }
@@ -102,6 +113,7 @@ pub struct ExecutedArgs<'a> {
     pub ok: bool,
     pub world: Option<::flatbuffers::WIPOffset<WorldState<'a>>>,
     pub steps: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<StepCheck<'a>>>>>,
+    pub sprinkled: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<Sprinkled<'a>>>>>,
 }
 impl<'a> Default for ExecutedArgs<'a> {
   #[inline]
@@ -112,6 +124,7 @@ impl<'a> Default for ExecutedArgs<'a> {
       ok: false,
       world: None,
       steps: None,
+      sprinkled: None,
     }
   }
 }
@@ -142,6 +155,10 @@ impl<'a: 'b, 'b, A: ::flatbuffers::Allocator + 'a> ExecutedBuilder<'a, 'b, A> {
     self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(Executed::VT_STEPS, steps);
   }
   #[inline]
+  pub fn add_sprinkled(&mut self, sprinkled: ::flatbuffers::WIPOffset<::flatbuffers::Vector<'b , ::flatbuffers::ForwardsUOffset<Sprinkled<'b >>>>) {
+    self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(Executed::VT_SPRINKLED, sprinkled);
+  }
+  #[inline]
   pub fn new(_fbb: &'b mut ::flatbuffers::FlatBufferBuilder<'a, A>) -> ExecutedBuilder<'a, 'b, A> {
     let start = _fbb.start_table();
     ExecutedBuilder {
@@ -164,6 +181,7 @@ impl ::core::fmt::Debug for Executed<'_> {
       ds.field("ok", &self.ok());
       ds.field("world", &self.world());
       ds.field("steps", &self.steps());
+      ds.field("sprinkled", &self.sprinkled());
       ds.finish()
   }
 }

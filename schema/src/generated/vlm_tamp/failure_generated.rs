@@ -25,6 +25,8 @@ impl<'a> Failure<'a> {
   pub const VT_REASON: ::flatbuffers::VOffsetT = 10;
   pub const VT_COLLIDED: ::flatbuffers::VOffsetT = 12;
   pub const VT_TIMINGS: ::flatbuffers::VOffsetT = 14;
+  pub const VT_SLOT: ::flatbuffers::VOffsetT = 16;
+  pub const VT_CANCELLED: ::flatbuffers::VOffsetT = 18;
 
   #[inline]
   pub unsafe fn init_from_table(table: ::flatbuffers::Table<'a>) -> Self {
@@ -37,11 +39,13 @@ impl<'a> Failure<'a> {
   ) -> ::flatbuffers::WIPOffset<Failure<'bldr>> {
     let mut builder = FailureBuilder::new(_fbb);
     builder.add_job_id(args.job_id);
+    builder.add_slot(args.slot);
     if let Some(x) = args.timings { builder.add_timings(x); }
     if let Some(x) = args.collided { builder.add_collided(x); }
     if let Some(x) = args.reason { builder.add_reason(x); }
     if let Some(x) = args.worker { builder.add_worker(x); }
     builder.add_version(args.version);
+    builder.add_cancelled(args.cancelled);
     builder.finish()
   }
 
@@ -88,6 +92,22 @@ impl<'a> Failure<'a> {
     // which contains a valid value in this slot
     unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<Timings>>(Failure::VT_TIMINGS, None)}
   }
+  /// The portfolio slot that failed.
+  #[inline]
+  pub fn slot(&self) -> u32 {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<u32>(Failure::VT_SLOT, Some(0)).unwrap()}
+  }
+  /// True when the attempt was stopped by a Cancel rather than failing.
+  #[inline]
+  pub fn cancelled(&self) -> bool {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<bool>(Failure::VT_CANCELLED, Some(false)).unwrap()}
+  }
 }
 
 impl ::flatbuffers::Verifiable for Failure<'_> {
@@ -102,6 +122,8 @@ impl ::flatbuffers::Verifiable for Failure<'_> {
      .visit_field::<::flatbuffers::ForwardsUOffset<&str>>("reason", Self::VT_REASON, false)?
      .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, ::flatbuffers::ForwardsUOffset<CollisionCount>>>>("collided", Self::VT_COLLIDED, false)?
      .visit_field::<::flatbuffers::ForwardsUOffset<Timings>>("timings", Self::VT_TIMINGS, false)?
+     .visit_field::<u32>("slot", Self::VT_SLOT, false)?
+     .visit_field::<bool>("cancelled", Self::VT_CANCELLED, false)?
      .finish();
     Ok(())
   }
@@ -113,6 +135,8 @@ pub struct FailureArgs<'a> {
     pub reason: Option<::flatbuffers::WIPOffset<&'a str>>,
     pub collided: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<CollisionCount<'a>>>>>,
     pub timings: Option<::flatbuffers::WIPOffset<Timings<'a>>>,
+    pub slot: u32,
+    pub cancelled: bool,
 }
 impl<'a> Default for FailureArgs<'a> {
   #[inline]
@@ -124,6 +148,8 @@ impl<'a> Default for FailureArgs<'a> {
       reason: None,
       collided: None,
       timings: None,
+      slot: 0,
+      cancelled: false,
     }
   }
 }
@@ -158,6 +184,14 @@ impl<'a: 'b, 'b, A: ::flatbuffers::Allocator + 'a> FailureBuilder<'a, 'b, A> {
     self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<Timings>>(Failure::VT_TIMINGS, timings);
   }
   #[inline]
+  pub fn add_slot(&mut self, slot: u32) {
+    self.fbb_.push_slot::<u32>(Failure::VT_SLOT, slot, 0);
+  }
+  #[inline]
+  pub fn add_cancelled(&mut self, cancelled: bool) {
+    self.fbb_.push_slot::<bool>(Failure::VT_CANCELLED, cancelled, false);
+  }
+  #[inline]
   pub fn new(_fbb: &'b mut ::flatbuffers::FlatBufferBuilder<'a, A>) -> FailureBuilder<'a, 'b, A> {
     let start = _fbb.start_table();
     FailureBuilder {
@@ -181,6 +215,8 @@ impl ::core::fmt::Debug for Failure<'_> {
       ds.field("reason", &self.reason());
       ds.field("collided", &self.collided());
       ds.field("timings", &self.timings());
+      ds.field("slot", &self.slot());
+      ds.field("cancelled", &self.cancelled());
       ds.finish()
   }
 }

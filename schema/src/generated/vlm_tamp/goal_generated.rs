@@ -26,6 +26,7 @@ impl<'a> Goal<'a> {
   pub const VT_SEED: ::flatbuffers::VOffsetT = 12;
   pub const VT_MAX_REPROMPTS: ::flatbuffers::VOffsetT = 14;
   pub const VT_MAX_TAMP_ATTEMPTS: ::flatbuffers::VOffsetT = 16;
+  pub const VT_RENDER: ::flatbuffers::VOffsetT = 18;
 
   #[inline]
   pub unsafe fn init_from_table(table: ::flatbuffers::Table<'a>) -> Self {
@@ -43,6 +44,7 @@ impl<'a> Goal<'a> {
     if let Some(x) = args.text { builder.add_text(x); }
     if let Some(x) = args.episode { builder.add_episode(x); }
     builder.add_version(args.version);
+    builder.add_render(args.render);
     builder.add_mode(args.mode);
     builder.finish()
   }
@@ -97,6 +99,14 @@ impl<'a> Goal<'a> {
     // which contains a valid value in this slot
     unsafe { self._tab.get::<u32>(Goal::VT_MAX_TAMP_ATTEMPTS, Some(0)).unwrap()}
   }
+  /// Render the labelled image for each VLM query.
+  #[inline]
+  pub fn render(&self) -> bool {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<bool>(Goal::VT_RENDER, Some(false)).unwrap()}
+  }
 }
 
 impl ::flatbuffers::Verifiable for Goal<'_> {
@@ -112,6 +122,7 @@ impl ::flatbuffers::Verifiable for Goal<'_> {
      .visit_field::<u64>("seed", Self::VT_SEED, false)?
      .visit_field::<u32>("max_reprompts", Self::VT_MAX_REPROMPTS, false)?
      .visit_field::<u32>("max_tamp_attempts", Self::VT_MAX_TAMP_ATTEMPTS, false)?
+     .visit_field::<bool>("render", Self::VT_RENDER, false)?
      .finish();
     Ok(())
   }
@@ -124,6 +135,7 @@ pub struct GoalArgs<'a> {
     pub seed: u64,
     pub max_reprompts: u32,
     pub max_tamp_attempts: u32,
+    pub render: bool,
 }
 impl<'a> Default for GoalArgs<'a> {
   #[inline]
@@ -136,6 +148,7 @@ impl<'a> Default for GoalArgs<'a> {
       seed: 0,
       max_reprompts: 0,
       max_tamp_attempts: 0,
+      render: false,
     }
   }
 }
@@ -174,6 +187,10 @@ impl<'a: 'b, 'b, A: ::flatbuffers::Allocator + 'a> GoalBuilder<'a, 'b, A> {
     self.fbb_.push_slot::<u32>(Goal::VT_MAX_TAMP_ATTEMPTS, max_tamp_attempts, 0);
   }
   #[inline]
+  pub fn add_render(&mut self, render: bool) {
+    self.fbb_.push_slot::<bool>(Goal::VT_RENDER, render, false);
+  }
+  #[inline]
   pub fn new(_fbb: &'b mut ::flatbuffers::FlatBufferBuilder<'a, A>) -> GoalBuilder<'a, 'b, A> {
     let start = _fbb.start_table();
     GoalBuilder {
@@ -198,6 +215,7 @@ impl ::core::fmt::Debug for Goal<'_> {
       ds.field("seed", &self.seed());
       ds.field("max_reprompts", &self.max_reprompts());
       ds.field("max_tamp_attempts", &self.max_tamp_attempts());
+      ds.field("render", &self.render());
       ds.finish()
   }
 }

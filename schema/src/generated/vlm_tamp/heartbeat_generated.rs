@@ -23,6 +23,10 @@ impl<'a> Heartbeat<'a> {
   pub const VT_ACTOR: ::flatbuffers::VOffsetT = 6;
   pub const VT_PID: ::flatbuffers::VOffsetT = 8;
   pub const VT_SEQ: ::flatbuffers::VOffsetT = 10;
+  pub const VT_STATE: ::flatbuffers::VOffsetT = 12;
+  pub const VT_JOB_ID: ::flatbuffers::VOffsetT = 14;
+  pub const VT_SLOT: ::flatbuffers::VOffsetT = 16;
+  pub const VT_UNIX_NS: ::flatbuffers::VOffsetT = 18;
 
   #[inline]
   pub unsafe fn init_from_table(table: ::flatbuffers::Table<'a>) -> Self {
@@ -34,7 +38,11 @@ impl<'a> Heartbeat<'a> {
     args: &'args HeartbeatArgs<'args>
   ) -> ::flatbuffers::WIPOffset<Heartbeat<'bldr>> {
     let mut builder = HeartbeatBuilder::new(_fbb);
+    builder.add_unix_ns(args.unix_ns);
+    builder.add_job_id(args.job_id);
     builder.add_seq(args.seq);
+    builder.add_slot(args.slot);
+    if let Some(x) = args.state { builder.add_state(x); }
     builder.add_pid(args.pid);
     if let Some(x) = args.actor { builder.add_actor(x); }
     builder.add_version(args.version);
@@ -70,6 +78,38 @@ impl<'a> Heartbeat<'a> {
     // which contains a valid value in this slot
     unsafe { self._tab.get::<u64>(Heartbeat::VT_SEQ, Some(0)).unwrap()}
   }
+  /// "alive" (a periodic beat), "joined" or "left" (liveliness changes seen by the manager).
+  #[inline]
+  pub fn state(&self) -> Option<&'a str> {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<&str>>(Heartbeat::VT_STATE, None)}
+  }
+  /// The job a worker is working on (0 = idle) and its slot.
+  #[inline]
+  pub fn job_id(&self) -> u64 {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<u64>(Heartbeat::VT_JOB_ID, Some(0)).unwrap()}
+  }
+  #[inline]
+  pub fn slot(&self) -> u32 {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<u32>(Heartbeat::VT_SLOT, Some(0)).unwrap()}
+  }
+  /// Wall clock (ns since the Unix epoch) of this beat; with `state` = "started", when the worker
+  /// began solving job `job_id`.
+  #[inline]
+  pub fn unix_ns(&self) -> u64 {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<u64>(Heartbeat::VT_UNIX_NS, Some(0)).unwrap()}
+  }
 }
 
 impl ::flatbuffers::Verifiable for Heartbeat<'_> {
@@ -82,6 +122,10 @@ impl ::flatbuffers::Verifiable for Heartbeat<'_> {
      .visit_field::<::flatbuffers::ForwardsUOffset<&str>>("actor", Self::VT_ACTOR, false)?
      .visit_field::<u32>("pid", Self::VT_PID, false)?
      .visit_field::<u64>("seq", Self::VT_SEQ, false)?
+     .visit_field::<::flatbuffers::ForwardsUOffset<&str>>("state", Self::VT_STATE, false)?
+     .visit_field::<u64>("job_id", Self::VT_JOB_ID, false)?
+     .visit_field::<u32>("slot", Self::VT_SLOT, false)?
+     .visit_field::<u64>("unix_ns", Self::VT_UNIX_NS, false)?
      .finish();
     Ok(())
   }
@@ -91,6 +135,10 @@ pub struct HeartbeatArgs<'a> {
     pub actor: Option<::flatbuffers::WIPOffset<&'a str>>,
     pub pid: u32,
     pub seq: u64,
+    pub state: Option<::flatbuffers::WIPOffset<&'a str>>,
+    pub job_id: u64,
+    pub slot: u32,
+    pub unix_ns: u64,
 }
 impl<'a> Default for HeartbeatArgs<'a> {
   #[inline]
@@ -100,6 +148,10 @@ impl<'a> Default for HeartbeatArgs<'a> {
       actor: None,
       pid: 0,
       seq: 0,
+      state: None,
+      job_id: 0,
+      slot: 0,
+      unix_ns: 0,
     }
   }
 }
@@ -126,6 +178,22 @@ impl<'a: 'b, 'b, A: ::flatbuffers::Allocator + 'a> HeartbeatBuilder<'a, 'b, A> {
     self.fbb_.push_slot::<u64>(Heartbeat::VT_SEQ, seq, 0);
   }
   #[inline]
+  pub fn add_state(&mut self, state: ::flatbuffers::WIPOffset<&'b  str>) {
+    self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(Heartbeat::VT_STATE, state);
+  }
+  #[inline]
+  pub fn add_job_id(&mut self, job_id: u64) {
+    self.fbb_.push_slot::<u64>(Heartbeat::VT_JOB_ID, job_id, 0);
+  }
+  #[inline]
+  pub fn add_slot(&mut self, slot: u32) {
+    self.fbb_.push_slot::<u32>(Heartbeat::VT_SLOT, slot, 0);
+  }
+  #[inline]
+  pub fn add_unix_ns(&mut self, unix_ns: u64) {
+    self.fbb_.push_slot::<u64>(Heartbeat::VT_UNIX_NS, unix_ns, 0);
+  }
+  #[inline]
   pub fn new(_fbb: &'b mut ::flatbuffers::FlatBufferBuilder<'a, A>) -> HeartbeatBuilder<'a, 'b, A> {
     let start = _fbb.start_table();
     HeartbeatBuilder {
@@ -147,6 +215,10 @@ impl ::core::fmt::Debug for Heartbeat<'_> {
       ds.field("actor", &self.actor());
       ds.field("pid", &self.pid());
       ds.field("seq", &self.seq());
+      ds.field("state", &self.state());
+      ds.field("job_id", &self.job_id());
+      ds.field("slot", &self.slot());
+      ds.field("unix_ns", &self.unix_ns());
       ds.finish()
   }
 }

@@ -24,6 +24,8 @@ impl<'a> Plan<'a> {
   pub const VT_MODE: ::flatbuffers::VOffsetT = 8;
   pub const VT_ITEMS: ::flatbuffers::VOffsetT = 10;
   pub const VT_ANSWERS: ::flatbuffers::VOffsetT = 12;
+  pub const VT_EXCHANGES: ::flatbuffers::VOffsetT = 14;
+  pub const VT_REJECTED: ::flatbuffers::VOffsetT = 16;
 
   #[inline]
   pub unsafe fn init_from_table(table: ::flatbuffers::Table<'a>) -> Self {
@@ -36,6 +38,8 @@ impl<'a> Plan<'a> {
   ) -> ::flatbuffers::WIPOffset<Plan<'bldr>> {
     let mut builder = PlanBuilder::new(_fbb);
     builder.add_query_id(args.query_id);
+    if let Some(x) = args.rejected { builder.add_rejected(x); }
+    if let Some(x) = args.exchanges { builder.add_exchanges(x); }
     if let Some(x) = args.answers { builder.add_answers(x); }
     if let Some(x) = args.items { builder.add_items(x); }
     builder.add_version(args.version);
@@ -80,6 +84,22 @@ impl<'a> Plan<'a> {
     // which contains a valid value in this slot
     unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<&'a str>>>>(Plan::VT_ANSWERS, None)}
   }
+  /// The prompter's VLM calls for this plan, as the replay backend reads them.
+  #[inline]
+  pub fn exchanges(&self) -> Option<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<VlmExchange<'a>>>> {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<VlmExchange>>>>(Plan::VT_EXCHANGES, None)}
+  }
+  /// Entries rejected by the checks (and not fixed by the VLM).
+  #[inline]
+  pub fn rejected(&self) -> Option<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<&'a str>>> {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<&'a str>>>>(Plan::VT_REJECTED, None)}
+  }
 }
 
 impl ::flatbuffers::Verifiable for Plan<'_> {
@@ -93,6 +113,8 @@ impl ::flatbuffers::Verifiable for Plan<'_> {
      .visit_field::<Mode>("mode", Self::VT_MODE, false)?
      .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, ::flatbuffers::ForwardsUOffset<PlanItem>>>>("items", Self::VT_ITEMS, false)?
      .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, ::flatbuffers::ForwardsUOffset<&'_ str>>>>("answers", Self::VT_ANSWERS, false)?
+     .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, ::flatbuffers::ForwardsUOffset<VlmExchange>>>>("exchanges", Self::VT_EXCHANGES, false)?
+     .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, ::flatbuffers::ForwardsUOffset<&'_ str>>>>("rejected", Self::VT_REJECTED, false)?
      .finish();
     Ok(())
   }
@@ -103,6 +125,8 @@ pub struct PlanArgs<'a> {
     pub mode: Mode,
     pub items: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<PlanItem<'a>>>>>,
     pub answers: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<&'a str>>>>,
+    pub exchanges: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<VlmExchange<'a>>>>>,
+    pub rejected: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<&'a str>>>>,
 }
 impl<'a> Default for PlanArgs<'a> {
   #[inline]
@@ -113,6 +137,8 @@ impl<'a> Default for PlanArgs<'a> {
       mode: Mode::Subgoals,
       items: None,
       answers: None,
+      exchanges: None,
+      rejected: None,
     }
   }
 }
@@ -143,6 +169,14 @@ impl<'a: 'b, 'b, A: ::flatbuffers::Allocator + 'a> PlanBuilder<'a, 'b, A> {
     self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(Plan::VT_ANSWERS, answers);
   }
   #[inline]
+  pub fn add_exchanges(&mut self, exchanges: ::flatbuffers::WIPOffset<::flatbuffers::Vector<'b , ::flatbuffers::ForwardsUOffset<VlmExchange<'b >>>>) {
+    self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(Plan::VT_EXCHANGES, exchanges);
+  }
+  #[inline]
+  pub fn add_rejected(&mut self, rejected: ::flatbuffers::WIPOffset<::flatbuffers::Vector<'b , ::flatbuffers::ForwardsUOffset<&'b  str>>>) {
+    self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(Plan::VT_REJECTED, rejected);
+  }
+  #[inline]
   pub fn new(_fbb: &'b mut ::flatbuffers::FlatBufferBuilder<'a, A>) -> PlanBuilder<'a, 'b, A> {
     let start = _fbb.start_table();
     PlanBuilder {
@@ -165,6 +199,8 @@ impl ::core::fmt::Debug for Plan<'_> {
       ds.field("mode", &self.mode());
       ds.field("items", &self.items());
       ds.field("answers", &self.answers());
+      ds.field("exchanges", &self.exchanges());
+      ds.field("rejected", &self.rejected());
       ds.finish()
   }
 }

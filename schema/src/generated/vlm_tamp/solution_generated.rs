@@ -26,6 +26,10 @@ impl<'a> Solution<'a> {
   pub const VT_TRAJECTORIES: ::flatbuffers::VOffsetT = 12;
   pub const VT_INSERTED: ::flatbuffers::VOffsetT = 14;
   pub const VT_TIMINGS: ::flatbuffers::VOffsetT = 16;
+  pub const VT_EVENTS: ::flatbuffers::VOffsetT = 18;
+  pub const VT_SLOT: ::flatbuffers::VOffsetT = 20;
+  pub const VT_SKELETONS: ::flatbuffers::VOffsetT = 22;
+  pub const VT_COLLIDED: ::flatbuffers::VOffsetT = 24;
 
   #[inline]
   pub unsafe fn init_from_table(table: ::flatbuffers::Table<'a>) -> Self {
@@ -38,6 +42,10 @@ impl<'a> Solution<'a> {
   ) -> ::flatbuffers::WIPOffset<Solution<'bldr>> {
     let mut builder = SolutionBuilder::new(_fbb);
     builder.add_job_id(args.job_id);
+    if let Some(x) = args.collided { builder.add_collided(x); }
+    builder.add_skeletons(args.skeletons);
+    builder.add_slot(args.slot);
+    if let Some(x) = args.events { builder.add_events(x); }
     if let Some(x) = args.timings { builder.add_timings(x); }
     builder.add_inserted(args.inserted);
     if let Some(x) = args.trajectories { builder.add_trajectories(x); }
@@ -98,6 +106,38 @@ impl<'a> Solution<'a> {
     // which contains a valid value in this slot
     unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<Timings>>(Solution::VT_TIMINGS, None)}
   }
+  /// Every action's motion, in order: moves, attaches and detaches.
+  #[inline]
+  pub fn events(&self) -> Option<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<MotionEvent<'a>>>> {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<MotionEvent>>>>(Solution::VT_EVENTS, None)}
+  }
+  /// The portfolio slot (0 = the job's own seed) that found it.
+  #[inline]
+  pub fn slot(&self) -> u32 {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<u32>(Solution::VT_SLOT, Some(0)).unwrap()}
+  }
+  /// Plan skeletons tried.
+  #[inline]
+  pub fn skeletons(&self) -> u32 {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<u32>(Solution::VT_SKELETONS, Some(0)).unwrap()}
+  }
+  /// Objects the search collided with while finding it.
+  #[inline]
+  pub fn collided(&self) -> Option<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<CollisionCount<'a>>>> {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<CollisionCount>>>>(Solution::VT_COLLIDED, None)}
+  }
 }
 
 impl ::flatbuffers::Verifiable for Solution<'_> {
@@ -113,6 +153,10 @@ impl ::flatbuffers::Verifiable for Solution<'_> {
      .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, ::flatbuffers::ForwardsUOffset<Trajectory>>>>("trajectories", Self::VT_TRAJECTORIES, false)?
      .visit_field::<u32>("inserted", Self::VT_INSERTED, false)?
      .visit_field::<::flatbuffers::ForwardsUOffset<Timings>>("timings", Self::VT_TIMINGS, false)?
+     .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, ::flatbuffers::ForwardsUOffset<MotionEvent>>>>("events", Self::VT_EVENTS, false)?
+     .visit_field::<u32>("slot", Self::VT_SLOT, false)?
+     .visit_field::<u32>("skeletons", Self::VT_SKELETONS, false)?
+     .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, ::flatbuffers::ForwardsUOffset<CollisionCount>>>>("collided", Self::VT_COLLIDED, false)?
      .finish();
     Ok(())
   }
@@ -125,6 +169,10 @@ pub struct SolutionArgs<'a> {
     pub trajectories: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<Trajectory<'a>>>>>,
     pub inserted: u32,
     pub timings: Option<::flatbuffers::WIPOffset<Timings<'a>>>,
+    pub events: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<MotionEvent<'a>>>>>,
+    pub slot: u32,
+    pub skeletons: u32,
+    pub collided: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<CollisionCount<'a>>>>>,
 }
 impl<'a> Default for SolutionArgs<'a> {
   #[inline]
@@ -137,6 +185,10 @@ impl<'a> Default for SolutionArgs<'a> {
       trajectories: None,
       inserted: 0,
       timings: None,
+      events: None,
+      slot: 0,
+      skeletons: 0,
+      collided: None,
     }
   }
 }
@@ -175,6 +227,22 @@ impl<'a: 'b, 'b, A: ::flatbuffers::Allocator + 'a> SolutionBuilder<'a, 'b, A> {
     self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<Timings>>(Solution::VT_TIMINGS, timings);
   }
   #[inline]
+  pub fn add_events(&mut self, events: ::flatbuffers::WIPOffset<::flatbuffers::Vector<'b , ::flatbuffers::ForwardsUOffset<MotionEvent<'b >>>>) {
+    self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(Solution::VT_EVENTS, events);
+  }
+  #[inline]
+  pub fn add_slot(&mut self, slot: u32) {
+    self.fbb_.push_slot::<u32>(Solution::VT_SLOT, slot, 0);
+  }
+  #[inline]
+  pub fn add_skeletons(&mut self, skeletons: u32) {
+    self.fbb_.push_slot::<u32>(Solution::VT_SKELETONS, skeletons, 0);
+  }
+  #[inline]
+  pub fn add_collided(&mut self, collided: ::flatbuffers::WIPOffset<::flatbuffers::Vector<'b , ::flatbuffers::ForwardsUOffset<CollisionCount<'b >>>>) {
+    self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(Solution::VT_COLLIDED, collided);
+  }
+  #[inline]
   pub fn new(_fbb: &'b mut ::flatbuffers::FlatBufferBuilder<'a, A>) -> SolutionBuilder<'a, 'b, A> {
     let start = _fbb.start_table();
     SolutionBuilder {
@@ -199,6 +267,10 @@ impl ::core::fmt::Debug for Solution<'_> {
       ds.field("trajectories", &self.trajectories());
       ds.field("inserted", &self.inserted());
       ds.field("timings", &self.timings());
+      ds.field("events", &self.events());
+      ds.field("slot", &self.slot());
+      ds.field("skeletons", &self.skeletons());
+      ds.field("collided", &self.collided());
       ds.finish()
   }
 }

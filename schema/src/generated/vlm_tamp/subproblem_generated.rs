@@ -28,6 +28,12 @@ impl<'a> Subproblem<'a> {
   pub const VT_GOALS: ::flatbuffers::VOffsetT = 16;
   pub const VT_ACTION: ::flatbuffers::VOffsetT = 18;
   pub const VT_BUDGET: ::flatbuffers::VOffsetT = 20;
+  pub const VT_SLOT: ::flatbuffers::VOffsetT = 22;
+  pub const VT_ASSIGNEE: ::flatbuffers::VOffsetT = 24;
+  pub const VT_SPRINKLED: ::flatbuffers::VOffsetT = 26;
+  pub const VT_ONLY: ::flatbuffers::VOffsetT = 28;
+  pub const VT_ITEM: ::flatbuffers::VOffsetT = 30;
+  pub const VT_SENT_UNIX_NS: ::flatbuffers::VOffsetT = 32;
 
   #[inline]
   pub unsafe fn init_from_table(table: ::flatbuffers::Table<'a>) -> Self {
@@ -39,8 +45,14 @@ impl<'a> Subproblem<'a> {
     args: &'args SubproblemArgs<'args>
   ) -> ::flatbuffers::WIPOffset<Subproblem<'bldr>> {
     let mut builder = SubproblemBuilder::new(_fbb);
+    builder.add_sent_unix_ns(args.sent_unix_ns);
     builder.add_seed(args.seed);
     builder.add_job_id(args.job_id);
+    if let Some(x) = args.item { builder.add_item(x); }
+    if let Some(x) = args.only { builder.add_only(x); }
+    if let Some(x) = args.sprinkled { builder.add_sprinkled(x); }
+    if let Some(x) = args.assignee { builder.add_assignee(x); }
+    builder.add_slot(args.slot);
     if let Some(x) = args.budget { builder.add_budget(x); }
     if let Some(x) = args.action { builder.add_action(x); }
     if let Some(x) = args.goals { builder.add_goals(x); }
@@ -117,6 +129,54 @@ impl<'a> Subproblem<'a> {
     // which contains a valid value in this slot
     unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<Budget>>(Subproblem::VT_BUDGET, None)}
   }
+  /// Portfolio slot: worker seed = f(seed, slot); slot 0 uses `seed` itself.
+  #[inline]
+  pub fn slot(&self) -> u32 {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<u32>(Subproblem::VT_SLOT, Some(0)).unwrap()}
+  }
+  /// The worker that must solve this slot (others ignore it).
+  #[inline]
+  pub fn assignee(&self) -> Option<&'a str> {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<&str>>(Subproblem::VT_ASSIGNEE, None)}
+  }
+  /// SprinkledTo facts achieved so far.
+  #[inline]
+  pub fn sprinkled(&self) -> Option<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<Sprinkled<'a>>>> {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<Sprinkled>>>>(Subproblem::VT_SPRINKLED, None)}
+  }
+  /// Action mode: the only actions allowed besides base motions (`action` as patterns).
+  #[inline]
+  pub fn only(&self) -> Option<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<ActionPattern<'a>>>> {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<ActionPattern>>>>(Subproblem::VT_ONLY, None)}
+  }
+  /// The VLM item this job refines ("On(chicken-leg, pot-bottom)"), for logs.
+  #[inline]
+  pub fn item(&self) -> Option<&'a str> {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<&str>>(Subproblem::VT_ITEM, None)}
+  }
+  /// Wall clock (ns since the Unix epoch) when the manager published it.
+  #[inline]
+  pub fn sent_unix_ns(&self) -> u64 {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<u64>(Subproblem::VT_SENT_UNIX_NS, Some(0)).unwrap()}
+  }
 }
 
 impl ::flatbuffers::Verifiable for Subproblem<'_> {
@@ -134,6 +194,12 @@ impl ::flatbuffers::Verifiable for Subproblem<'_> {
      .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, ::flatbuffers::ForwardsUOffset<&'_ str>>>>("goals", Self::VT_GOALS, false)?
      .visit_field::<::flatbuffers::ForwardsUOffset<&str>>("action", Self::VT_ACTION, false)?
      .visit_field::<::flatbuffers::ForwardsUOffset<Budget>>("budget", Self::VT_BUDGET, false)?
+     .visit_field::<u32>("slot", Self::VT_SLOT, false)?
+     .visit_field::<::flatbuffers::ForwardsUOffset<&str>>("assignee", Self::VT_ASSIGNEE, false)?
+     .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, ::flatbuffers::ForwardsUOffset<Sprinkled>>>>("sprinkled", Self::VT_SPRINKLED, false)?
+     .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, ::flatbuffers::ForwardsUOffset<ActionPattern>>>>("only", Self::VT_ONLY, false)?
+     .visit_field::<::flatbuffers::ForwardsUOffset<&str>>("item", Self::VT_ITEM, false)?
+     .visit_field::<u64>("sent_unix_ns", Self::VT_SENT_UNIX_NS, false)?
      .finish();
     Ok(())
   }
@@ -148,6 +214,12 @@ pub struct SubproblemArgs<'a> {
     pub goals: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<&'a str>>>>,
     pub action: Option<::flatbuffers::WIPOffset<&'a str>>,
     pub budget: Option<::flatbuffers::WIPOffset<Budget<'a>>>,
+    pub slot: u32,
+    pub assignee: Option<::flatbuffers::WIPOffset<&'a str>>,
+    pub sprinkled: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<Sprinkled<'a>>>>>,
+    pub only: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<ActionPattern<'a>>>>>,
+    pub item: Option<::flatbuffers::WIPOffset<&'a str>>,
+    pub sent_unix_ns: u64,
 }
 impl<'a> Default for SubproblemArgs<'a> {
   #[inline]
@@ -162,6 +234,12 @@ impl<'a> Default for SubproblemArgs<'a> {
       goals: None,
       action: None,
       budget: None,
+      slot: 0,
+      assignee: None,
+      sprinkled: None,
+      only: None,
+      item: None,
+      sent_unix_ns: 0,
     }
   }
 }
@@ -208,6 +286,30 @@ impl<'a: 'b, 'b, A: ::flatbuffers::Allocator + 'a> SubproblemBuilder<'a, 'b, A> 
     self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<Budget>>(Subproblem::VT_BUDGET, budget);
   }
   #[inline]
+  pub fn add_slot(&mut self, slot: u32) {
+    self.fbb_.push_slot::<u32>(Subproblem::VT_SLOT, slot, 0);
+  }
+  #[inline]
+  pub fn add_assignee(&mut self, assignee: ::flatbuffers::WIPOffset<&'b  str>) {
+    self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(Subproblem::VT_ASSIGNEE, assignee);
+  }
+  #[inline]
+  pub fn add_sprinkled(&mut self, sprinkled: ::flatbuffers::WIPOffset<::flatbuffers::Vector<'b , ::flatbuffers::ForwardsUOffset<Sprinkled<'b >>>>) {
+    self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(Subproblem::VT_SPRINKLED, sprinkled);
+  }
+  #[inline]
+  pub fn add_only(&mut self, only: ::flatbuffers::WIPOffset<::flatbuffers::Vector<'b , ::flatbuffers::ForwardsUOffset<ActionPattern<'b >>>>) {
+    self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(Subproblem::VT_ONLY, only);
+  }
+  #[inline]
+  pub fn add_item(&mut self, item: ::flatbuffers::WIPOffset<&'b  str>) {
+    self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(Subproblem::VT_ITEM, item);
+  }
+  #[inline]
+  pub fn add_sent_unix_ns(&mut self, sent_unix_ns: u64) {
+    self.fbb_.push_slot::<u64>(Subproblem::VT_SENT_UNIX_NS, sent_unix_ns, 0);
+  }
+  #[inline]
   pub fn new(_fbb: &'b mut ::flatbuffers::FlatBufferBuilder<'a, A>) -> SubproblemBuilder<'a, 'b, A> {
     let start = _fbb.start_table();
     SubproblemBuilder {
@@ -234,6 +336,12 @@ impl ::core::fmt::Debug for Subproblem<'_> {
       ds.field("goals", &self.goals());
       ds.field("action", &self.action());
       ds.field("budget", &self.budget());
+      ds.field("slot", &self.slot());
+      ds.field("assignee", &self.assignee());
+      ds.field("sprinkled", &self.sprinkled());
+      ds.field("only", &self.only());
+      ds.field("item", &self.item());
+      ds.field("sent_unix_ns", &self.sent_unix_ns());
       ds.finish()
   }
 }

@@ -23,6 +23,11 @@ impl<'a> Trajectory<'a> {
   pub const VT_JOINT_NAMES: ::flatbuffers::VOffsetT = 6;
   pub const VT_WAYPOINTS: ::flatbuffers::VOffsetT = 8;
   pub const VT_TIMES: ::flatbuffers::VOffsetT = 10;
+  pub const VT_KIND: ::flatbuffers::VOffsetT = 12;
+  pub const VT_DOFS: ::flatbuffers::VOffsetT = 14;
+  pub const VT_ATTACHED: ::flatbuffers::VOffsetT = 16;
+  pub const VT_DRIVEN_OBJECT: ::flatbuffers::VOffsetT = 18;
+  pub const VT_DRIVEN_VALUES: ::flatbuffers::VOffsetT = 20;
 
   #[inline]
   pub unsafe fn init_from_table(table: ::flatbuffers::Table<'a>) -> Self {
@@ -34,6 +39,11 @@ impl<'a> Trajectory<'a> {
     args: &'args TrajectoryArgs<'args>
   ) -> ::flatbuffers::WIPOffset<Trajectory<'bldr>> {
     let mut builder = TrajectoryBuilder::new(_fbb);
+    if let Some(x) = args.driven_values { builder.add_driven_values(x); }
+    if let Some(x) = args.driven_object { builder.add_driven_object(x); }
+    if let Some(x) = args.attached { builder.add_attached(x); }
+    if let Some(x) = args.dofs { builder.add_dofs(x); }
+    if let Some(x) = args.kind { builder.add_kind(x); }
     if let Some(x) = args.times { builder.add_times(x); }
     if let Some(x) = args.waypoints { builder.add_waypoints(x); }
     if let Some(x) = args.joint_names { builder.add_joint_names(x); }
@@ -73,6 +83,46 @@ impl<'a> Trajectory<'a> {
     // which contains a valid value in this slot
     unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'a, f64>>>(Trajectory::VT_TIMES, None)}
   }
+  /// Which joints move: "arm", "base" or "base-arm".
+  #[inline]
+  pub fn kind(&self) -> Option<&'a str> {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<&str>>(Trajectory::VT_KIND, None)}
+  }
+  /// Configuration indices of `joint_names` in the robot model (a check against the names).
+  #[inline]
+  pub fn dofs(&self) -> Option<::flatbuffers::Vector<'a, u32>> {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'a, u32>>>(Trajectory::VT_DOFS, None)}
+  }
+  /// What the hands hold while this runs (they move with the tool).
+  #[inline]
+  pub fn attached(&self) -> Option<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<Held<'a>>>> {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<Held>>>>(Trajectory::VT_ATTACHED, None)}
+  }
+  /// An articulated scene joint dragged along (a door in a pull); empty when none.
+  #[inline]
+  pub fn driven_object(&self) -> Option<&'a str> {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<&str>>(Trajectory::VT_DRIVEN_OBJECT, None)}
+  }
+  /// Its value at each waypoint row.
+  #[inline]
+  pub fn driven_values(&self) -> Option<::flatbuffers::Vector<'a, f64>> {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'a, f64>>>(Trajectory::VT_DRIVEN_VALUES, None)}
+  }
 }
 
 impl ::flatbuffers::Verifiable for Trajectory<'_> {
@@ -85,6 +135,11 @@ impl ::flatbuffers::Verifiable for Trajectory<'_> {
      .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, ::flatbuffers::ForwardsUOffset<&'_ str>>>>("joint_names", Self::VT_JOINT_NAMES, false)?
      .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, f64>>>("waypoints", Self::VT_WAYPOINTS, false)?
      .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, f64>>>("times", Self::VT_TIMES, false)?
+     .visit_field::<::flatbuffers::ForwardsUOffset<&str>>("kind", Self::VT_KIND, false)?
+     .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, u32>>>("dofs", Self::VT_DOFS, false)?
+     .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, ::flatbuffers::ForwardsUOffset<Held>>>>("attached", Self::VT_ATTACHED, false)?
+     .visit_field::<::flatbuffers::ForwardsUOffset<&str>>("driven_object", Self::VT_DRIVEN_OBJECT, false)?
+     .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, f64>>>("driven_values", Self::VT_DRIVEN_VALUES, false)?
      .finish();
     Ok(())
   }
@@ -94,6 +149,11 @@ pub struct TrajectoryArgs<'a> {
     pub joint_names: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<&'a str>>>>,
     pub waypoints: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, f64>>>,
     pub times: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, f64>>>,
+    pub kind: Option<::flatbuffers::WIPOffset<&'a str>>,
+    pub dofs: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, u32>>>,
+    pub attached: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<Held<'a>>>>>,
+    pub driven_object: Option<::flatbuffers::WIPOffset<&'a str>>,
+    pub driven_values: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, f64>>>,
 }
 impl<'a> Default for TrajectoryArgs<'a> {
   #[inline]
@@ -103,6 +163,11 @@ impl<'a> Default for TrajectoryArgs<'a> {
       joint_names: None,
       waypoints: None,
       times: None,
+      kind: None,
+      dofs: None,
+      attached: None,
+      driven_object: None,
+      driven_values: None,
     }
   }
 }
@@ -129,6 +194,26 @@ impl<'a: 'b, 'b, A: ::flatbuffers::Allocator + 'a> TrajectoryBuilder<'a, 'b, A> 
     self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(Trajectory::VT_TIMES, times);
   }
   #[inline]
+  pub fn add_kind(&mut self, kind: ::flatbuffers::WIPOffset<&'b  str>) {
+    self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(Trajectory::VT_KIND, kind);
+  }
+  #[inline]
+  pub fn add_dofs(&mut self, dofs: ::flatbuffers::WIPOffset<::flatbuffers::Vector<'b , u32>>) {
+    self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(Trajectory::VT_DOFS, dofs);
+  }
+  #[inline]
+  pub fn add_attached(&mut self, attached: ::flatbuffers::WIPOffset<::flatbuffers::Vector<'b , ::flatbuffers::ForwardsUOffset<Held<'b >>>>) {
+    self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(Trajectory::VT_ATTACHED, attached);
+  }
+  #[inline]
+  pub fn add_driven_object(&mut self, driven_object: ::flatbuffers::WIPOffset<&'b  str>) {
+    self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(Trajectory::VT_DRIVEN_OBJECT, driven_object);
+  }
+  #[inline]
+  pub fn add_driven_values(&mut self, driven_values: ::flatbuffers::WIPOffset<::flatbuffers::Vector<'b , f64>>) {
+    self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(Trajectory::VT_DRIVEN_VALUES, driven_values);
+  }
+  #[inline]
   pub fn new(_fbb: &'b mut ::flatbuffers::FlatBufferBuilder<'a, A>) -> TrajectoryBuilder<'a, 'b, A> {
     let start = _fbb.start_table();
     TrajectoryBuilder {
@@ -150,6 +235,11 @@ impl ::core::fmt::Debug for Trajectory<'_> {
       ds.field("joint_names", &self.joint_names());
       ds.field("waypoints", &self.waypoints());
       ds.field("times", &self.times());
+      ds.field("kind", &self.kind());
+      ds.field("dofs", &self.dofs());
+      ds.field("attached", &self.attached());
+      ds.field("driven_object", &self.driven_object());
+      ds.field("driven_values", &self.driven_values());
       ds.finish()
   }
 }

@@ -26,6 +26,10 @@ impl<'a> WorldState<'a> {
   pub const VT_ROBOT: ::flatbuffers::VOffsetT = 12;
   pub const VT_HOLDING: ::flatbuffers::VOffsetT = 14;
   pub const VT_RELATIONS: ::flatbuffers::VOffsetT = 16;
+  pub const VT_SCENE: ::flatbuffers::VOffsetT = 18;
+  pub const VT_VARIANT: ::flatbuffers::VOffsetT = 20;
+  pub const VT_USABLE_ARMS: ::flatbuffers::VOffsetT = 22;
+  pub const VT_FACTS: ::flatbuffers::VOffsetT = 24;
 
   #[inline]
   pub unsafe fn init_from_table(table: ::flatbuffers::Table<'a>) -> Self {
@@ -38,6 +42,10 @@ impl<'a> WorldState<'a> {
   ) -> ::flatbuffers::WIPOffset<WorldState<'bldr>> {
     let mut builder = WorldStateBuilder::new(_fbb);
     builder.add_request_id(args.request_id);
+    if let Some(x) = args.facts { builder.add_facts(x); }
+    if let Some(x) = args.usable_arms { builder.add_usable_arms(x); }
+    if let Some(x) = args.variant { builder.add_variant(x); }
+    if let Some(x) = args.scene { builder.add_scene(x); }
     if let Some(x) = args.relations { builder.add_relations(x); }
     if let Some(x) = args.holding { builder.add_holding(x); }
     if let Some(x) = args.robot { builder.add_robot(x); }
@@ -101,6 +109,38 @@ impl<'a> WorldState<'a> {
     // which contains a valid value in this slot
     unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<&'a str>>>>(WorldState::VT_RELATIONS, None)}
   }
+  /// Scene name, checked by a receiver against the scene it loaded.
+  #[inline]
+  pub fn scene(&self) -> Option<&'a str> {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<&str>>(WorldState::VT_SCENE, None)}
+  }
+  /// Scene variant the state descends from.
+  #[inline]
+  pub fn variant(&self) -> Option<&'a str> {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<&str>>(WorldState::VT_VARIANT, None)}
+  }
+  /// The arms the planner may use.
+  #[inline]
+  pub fn usable_arms(&self) -> Option<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<&'a str>>> {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<&'a str>>>>(WorldState::VT_USABLE_ARMS, None)}
+  }
+  /// Relations as formal literals ("On(chicken-leg, fridge-shelf)"), one per entry of `relations`.
+  #[inline]
+  pub fn facts(&self) -> Option<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<&'a str>>> {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<&'a str>>>>(WorldState::VT_FACTS, None)}
+  }
 }
 
 impl ::flatbuffers::Verifiable for WorldState<'_> {
@@ -116,6 +156,10 @@ impl ::flatbuffers::Verifiable for WorldState<'_> {
      .visit_field::<::flatbuffers::ForwardsUOffset<RobotState>>("robot", Self::VT_ROBOT, false)?
      .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, ::flatbuffers::ForwardsUOffset<Held>>>>("holding", Self::VT_HOLDING, false)?
      .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, ::flatbuffers::ForwardsUOffset<&'_ str>>>>("relations", Self::VT_RELATIONS, false)?
+     .visit_field::<::flatbuffers::ForwardsUOffset<&str>>("scene", Self::VT_SCENE, false)?
+     .visit_field::<::flatbuffers::ForwardsUOffset<&str>>("variant", Self::VT_VARIANT, false)?
+     .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, ::flatbuffers::ForwardsUOffset<&'_ str>>>>("usable_arms", Self::VT_USABLE_ARMS, false)?
+     .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, ::flatbuffers::ForwardsUOffset<&'_ str>>>>("facts", Self::VT_FACTS, false)?
      .finish();
     Ok(())
   }
@@ -128,6 +172,10 @@ pub struct WorldStateArgs<'a> {
     pub robot: Option<::flatbuffers::WIPOffset<RobotState<'a>>>,
     pub holding: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<Held<'a>>>>>,
     pub relations: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<&'a str>>>>,
+    pub scene: Option<::flatbuffers::WIPOffset<&'a str>>,
+    pub variant: Option<::flatbuffers::WIPOffset<&'a str>>,
+    pub usable_arms: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<&'a str>>>>,
+    pub facts: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<&'a str>>>>,
 }
 impl<'a> Default for WorldStateArgs<'a> {
   #[inline]
@@ -140,6 +188,10 @@ impl<'a> Default for WorldStateArgs<'a> {
       robot: None,
       holding: None,
       relations: None,
+      scene: None,
+      variant: None,
+      usable_arms: None,
+      facts: None,
     }
   }
 }
@@ -178,6 +230,22 @@ impl<'a: 'b, 'b, A: ::flatbuffers::Allocator + 'a> WorldStateBuilder<'a, 'b, A> 
     self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(WorldState::VT_RELATIONS, relations);
   }
   #[inline]
+  pub fn add_scene(&mut self, scene: ::flatbuffers::WIPOffset<&'b  str>) {
+    self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(WorldState::VT_SCENE, scene);
+  }
+  #[inline]
+  pub fn add_variant(&mut self, variant: ::flatbuffers::WIPOffset<&'b  str>) {
+    self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(WorldState::VT_VARIANT, variant);
+  }
+  #[inline]
+  pub fn add_usable_arms(&mut self, usable_arms: ::flatbuffers::WIPOffset<::flatbuffers::Vector<'b , ::flatbuffers::ForwardsUOffset<&'b  str>>>) {
+    self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(WorldState::VT_USABLE_ARMS, usable_arms);
+  }
+  #[inline]
+  pub fn add_facts(&mut self, facts: ::flatbuffers::WIPOffset<::flatbuffers::Vector<'b , ::flatbuffers::ForwardsUOffset<&'b  str>>>) {
+    self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(WorldState::VT_FACTS, facts);
+  }
+  #[inline]
   pub fn new(_fbb: &'b mut ::flatbuffers::FlatBufferBuilder<'a, A>) -> WorldStateBuilder<'a, 'b, A> {
     let start = _fbb.start_table();
     WorldStateBuilder {
@@ -202,6 +270,10 @@ impl ::core::fmt::Debug for WorldState<'_> {
       ds.field("robot", &self.robot());
       ds.field("holding", &self.holding());
       ds.field("relations", &self.relations());
+      ds.field("scene", &self.scene());
+      ds.field("variant", &self.variant());
+      ds.field("usable_arms", &self.usable_arms());
+      ds.field("facts", &self.facts());
       ds.finish()
   }
 }
