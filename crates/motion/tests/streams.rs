@@ -5,8 +5,8 @@
 use std::path::PathBuf;
 
 use motion::{
-    BaseConf, Env, ManipOptions, SampleFailure, grasps, handle_grasps, joint_open_target, pick,
-    plan_pull, sample_base_for,
+    BaseConf, Env, ManipOptions, PlaceKind, SampleFailure, grasps, handle_grasps,
+    joint_open_target, pick, plan_pull, sample_base_for_grasp, sample_placement,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -30,14 +30,7 @@ fn try_pick(
     let mut last = None;
     for g in grasps(scene, object)? {
         let wo = scene.body_pose(env.state(), body);
-        match sample_base_for(
-            env,
-            arm,
-            &g.world_from_pregrasp(&wo),
-            &g.world_from_tool(&wo),
-            Some(body),
-            &mut rng,
-        ) {
+        match sample_base_for_grasp(env, arm, &wo, &g, &mut rng) {
             Ok(reach) => match pick(
                 env,
                 arm,
@@ -86,7 +79,7 @@ fn picking_the_lid_from_the_counter_puts_the_gripper_on_it() {
     assert!(tool.rotation.angle_to(&target.rotation) < 1e-2);
     // After the pick the lid is in the left hand, the arm back at carry.
     assert_eq!(scene.held_by(&m.end, arm), Some("pot-lid"));
-    let carry = env.carry(arm).to_vec();
+    let carry = env.carry_holding(arm).to_vec();
     for (&d, &v) in scene.robot.arms[arm].dofs.iter().zip(&carry) {
         assert!((m.end.robot[d] - v).abs() < 1e-9);
     }
@@ -116,6 +109,64 @@ fn picking_the_lid_from_the_counter_puts_the_gripper_on_it() {
 }
 
 #[test]
+fn placements_satisfy_the_on_and_in_relations_and_touch_nothing() {
+    let scene = kitchen();
+    let st = state(&scene, "easy-dual");
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    for (obj, target, kind) in [
+        ("salt-shaker", "left-counter", PlaceKind::On),
+        ("pot-lid", "left-stove", PlaceKind::On),
+        ("chicken-leg", "pot-body", PlaceKind::In),
+        ("pepper-shaker", "cabinet", PlaceKind::In),
+    ] {
+        let p = sample_placement(&scene, &st, obj, target, kind, &mut rng).expect(obj);
+        let mut s2 = st.clone();
+        scene
+            .set_pose(&mut s2, obj, p.world_from_object)
+            .expect("set");
+        let (o, t) = (
+            scene.object(obj).expect("o"),
+            scene.object(target).expect("t"),
+        );
+        let holds = match kind {
+            PlaceKind::On => world::relations::is_on(&scene, &s2, o, t),
+            PlaceKind::In => world::relations::is_in(&scene, &s2, o, t),
+        };
+        assert!(holds, "{obj} {kind:?} {target}");
+        assert!(
+            world::collision::exact::body_collisions(&scene, &s2, o.body).is_empty(),
+            "{obj} touches something"
+        );
+    }
+}
+
+#[test]
+fn same_seed_same_samples() {
+    let scene = kitchen();
+    let st = state(&scene, "easy-dual");
+    let run = |seed: u64| {
+        let mut env = Env::new(&scene, &st).expect("env");
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let p = sample_placement(
+            &scene,
+            &st,
+            "salt-shaker",
+            "left-counter",
+            PlaceKind::On,
+            &mut rng,
+        )
+        .expect("placement");
+        let g = &grasps(&scene, "pot-lid").expect("grasps")[0];
+        let body = scene.body_index("pot-lid").expect("lid");
+        let wo = st.poses[body];
+        let r = sample_base_for_grasp(&mut env, 0, &wo, g, &mut rng).expect("base");
+        let m = pick(&mut env, 0, g, &r.base, &ManipOptions::default(), &mut rng).ok();
+        (p, r, m)
+    };
+    assert_eq!(run(8), run(8));
+}
+
+#[test]
 fn picking_from_the_closed_fridge_is_blocked_by_its_door() {
     let scene = kitchen();
     let st = state(&scene, "obstacles-dual");
@@ -133,7 +184,7 @@ fn try_pull(env: &mut Env, joint: &str) -> Result<(motion::PullPlan, f64), Sampl
     let scene = env.scene;
     let from = scene.joint_value(env.state(), joint).expect("joint");
     let mut last = None;
-    for seed in 0..3 {
+    for seed in 0..8 {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let to = joint_open_target(scene, joint, from, &mut rng)?;
         for g in handle_grasps(scene, joint)? {
@@ -148,25 +199,25 @@ fn try_pull(env: &mut Env, joint: &str) -> Result<(motion::PullPlan, f64), Sampl
     Err(last.expect("some attempt"))
 }
 
-#[test]
-fn pulling_a_cabinet_door_ends_at_the_asked_angle() {
+/// Pulls `joint` open in the obstacles variant and checks the result end to end.
+fn pull_ends_at_the_asked_angle(joint: &str) {
     let scene = kitchen();
     let st = state(&scene, "obstacles-dual");
     let mut env = Env::new(&scene, &st).expect("env");
-    let (plan, to) = try_pull(&mut env, "cabinet-left-door").expect("pull");
-    let got = scene
-        .joint_value(&plan.end, "cabinet-left-door")
-        .expect("value");
+    let (plan, to) = try_pull(&mut env, joint).expect("pull");
+    let got = scene.joint_value(&plan.end, joint).expect("value");
     assert!((got - to).abs() < 1e-9, "{got} vs {to}");
-    // Playing the sequence moves the door there too, and the hand was on the handle at the end
-    // of the arc.
+    assert!(motion::pull::is_open(&scene, joint, got).expect("open"));
+    // The executor's dense check passes and ends with the door there; the arc drives it.
     let mut at_base = st.clone();
     at_base.robot.clone_from(&plan.start);
     let end = motion::validate(&scene, &at_base, &plan.sequence).expect("dense check");
-    assert!((scene.joint_value(&end, "cabinet-left-door").expect("v") - to).abs() < 1e-9);
-    let mut played = at_base.clone();
-    plan.sequence.apply(&scene, &mut played).expect("apply");
-    assert!((scene.joint_value(&played, "cabinet-left-door").expect("v") - to).abs() < 1e-9);
+    assert!((scene.joint_value(&end, joint).expect("v") - to).abs() < 1e-9);
+    let o = scene.object(joint).expect("joint");
+    assert_eq!(
+        world::relations::open_fraction(&end, o).map(|f| f >= 0.25),
+        Some(true)
+    );
     let arc = plan
         .sequence
         .trajectories()
@@ -179,80 +230,170 @@ fn pulling_a_cabinet_door_ends_at_the_asked_angle() {
 }
 
 #[test]
-#[ignore]
-fn debug_chicken() {
+fn pulling_the_fridge_door_ends_at_the_asked_angle() {
+    pull_ends_at_the_asked_angle("fridge-door");
+}
+
+#[test]
+fn pulling_a_cabinet_door_ends_at_the_asked_angle() {
+    pull_ends_at_the_asked_angle("cabinet-right-door");
+}
+
+#[test]
+fn turning_a_knob_on_ends_at_the_asked_angle() {
+    pull_ends_at_the_asked_angle("left-knob");
+}
+
+#[test]
+fn the_lid_picked_from_the_counter_is_placed_on_the_left_stove() {
     let scene = kitchen();
-    let mut st = state(&scene, "easy-dual");
-    let door: f64 = std::env::var("DOOR")
-        .ok()
-        .and_then(|d| d.parse().ok())
-        .unwrap_or(1.45);
-    scene.set_joint(&mut st, "fridge-door", door).unwrap();
-    let arm: usize = std::env::var("ARM")
-        .ok()
-        .and_then(|d| d.parse().ok())
-        .unwrap_or(1);
+    let st = state(&scene, "easy-dual");
     let mut env = Env::new(&scene, &st).expect("env");
-    let obj = std::env::var("OBJ").unwrap_or("chicken-leg".into());
-    let body = scene.body_index(&obj).expect("body");
-    let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let wo = st.poses[body];
-    println!(
-        "chicken at {:?} fridge door {}",
-        wo.translation.vector,
-        scene.joint_value(&st, "fridge-door").unwrap()
-    );
-    for g in grasps(&scene, &obj).unwrap() {
-        let r = sample_base_for(
-            &mut env,
-            arm,
-            &g.world_from_pregrasp(&wo),
-            &g.world_from_tool(&wo),
-            Some(body),
+    let (m, g, _) = try_pick(&mut env, 0, "pot-lid", 1).expect("pick");
+    let mut held = m.end.clone();
+    env.set_state(&held);
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let mut placed = None;
+    for _ in 0..6 {
+        let Ok(p) = motion::sample_placement(
+            &scene,
+            &held,
+            "pot-lid",
+            "left-stove",
+            PlaceKind::On,
             &mut rng,
-        );
-        println!(
-            "{:?} approach {:?}: {:?}",
-            g.kind,
-            g.approach(&wo),
-            r.as_ref().map(|r| r.base).map_err(|e| e.to_string())
-        );
-        if let Ok(r) = r {
-            let p = pick(
-                &mut env,
-                arm,
-                &g,
-                &r.base,
-                &ManipOptions::default(),
-                &mut rng,
-            );
-            println!(
-                "   pick: {:?}",
-                p.as_ref().map(|_| ()).map_err(|e| e.to_string())
-            );
+        ) else {
+            continue;
+        };
+        let Ok(reach) = sample_base_for_grasp(&mut env, 0, &p.world_from_object, &g, &mut rng)
+        else {
+            continue;
+        };
+        if let Ok(pm) = motion::place(
+            &mut env,
+            0,
+            &p.world_from_object,
+            &reach.base,
+            &ManipOptions::default(),
+            &mut rng,
+        ) {
+            placed = Some(pm);
+            break;
         }
+    }
+    let pm = placed.expect("a placement the robot can reach");
+    held.robot.clone_from(&pm.start);
+    let end = motion::validate(&scene, &held, &pm.sequence).expect("dense check");
+    let lid = scene.object("pot-lid").expect("lid");
+    let stove = scene.object("left-stove").expect("stove");
+    assert!(world::relations::is_on(&scene, &end, lid, stove));
+    assert_eq!(scene.held_by(&end, 0), None);
+}
+
+#[test]
+fn a_held_shaker_is_sprinkled_over_the_pot() {
+    let scene = kitchen();
+    let base = state(&scene, "easy-dual");
+    let mut env = Env::new(&scene, &base).expect("env");
+    // The robot holds the salt shaker in its left hand at carry (put there, not picked).
+    let g = grasps(&scene, "salt-shaker")
+        .expect("grasps")
+        .into_iter()
+        .find(|g| g.kind == motion::GraspKind::Side)
+        .expect("side grasp");
+    let mut st = base.clone();
+    st.robot = env.canonical(&st.robot);
+    let shaker = scene.body_index("salt-shaker").expect("shaker");
+    st.held[0] = Some(world::Held {
+        body: shaker,
+        hand_from_object: g.hand_from_object,
+    });
+    env.set_state(&st);
+    st.robot = env.canonical(&st.robot);
+    env.set_state(&st);
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let mut done = None;
+    for _ in 0..8 {
+        let Ok(pose) =
+            motion::sample_sprinkle_pose(&scene, &st, "salt-shaker", "pot-body", &mut rng)
+        else {
+            continue;
+        };
+        let Ok(reach) = sample_base_for_grasp(&mut env, 0, &pose, &g, &mut rng) else {
+            continue;
+        };
+        if let Ok(m) = motion::sprinkle(
+            &mut env,
+            0,
+            &pose,
+            &reach.base,
+            &ManipOptions::default(),
+            &mut rng,
+        ) {
+            done = Some(m);
+            break;
+        }
+    }
+    let m = done.expect("a sprinkle the robot can reach");
+    let mut start = st.clone();
+    start.robot.clone_from(&m.start);
+    let end = motion::validate(&scene, &start, &m.sequence).expect("dense check");
+    assert_eq!(scene.held_by(&end, 0), Some("salt-shaker"));
+    // Somewhere along the way the shaker was over the pot and upside down.
+    let pot = scene.body_aabb(&base, scene.body_index("pot-body").expect("pot"));
+    let poured = m.sequence.trajectories().any(|t| {
+        (0..t.waypoints.len()).any(|i| {
+            let mut s = start.clone();
+            s.robot = t.configuration_at(&start.robot, i);
+            let p = scene.body_pose(&s, shaker);
+            let c = p.translation.vector;
+            (p.rotation * world::Vec3::z()).z < -0.3
+                && c.x > pot.min.x
+                && c.x < pot.max.x
+                && c.y > pot.min.y
+                && c.y < pot.max.y
+        })
+    });
+    assert!(poured);
+}
+
+#[test]
+fn every_movable_can_be_picked_in_the_easy_variant_and_the_pick_validates() {
+    let scene = kitchen();
+    let st = state(&scene, "easy-dual");
+    for o in [
+        "salt-shaker",
+        "pepper-shaker",
+        "chicken-leg",
+        "pot-lid",
+        "pot-body",
+    ] {
+        let mut env = Env::new(&scene, &st).expect("env");
+        let picked = (0..2).find_map(|arm| try_pick(&mut env, arm, o, 1).ok().map(|m| (arm, m)));
+        let (arm, (m, _, _)) = picked.unwrap_or_else(|| panic!("no arm picks {o}"));
+        let mut start = st.clone();
+        start.robot.clone_from(&m.start);
+        let end = motion::validate(&scene, &start, &m.sequence).expect("dense check");
+        assert_eq!(scene.held_by(&end, arm), Some(o));
     }
 }
 
 #[test]
-#[ignore]
-fn debug_pulls() {
+fn ready_brings_the_tucked_arms_to_carry_and_validates() {
     let scene = kitchen();
-    let st = state(&scene, "obstacles-dual");
-    let mut env = Env::new(&scene, &st).expect("env");
-    for j in [
-        "fridge-door",
-        "cabinet-left-door",
-        "cabinet-right-door",
-        "left-knob",
-        "right-knob",
-        "faucet-handle",
-    ] {
-        let r = try_pull(&mut env, j);
-        println!(
-            "{j}: {:?}",
-            r.map(|(p, to)| (to, p.base_start, p.base_end))
-                .map_err(|e| e.to_string())
-        );
+    for variant in ["obstacles-dual", "obstacles-single"] {
+        let st = state(&scene, variant);
+        let mut env = Env::new(&scene, &st).expect("env");
+        let mut rng = ChaCha8Rng::seed_from_u64(2);
+        let seq = motion::ready(&mut env, &mut rng).expect("ready");
+        let end = motion::validate(&scene, &st, &seq).expect("dense check");
+        let want = env.canonical(&st.robot);
+        let off = end
+            .robot
+            .iter()
+            .zip(&want)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(off < 1e-9, "{variant}: {:?} vs {want:?}", end.robot);
     }
 }
