@@ -1,0 +1,65 @@
+//! The worker's step: one subproblem slot in, a Solution or a Failure out.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use tamp::kitchen::Kitchen;
+use world::Scene;
+
+use crate::convert::{collided_to_wire, patterns_from_wire, plan_to_wire};
+use crate::portfolio::slot_seed;
+
+/// The PDDL goal of a subproblem: its one literal, or their conjunction.
+pub fn goal_of(job: &schema::Subproblem) -> String {
+    match job.goals.as_slice() {
+        [one] => one.clone(),
+        many => format!("(and {})", many.join(" ")),
+    }
+}
+
+/// Solves slot `job.slot` of a job with the slot's seed; `cancel` stops it early.
+pub fn solve(
+    scene: &Scene,
+    kitchen: &Kitchen,
+    worker: &str,
+    job: &schema::Subproblem,
+    cancel: Arc<AtomicBool>,
+) -> Result<schema::Solution, schema::Failure> {
+    let started = Instant::now();
+    let fail = |reason: String, collided, cancelled| schema::Failure {
+        job_id: job.job_id,
+        worker: worker.to_string(),
+        reason,
+        collided,
+        timings: schema::Timings {
+            total_s: started.elapsed().as_secs_f64(),
+            ..schema::Timings::default()
+        },
+        slot: job.slot,
+        cancelled,
+    };
+    let state = scene_actor::wire::from_wire(scene, &job.world)
+        .map_err(|e| fail(e.to_string(), Vec::new(), false))?;
+    let sprinkled = scene_actor::wire::sprinkled_from_wire(&job.sprinkled);
+    let r = kitchen.solve(
+        scene,
+        &state,
+        &sprinkled,
+        &job.objects,
+        &goal_of(job),
+        patterns_from_wire(&job.only),
+        slot_seed(job.seed, job.slot),
+        Some(cancel.clone()),
+    );
+    let cancelled = cancel.load(Ordering::Relaxed);
+    match r {
+        Ok(Ok(plan)) => {
+            let mut s = plan_to_wire(&plan, job.job_id, worker, job.slot);
+            s.timings.total_s = started.elapsed().as_secs_f64();
+            Ok(s)
+        }
+        Ok(Err(f)) => Err(fail(f.reason, collided_to_wire(&f.collided), cancelled)),
+        Err(e) => Err(fail(e.to_string(), Vec::new(), cancelled)),
+    }
+}
