@@ -2,6 +2,7 @@
 
 mod cli;
 mod engine;
+mod supervisor;
 
 use std::process::ExitCode;
 

@@ -182,6 +182,7 @@ fn every_message_roundtrips() {
         }],
         failed: "(On chicken-leg pot-bottom)".into(),
         collided: vec!["salt-shaker".into()],
+        query_json: r#"{"goal":"make chicken soup"}"#.into(),
     };
     roundtrip(&query);
     roundtrip(&VlmQuery {
@@ -204,6 +205,9 @@ fn every_message_roundtrips() {
             answer: "1. On(a, b)".into(),
         }],
         rejected: vec!["item 2 `On(x)`: needs 2 arguments".into()],
+        status: "ok".into(),
+        detail: String::new(),
+        vlm_s: 0.25,
     });
     let sub = Subproblem {
         job_id: 42,

@@ -109,9 +109,11 @@ fn ready(scene: &Scene, state: WorldState) -> anyhow::Result<WorldState> {
 
 /// The recipe file: `--recipes`, else `kitchen/recipes.toml` in the scenes folder.
 pub fn recipes_path(vlm: &VlmArgs) -> PathBuf {
-    vlm.recipes
-        .clone()
-        .unwrap_or_else(|| super::scene::scenes_dir().join("kitchen").join("recipes.toml"))
+    vlm.recipes.clone().unwrap_or_else(|| {
+        super::scene::scenes_dir()
+            .join("kitchen")
+            .join("recipes.toml")
+    })
 }
 
 /// Builds the VLM backend `--vlm` names; `seed` selects the stand-in's plan.
@@ -126,11 +128,47 @@ pub fn backend(vlm: &VlmArgs, seed: u64) -> anyhow::Result<Box<dyn Backend>> {
             ..OpenAiConfig::default()
         })),
         other => match other.strip_prefix("replay:") {
+            Some(file) if file.ends_with(".mcap") => {
+                Box::new(replay_from_recording(Path::new(file))?)
+            }
             Some(file) if !file.is_empty() => Box::new(Replay::from_jsonl(Path::new(file))?),
             _ => bail!("--vlm must be `offline`, `openai` or `replay:FILE`, not `{other}`"),
         },
     };
     Ok(b)
+}
+
+/// The VLM calls of a recorded pipeline run (`run.mcap`): every Plan's exchanges, in order.
+pub fn replay_from_recording(path: &Path) -> anyhow::Result<Replay> {
+    use schema::Message;
+    let rec = bus::record::Recording::open(path)?;
+    let mut exchanges = Vec::new();
+    for m in rec
+        .messages
+        .iter()
+        .filter(|m| m.schema == schema::Plan::NAME)
+    {
+        let plan = schema::Plan::decode(&m.data)
+            .with_context(|| format!("{}: a recorded Plan does not decode", path.display()))?;
+        exchanges.extend(
+            plan.exchanges
+                .into_iter()
+                .map(|e| prompter::backend::replay::Exchange {
+                    backend: e.backend,
+                    question_digest: e.question_digest,
+                    question_start: e.question_start,
+                    answer: e.answer,
+                }),
+        );
+    }
+    if exchanges.is_empty() {
+        bail!(
+            "{}: the recording holds no VLM answers (no Plan messages); record a run with \
+             `vlm-tamp run` (the pipeline records by default)",
+            path.display()
+        );
+    }
+    Ok(Replay::new(path.to_path_buf(), exchanges))
 }
 
 /// Runs one episode in process.

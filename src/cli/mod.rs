@@ -1,7 +1,9 @@
 //! Command-line surface: one module per sub-command group.
 
+mod actor;
 mod bench;
 mod episode;
+mod inspect;
 mod motion;
 mod pddl;
 mod pure;
@@ -42,6 +44,11 @@ enum Command {
     /// Benchmarks of the whole system (the paper's experiment).
     #[command(subcommand)]
     Bench(bench::BenchCommand),
+    /// Summarise a recording: topics, counts, the episode report.
+    Inspect(inspect::InspectArgs),
+    /// One actor of a pipeline as its own process (started by `vlm-tamp run`).
+    #[command(hide = true)]
+    Actor(actor::ActorArgs),
 }
 
 /// Runs the parsed command line.
@@ -53,5 +60,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Run(args) => run::run(args),
         Command::Solve(args) => solve::run(args),
         Command::Bench(cmd) => bench::run(cmd),
+        Command::Actor(args) => actor::run(args),
+        Command::Inspect(args) => inspect::run(args),
     }
 }

@@ -53,6 +53,58 @@ pub struct RunArgs {
     /// Where the VLM answers come from.
     #[command(flatten)]
     pub vlm: VlmArgs,
+    /// Run everything in this one process (no actors, no bus, no recording).
+    #[arg(long)]
+    pub in_process: bool,
+    /// The pipeline file: which actors, how many workers, transports.
+    #[arg(long, default_value = "pipelines/local.toml")]
+    pub pipeline: PathBuf,
+    /// Number of solver workers (overrides the pipeline file's `[solver] workers`).
+    #[arg(long)]
+    pub workers: Option<u32>,
+    /// iceoryx2 prefix (overrides the pipeline file's; tests give each run its own).
+    #[arg(long)]
+    pub iox_prefix: Option<String>,
+}
+
+impl RunArgs {
+    /// The episode flags as a command line, for the actors of a pipeline.
+    pub fn episode_argv(&self, out: &Path) -> Vec<String> {
+        use clap::ValueEnum;
+        let mut v: Vec<String> = Vec::new();
+        let mut kv = |k: &str, val: String| {
+            v.push(format!("--{k}"));
+            v.push(val);
+        };
+        kv("scene", self.scene.clone());
+        if let Some(var) = &self.variant {
+            kv("variant", var.clone());
+        }
+        kv("goal", self.goal.clone());
+        let mode = self
+            .mode
+            .to_possible_value()
+            .map(|p| p.get_name().to_string())
+            .unwrap_or_else(|| "subgoals".into());
+        kv("mode", mode);
+        kv("reprompts", self.reprompts.to_string());
+        kv("n-tamp", self.n_tamp.to_string());
+        kv("seed", self.seed.to_string());
+        kv("out", out.display().to_string());
+        kv("tamp-time-limit", self.tamp_time_limit.to_string());
+        kv("vlm", self.vlm.vlm.clone());
+        kv("vlm-url", self.vlm.vlm_url.clone());
+        kv("vlm-model", self.vlm.vlm_model.clone());
+        kv("vlm-key-env", self.vlm.vlm_key_env.clone());
+        kv("vlm-timeout", self.vlm.vlm_timeout.to_string());
+        if let Some(r) = &self.vlm.recipes {
+            kv("recipes", r.display().to_string());
+        }
+        if self.no_images {
+            v.push("--no-images".into());
+        }
+        v
+    }
 }
 
 /// `runs/YYYY-MM-DD_HH-MM-SS` in UTC.
@@ -113,6 +165,9 @@ pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
     {
         std::fs::write(out.join("00-initial.png"), png)?;
     }
+    if !args.in_process && args.mode != RunMode::Tamp {
+        return pipeline_run(&args, &out);
+    }
     let (report, end) = if args.mode == RunMode::Tamp {
         let literals = tamp_goal(&args.vlm, &args.goal)?;
         eprintln!("pure TAMP: {} literals in one call", literals.len());
@@ -160,6 +215,47 @@ pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// `vlm-tamp run` as a pipeline of processes (the supervisor).
+fn pipeline_run(args: &RunArgs, out: &Path) -> anyhow::Result<ExitCode> {
+    let pipeline = crate::supervisor::Pipeline::load(&args.pipeline)?;
+    let launch = crate::supervisor::Launch {
+        exe: std::env::current_exe().context("finding the vlm-tamp binary")?,
+        episode_argv: args.episode_argv(out),
+        out: out.to_path_buf(),
+        workers: args.workers,
+        iox_prefix: args.iox_prefix.clone(),
+    };
+    let outcome = crate::supervisor::run(&pipeline, &launch)?;
+    let Some(json) = outcome.report_json else {
+        if outcome.interrupted {
+            eprintln!(
+                "vlm-tamp: interrupted; the recording so far is in {}",
+                out.display()
+            );
+            return Ok(ExitCode::from(130));
+        }
+        anyhow::bail!("the pipeline ended without an episode report");
+    };
+    let report: EpisodeReport =
+        serde_json::from_str(&json).context("the manager's episode report is not valid JSON")?;
+    std::fs::write(
+        out.join("report.json"),
+        serde_json::to_string_pretty(&report)?,
+    )?;
+    if outcome.restarts > 0 {
+        eprintln!("pipeline: {} solver worker restart(s)", outcome.restarts);
+    }
+    if args.json {
+        println!("{}", serde_json::to_string(&summary_json(&report))?);
+    } else {
+        print_report(&report, out);
+        if let Some(r) = &outcome.recording {
+            println!("  recording: {}", r.display());
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
 /// The report as the documented `--json` object.
 pub fn summary_json(r: &EpisodeReport) -> serde_json::Value {
     json!({
@@ -177,7 +273,14 @@ pub fn summary_json(r: &EpisodeReport) -> serde_json::Value {
     })
 }
 
-fn progress(e: &Event<'_>, executed: &mut usize, scene: &world::Scene, images: bool, out: &Path) {
+/// Prints one episode event on stderr (and writes the image of an executed step).
+pub fn progress(
+    e: &Event<'_>,
+    executed: &mut usize,
+    scene: &world::Scene,
+    images: bool,
+    out: &Path,
+) {
     let mut err = std::io::stderr().lock();
     let _ = match e {
         Event::Plan { query, items } => {

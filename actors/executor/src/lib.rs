@@ -75,11 +75,17 @@ pub fn step(scene: &Scene, req: &schema::Execute) -> schema::Executed {
 }
 
 /// Answers every Execute with an Executed (both pub/sub, so the recorder and the scene see
-/// them) until `stop` is set.
-pub fn run(scene: &Scene, config: &LocalConfig, stop: &AtomicBool) -> Result<(), bus::BusError> {
+/// them) until `stop` is set; `ready` is called once the ports exist.
+pub fn run(
+    scene: &Scene,
+    config: &LocalConfig,
+    stop: &AtomicBool,
+    ready: &mut dyn FnMut(),
+) -> Result<(), bus::BusError> {
     let bus = LocalBus::new(config, "executor")?;
     let requests = bus.subscriber::<schema::Execute>()?;
     let executed = bus.publisher::<schema::Executed>()?;
+    ready();
     while !stop.load(Ordering::Relaxed) {
         let Some(req) = requests.recv_timeout(Duration::from_millis(200))? else {
             continue;

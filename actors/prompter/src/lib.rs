@@ -8,6 +8,7 @@ pub mod backend;
 pub mod conversation;
 pub mod objects;
 pub mod parse;
+pub mod process;
 pub mod prompt;
 pub mod vocab;
 

@@ -1,6 +1,7 @@
 //! The scene actor's logic: the planning objects with their kinds as the prompt names them, and
 //! the observed relations of a world state as facts and as prompt sentences.
 
+pub mod process;
 pub mod wire;
 
 use prompter::{Kind, Objects, PlanningObject};

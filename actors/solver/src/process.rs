@@ -204,6 +204,7 @@ fn solve_loop(
             job.slot,
             job.item
         );
+        fault_kill_once(name);
         let result = solve(scene, kitchen, name, &job, cancel);
         shared
             .queue
@@ -214,6 +215,25 @@ fn solve_loop(
             Ok(s) => out.solved(&s)?,
             Err(f) => out.failed(&f)?,
         }
+    }
+}
+
+/// Fault injection for the end-to-end tests: with `VLM_TAMP_FAULT_KILL=<worker>:<marker file>`
+/// the named worker SIGKILLs itself as it starts its first slot, once (the marker file records
+/// that it happened, so its restarted self solves normally).
+fn fault_kill_once(name: &str) {
+    let Ok(spec) = std::env::var("VLM_TAMP_FAULT_KILL") else {
+        return;
+    };
+    let Some((who, marker)) = spec.split_once(':') else {
+        return;
+    };
+    if who != name || std::path::Path::new(marker).exists() {
+        return;
+    }
+    if std::fs::write(marker, name).is_ok() {
+        tracing::warn!("{name}: VLM_TAMP_FAULT_KILL: killing myself mid-solve");
+        let _ = nix::sys::signal::kill(nix::unistd::Pid::this(), nix::sys::signal::Signal::SIGKILL);
     }
 }
 

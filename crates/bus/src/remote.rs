@@ -63,6 +63,11 @@ impl RemoteConfig {
         };
         set(&mut config, "listen/endpoints", list(&self.listen))?;
         set(&mut config, "connect/endpoints", list(&self.connect))?;
+        if self.connect.is_empty() {
+            // Nobody to scout for: a listening peer (the manager) need not wait zenoh's
+            // scouting delay for peers that connect to it later.
+            set(&mut config, "scouting/delay", "0".to_owned())?;
+        }
         Ok(config)
     }
 }

@@ -42,6 +42,9 @@ fn write_recording(path: &Path, n: u64, finish: bool) {
                 answers: vec![],
                 exchanges: vec![],
                 rejected: vec![],
+                status: "ok".into(),
+                detail: String::new(),
+                vlm_s: 0.0,
             };
             rec.record::<Plan>(&topic("plan"), &plan.encode())
                 .expect("record");

@@ -190,6 +190,8 @@ pub struct VlmQuery {
     pub failed: String,
     /// Objects the robot collided with while planning.
     pub collided: Vec<String>,
+    /// The structured query (prompter::Query as JSON, without the image).
+    pub query_json: String,
 }
 
 impl Message for VlmQuery {
@@ -225,6 +227,7 @@ impl Message for VlmQuery {
         });
         let failed = fbb.create_string(&self.failed);
         let collided = strings(fbb, &self.collided);
+        let query_json = fbb.create_string(&self.query_json);
         fb::VlmQuery::create(
             fbb,
             &fb::VlmQueryArgs {
@@ -238,6 +241,7 @@ impl Message for VlmQuery {
                 history: Some(history),
                 failed: Some(failed),
                 collided: Some(collided),
+                query_json: Some(query_json),
             },
         )
     }
@@ -263,6 +267,7 @@ impl Message for VlmQuery {
             history,
             failed: read_str(r.failed()),
             collided: read_strings(r.collided()),
+            query_json: read_str(r.query_json()),
         })
     }
 }
@@ -293,6 +298,12 @@ pub struct Plan {
     pub exchanges: Vec<VlmExchange>,
     /// Entries rejected by the checks (and not fixed by the VLM).
     pub rejected: Vec<String>,
+    /// "ok", "no-plan" or "error".
+    pub status: String,
+    /// For "no-plan" the last answer, for "error" the backend's error.
+    pub detail: String,
+    /// Seconds spent waiting for the VLM on this query.
+    pub vlm_s: f64,
 }
 
 /// One VLM call: who answered, a digest of the question, the answer.
@@ -344,6 +355,8 @@ impl Message for Plan {
             )
         });
         let rejected = strings(fbb, &self.rejected);
+        let status = fbb.create_string(&self.status);
+        let detail = fbb.create_string(&self.detail);
         fb::Plan::create(
             fbb,
             &fb::PlanArgs {
@@ -354,6 +367,9 @@ impl Message for Plan {
                 answers: Some(answers),
                 exchanges: Some(exchanges),
                 rejected: Some(rejected),
+                status: Some(status),
+                detail: Some(detail),
+                vlm_s: self.vlm_s,
             },
         )
     }
@@ -380,6 +396,9 @@ impl Message for Plan {
                 })
             })?,
             rejected: read_strings(r.rejected()),
+            status: read_str(r.status()),
+            detail: read_str(r.detail()),
+            vlm_s: r.vlm_s(),
         })
     }
 }

@@ -329,9 +329,15 @@ impl<M: Message> LocalSubscriber<M> {
             if left.is_zero() {
                 return Ok(None);
             }
-            self.listener
-                .timed_wait(|_| {}, left)
-                .map_err(local("wait for an event", self.topic.as_str()))?;
+            match self.listener.timed_wait(|_| {}, left) {
+                Ok(_) => {}
+                // A signal woke the wait (the actor's own handler decides what it means):
+                // report "nothing yet", the caller checks its stop flag.
+                Err(iceoryx2::port::listener::ListenerWaitError::InterruptSignal) => {
+                    return Ok(None);
+                }
+                Err(e) => return Err(local("wait for an event", self.topic.as_str())(e)),
+            }
         }
     }
 

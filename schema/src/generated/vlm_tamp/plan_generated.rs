@@ -26,6 +26,9 @@ impl<'a> Plan<'a> {
   pub const VT_ANSWERS: ::flatbuffers::VOffsetT = 12;
   pub const VT_EXCHANGES: ::flatbuffers::VOffsetT = 14;
   pub const VT_REJECTED: ::flatbuffers::VOffsetT = 16;
+  pub const VT_STATUS: ::flatbuffers::VOffsetT = 18;
+  pub const VT_DETAIL: ::flatbuffers::VOffsetT = 20;
+  pub const VT_VLM_S: ::flatbuffers::VOffsetT = 22;
 
   #[inline]
   pub unsafe fn init_from_table(table: ::flatbuffers::Table<'a>) -> Self {
@@ -37,7 +40,10 @@ impl<'a> Plan<'a> {
     args: &'args PlanArgs<'args>
   ) -> ::flatbuffers::WIPOffset<Plan<'bldr>> {
     let mut builder = PlanBuilder::new(_fbb);
+    builder.add_vlm_s(args.vlm_s);
     builder.add_query_id(args.query_id);
+    if let Some(x) = args.detail { builder.add_detail(x); }
+    if let Some(x) = args.status { builder.add_status(x); }
     if let Some(x) = args.rejected { builder.add_rejected(x); }
     if let Some(x) = args.exchanges { builder.add_exchanges(x); }
     if let Some(x) = args.answers { builder.add_answers(x); }
@@ -100,6 +106,30 @@ impl<'a> Plan<'a> {
     // which contains a valid value in this slot
     unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<&'a str>>>>(Plan::VT_REJECTED, None)}
   }
+  /// "ok", "no-plan" (no entry could be accepted) or "error" (the backend failed).
+  #[inline]
+  pub fn status(&self) -> Option<&'a str> {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<&str>>(Plan::VT_STATUS, None)}
+  }
+  /// For "no-plan" the last answer, for "error" the backend's error.
+  #[inline]
+  pub fn detail(&self) -> Option<&'a str> {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<&str>>(Plan::VT_DETAIL, None)}
+  }
+  /// Seconds spent waiting for the VLM on this query.
+  #[inline]
+  pub fn vlm_s(&self) -> f64 {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<f64>(Plan::VT_VLM_S, Some(0.0)).unwrap()}
+  }
 }
 
 impl ::flatbuffers::Verifiable for Plan<'_> {
@@ -115,6 +145,9 @@ impl ::flatbuffers::Verifiable for Plan<'_> {
      .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, ::flatbuffers::ForwardsUOffset<&'_ str>>>>("answers", Self::VT_ANSWERS, false)?
      .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, ::flatbuffers::ForwardsUOffset<VlmExchange>>>>("exchanges", Self::VT_EXCHANGES, false)?
      .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, ::flatbuffers::ForwardsUOffset<&'_ str>>>>("rejected", Self::VT_REJECTED, false)?
+     .visit_field::<::flatbuffers::ForwardsUOffset<&str>>("status", Self::VT_STATUS, false)?
+     .visit_field::<::flatbuffers::ForwardsUOffset<&str>>("detail", Self::VT_DETAIL, false)?
+     .visit_field::<f64>("vlm_s", Self::VT_VLM_S, false)?
      .finish();
     Ok(())
   }
@@ -127,6 +160,9 @@ pub struct PlanArgs<'a> {
     pub answers: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<&'a str>>>>,
     pub exchanges: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<VlmExchange<'a>>>>>,
     pub rejected: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<&'a str>>>>,
+    pub status: Option<::flatbuffers::WIPOffset<&'a str>>,
+    pub detail: Option<::flatbuffers::WIPOffset<&'a str>>,
+    pub vlm_s: f64,
 }
 impl<'a> Default for PlanArgs<'a> {
   #[inline]
@@ -139,6 +175,9 @@ impl<'a> Default for PlanArgs<'a> {
       answers: None,
       exchanges: None,
       rejected: None,
+      status: None,
+      detail: None,
+      vlm_s: 0.0,
     }
   }
 }
@@ -177,6 +216,18 @@ impl<'a: 'b, 'b, A: ::flatbuffers::Allocator + 'a> PlanBuilder<'a, 'b, A> {
     self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(Plan::VT_REJECTED, rejected);
   }
   #[inline]
+  pub fn add_status(&mut self, status: ::flatbuffers::WIPOffset<&'b  str>) {
+    self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(Plan::VT_STATUS, status);
+  }
+  #[inline]
+  pub fn add_detail(&mut self, detail: ::flatbuffers::WIPOffset<&'b  str>) {
+    self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(Plan::VT_DETAIL, detail);
+  }
+  #[inline]
+  pub fn add_vlm_s(&mut self, vlm_s: f64) {
+    self.fbb_.push_slot::<f64>(Plan::VT_VLM_S, vlm_s, 0.0);
+  }
+  #[inline]
   pub fn new(_fbb: &'b mut ::flatbuffers::FlatBufferBuilder<'a, A>) -> PlanBuilder<'a, 'b, A> {
     let start = _fbb.start_table();
     PlanBuilder {
@@ -201,6 +252,9 @@ impl ::core::fmt::Debug for Plan<'_> {
       ds.field("answers", &self.answers());
       ds.field("exchanges", &self.exchanges());
       ds.field("rejected", &self.rejected());
+      ds.field("status", &self.status());
+      ds.field("detail", &self.detail());
+      ds.field("vlm_s", &self.vlm_s());
       ds.finish()
   }
 }

@@ -29,6 +29,7 @@ impl<'a> VlmQuery<'a> {
   pub const VT_HISTORY: ::flatbuffers::VOffsetT = 18;
   pub const VT_FAILED: ::flatbuffers::VOffsetT = 20;
   pub const VT_COLLIDED: ::flatbuffers::VOffsetT = 22;
+  pub const VT_QUERY_JSON: ::flatbuffers::VOffsetT = 24;
 
   #[inline]
   pub unsafe fn init_from_table(table: ::flatbuffers::Table<'a>) -> Self {
@@ -41,6 +42,7 @@ impl<'a> VlmQuery<'a> {
   ) -> ::flatbuffers::WIPOffset<VlmQuery<'bldr>> {
     let mut builder = VlmQueryBuilder::new(_fbb);
     builder.add_query_id(args.query_id);
+    if let Some(x) = args.query_json { builder.add_query_json(x); }
     if let Some(x) = args.collided { builder.add_collided(x); }
     if let Some(x) = args.failed { builder.add_failed(x); }
     if let Some(x) = args.history { builder.add_history(x); }
@@ -125,6 +127,15 @@ impl<'a> VlmQuery<'a> {
     // which contains a valid value in this slot
     unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<&'a str>>>>(VlmQuery::VT_COLLIDED, None)}
   }
+  /// The structured query the prompter builds its prompts from (prompter::Query as JSON, the
+  /// image left out: it travels as the SceneImage named by `image`).
+  #[inline]
+  pub fn query_json(&self) -> Option<&'a str> {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<&str>>(VlmQuery::VT_QUERY_JSON, None)}
+  }
 }
 
 impl ::flatbuffers::Verifiable for VlmQuery<'_> {
@@ -143,6 +154,7 @@ impl ::flatbuffers::Verifiable for VlmQuery<'_> {
      .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, ::flatbuffers::ForwardsUOffset<Turn>>>>("history", Self::VT_HISTORY, false)?
      .visit_field::<::flatbuffers::ForwardsUOffset<&str>>("failed", Self::VT_FAILED, false)?
      .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, ::flatbuffers::ForwardsUOffset<&'_ str>>>>("collided", Self::VT_COLLIDED, false)?
+     .visit_field::<::flatbuffers::ForwardsUOffset<&str>>("query_json", Self::VT_QUERY_JSON, false)?
      .finish();
     Ok(())
   }
@@ -158,6 +170,7 @@ pub struct VlmQueryArgs<'a> {
     pub history: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<Turn<'a>>>>>,
     pub failed: Option<::flatbuffers::WIPOffset<&'a str>>,
     pub collided: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<&'a str>>>>,
+    pub query_json: Option<::flatbuffers::WIPOffset<&'a str>>,
 }
 impl<'a> Default for VlmQueryArgs<'a> {
   #[inline]
@@ -173,6 +186,7 @@ impl<'a> Default for VlmQueryArgs<'a> {
       history: None,
       failed: None,
       collided: None,
+      query_json: None,
     }
   }
 }
@@ -223,6 +237,10 @@ impl<'a: 'b, 'b, A: ::flatbuffers::Allocator + 'a> VlmQueryBuilder<'a, 'b, A> {
     self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(VlmQuery::VT_COLLIDED, collided);
   }
   #[inline]
+  pub fn add_query_json(&mut self, query_json: ::flatbuffers::WIPOffset<&'b  str>) {
+    self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(VlmQuery::VT_QUERY_JSON, query_json);
+  }
+  #[inline]
   pub fn new(_fbb: &'b mut ::flatbuffers::FlatBufferBuilder<'a, A>) -> VlmQueryBuilder<'a, 'b, A> {
     let start = _fbb.start_table();
     VlmQueryBuilder {
@@ -250,6 +268,7 @@ impl ::core::fmt::Debug for VlmQuery<'_> {
       ds.field("history", &self.history());
       ds.field("failed", &self.failed());
       ds.field("collided", &self.collided());
+      ds.field("query_json", &self.query_json());
       ds.finish()
   }
 }

@@ -1,0 +1,485 @@
+//! The manager's [`Engine`] over the bus (the pipeline's seam): observe asks the scene actor,
+//! solve runs a deterministic portfolio over the solver workers, execute asks the executor;
+//! the symbolic check runs here, in the manager (it is a fast discrete-only search).
+//!
+//! Workers are seen through their zenoh liveliness tokens (joined, left or died); a job whose
+//! worker vanished is re-sent to another worker with the same slot and seed
+//! (`solver::portfolio`), so the outcome does not depend on timing.
+
+use std::cell::Cell;
+use std::collections::{BTreeMap, BTreeSet};
+use std::rc::Rc;
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+use bus::BusError;
+use bus::local::{LocalBus, LocalConfig, LocalPublisher, LocalSubscriber, Qos, Waiter};
+use bus::remote::{Presence, RemoteBus, RemoteConfig};
+use scene_actor::wire::{
+    from_wire, parse_relation, sprinkled_from_wire, sprinkled_to_wire, to_wire,
+};
+use solver::convert::{collided_from_wire, patterns_to_wire, plan_from_wire};
+use solver::portfolio::{Action, Decision, Portfolio};
+use tamp::kitchen::Kitchen;
+use world::{Scene, WorldState};
+
+use crate::episode::{Engine, Job, JobFailure, Observation, Solved};
+use crate::goal::{EpisodeFacts, Target};
+
+/// How the bus engine is set up.
+#[derive(Debug, Clone)]
+pub struct BusOptions {
+    /// The iceoryx2 side.
+    pub local: LocalConfig,
+    /// The zenoh side (liveliness of the workers).
+    pub remote: RemoteConfig,
+    /// Portfolio slots per subproblem attempt (the pipeline's number of workers).
+    pub slots: u32,
+    /// How long to wait for the scene or the executor before giving up.
+    pub timeout: Duration,
+    /// How long a job may wait without any live worker before it fails.
+    pub no_worker_timeout: Duration,
+}
+
+/// Why the bus engine could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum BusEngineError {
+    /// A port or session could not be made.
+    #[error(transparent)]
+    Bus(#[from] BusError),
+    /// The runtime for zenoh could not start.
+    #[error("cannot start the runtime for zenoh: {0}")]
+    Runtime(std::io::Error),
+}
+
+/// The pipeline's engine.
+pub struct BusEngine<'s> {
+    scene: &'s Scene,
+    kitchen: &'s Kitchen,
+    opts: BusOptions,
+    _bus: LocalBus,
+    state_requests: LocalPublisher<schema::StateRequest>,
+    states: LocalSubscriber<schema::WorldState>,
+    images: LocalSubscriber<schema::SceneImage>,
+    jobs: LocalPublisher<schema::Subproblem>,
+    cancels: LocalPublisher<schema::Cancel>,
+    solutions: LocalSubscriber<schema::Solution>,
+    failures: LocalSubscriber<schema::Failure>,
+    executes: LocalPublisher<schema::Execute>,
+    executed: LocalSubscriber<schema::Executed>,
+    status: LocalSubscriber<schema::Heartbeat>,
+    presence: mpsc::Receiver<Presence>,
+    workers: BTreeSet<String>,
+    next_request: u64,
+    next_job: u64,
+    /// Where the last labelled image's id goes for the prompter client.
+    pub image: Rc<Cell<Option<schema::ImageRef>>>,
+    /// Seconds from each Subproblem's publication to the first worker starting on it.
+    pub dispatch_s: Vec<f64>,
+    rt: tokio::runtime::Runtime,
+    session: Option<RemoteBus>,
+}
+
+impl<'s> BusEngine<'s> {
+    /// Opens every port (subscribers first) and starts watching the workers' tokens.
+    pub fn new(
+        scene: &'s Scene,
+        kitchen: &'s Kitchen,
+        opts: BusOptions,
+    ) -> Result<Self, BusEngineError> {
+        let bus = LocalBus::new(&opts.local, "manager")?;
+        let states = bus.subscriber::<schema::WorldState>()?;
+        let images = bus.subscriber::<schema::SceneImage>()?;
+        let solutions = bus.subscriber::<schema::Solution>()?;
+        let failures = bus.subscriber::<schema::Failure>()?;
+        let executed = bus.subscriber::<schema::Executed>()?;
+        let status = bus.subscriber_on::<schema::Heartbeat>(
+            &bus.topic(solver::process::STATUS_TOPIC)?,
+            Qos::of::<schema::Heartbeat>(),
+        )?;
+        let state_requests = bus.publisher::<schema::StateRequest>()?;
+        let jobs = bus.publisher::<schema::Subproblem>()?;
+        let cancels = bus.publisher::<schema::Cancel>()?;
+        let executes = bus.publisher::<schema::Execute>()?;
+        let rt = tokio::runtime::Builder::new_multi_thread()
+            .worker_threads(1)
+            .enable_all()
+            .build()
+            .map_err(BusEngineError::Runtime)?;
+        let session = rt.block_on(RemoteBus::open(&opts.remote))?;
+        let watcher = rt.block_on(session.watch_presence())?;
+        let (tx, presence) = mpsc::channel();
+        rt.spawn(async move {
+            while let Some(p) = watcher.recv().await {
+                if tx.send(p).is_err() {
+                    break;
+                }
+            }
+        });
+        Ok(Self {
+            scene,
+            kitchen,
+            opts,
+            _bus: bus,
+            state_requests,
+            states,
+            images,
+            jobs,
+            cancels,
+            solutions,
+            failures,
+            executes,
+            executed,
+            status,
+            presence,
+            workers: BTreeSet::new(),
+            next_request: 0,
+            next_job: 0,
+            image: Rc::new(Cell::new(None)),
+            dispatch_s: Vec::new(),
+            rt,
+            session: Some(session),
+        })
+    }
+
+    /// Waits until `n` workers are alive or `timeout` passes; returns how many are.
+    pub fn wait_for_workers(&mut self, n: usize, timeout: Duration) -> usize {
+        let deadline = Instant::now() + timeout;
+        while self.workers.len() < n && Instant::now() < deadline {
+            if let Ok(p) = self.presence.recv_timeout(Duration::from_millis(20)) {
+                apply_presence(&mut self.workers, p);
+            }
+        }
+        self.workers.len()
+    }
+
+    /// The live workers.
+    pub fn workers(&self) -> &BTreeSet<String> {
+        &self.workers
+    }
+
+    /// Asks the scene for its state (and image); `expect` is the state the manager believes
+    /// in: an answer from before the last execution reached the scene is asked for again.
+    pub fn request_state(
+        &mut self,
+        render: bool,
+        expect: Option<&WorldState>,
+    ) -> Result<schema::WorldState, String> {
+        let want = expect.map(|s| to_wire(self.scene, s));
+        for _round in 0..50 {
+            self.next_request += 1;
+            let id = self.next_request;
+            self.state_requests
+                .send(&schema::StateRequest {
+                    request_id: id,
+                    with_image: render,
+                    annotation: "objects".into(),
+                })
+                .map_err(|e| e.to_string())?;
+            let w = self.wait_state(id)?;
+            if render {
+                while let Some(img) = self.images.try_recv().map_err(|e| e.to_string())? {
+                    let img = img.view().map_err(|e| e.to_string())?;
+                    if img.request_id() == id {
+                        self.image.set(Some(schema::ImageRef {
+                            request_id: id,
+                            width: img.width(),
+                            height: img.height(),
+                        }));
+                    }
+                }
+            }
+            let mut bare = w.clone();
+            bare.relations.clear();
+            bare.facts.clear();
+            bare.request_id = 0;
+            if want.as_ref().is_none_or(|want| *want == bare) {
+                return Ok(w);
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        Err("the scene actor's state does not follow the executed solutions".into())
+    }
+
+    fn wait_state(&mut self, id: u64) -> Result<schema::WorldState, String> {
+        let deadline = Instant::now() + self.opts.timeout;
+        loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                return Err(format!(
+                    "the scene actor did not answer state request {id} within {:?}",
+                    self.opts.timeout
+                ));
+            }
+            if let Some(s) = self.states.recv_timeout(left).map_err(|e| e.to_string())? {
+                let w = s.decode().map_err(|e| e.to_string())?;
+                if w.request_id == id {
+                    return Ok(w);
+                }
+            }
+        }
+    }
+
+    /// Sends the portfolio's actions for job `base`.
+    fn apply(&self, base: &schema::Subproblem, actions: Vec<Action>) -> Result<(), BusError> {
+        for a in actions {
+            match a {
+                Action::Send { slot, worker } => {
+                    let mut job = base.clone();
+                    job.slot = slot;
+                    job.assignee = worker;
+                    job.sent_unix_ns = solver::process::unix_ns();
+                    tolerate_dead(self.jobs.send(&job))?;
+                }
+                Action::Cancel { from_slot } => {
+                    tolerate_dead(self.cancels.send(&schema::Cancel {
+                        job_id: base.job_id,
+                        reason: "a lower slot succeeded".into(),
+                        from_slot,
+                    }))?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Runs one job as a portfolio until its decision.
+    fn portfolio(
+        &mut self,
+        base: &schema::Subproblem,
+    ) -> Result<Decision<schema::Solution, schema::Failure>, String> {
+        // Tokens that came and went between jobs.
+        while let Ok(p) = self.presence.try_recv() {
+            apply_presence(&mut self.workers, p);
+        }
+        let (mut p, actions) = Portfolio::start(self.opts.slots, &self.workers);
+        self.apply(base, actions).map_err(|e| e.to_string())?;
+        let sent = Instant::now();
+        let mut first_start = None;
+        let mut starved_since = p.starved().then(Instant::now);
+        let waiter = Waiter::new().map_err(|e| e.to_string())?;
+        let _a = waiter.attach(&self.solutions).map_err(|e| e.to_string())?;
+        let _b = waiter.attach(&self.failures).map_err(|e| e.to_string())?;
+        let _c = waiter.attach(&self.status).map_err(|e| e.to_string())?;
+        loop {
+            if let Some(d) = p.decision() {
+                if let Some(t) = first_start {
+                    self.dispatch_s.push(t);
+                }
+                return Ok(d);
+            }
+            let mut actions = Vec::new();
+            let e = |e: BusError| e.to_string();
+            self.status.drain_events().map_err(e)?;
+            while let Some(b) = self.status.try_recv().map_err(e)? {
+                let b = b.view().map_err(e)?;
+                if b.job_id() == base.job_id && first_start.is_none() {
+                    first_start = Some(sent.elapsed().as_secs_f64());
+                }
+            }
+            self.solutions.drain_events().map_err(e)?;
+            while let Some(s) = self.solutions.try_recv().map_err(e)? {
+                let s = s.decode().map_err(e)?;
+                if s.job_id == base.job_id {
+                    actions.extend(p.solved(s.slot, s));
+                }
+            }
+            self.failures.drain_events().map_err(e)?;
+            while let Some(f) = self.failures.try_recv().map_err(e)? {
+                let f = f.decode().map_err(e)?;
+                if f.job_id == base.job_id {
+                    p.failed(f.slot, f);
+                }
+            }
+            while let Ok(pr) = self.presence.try_recv() {
+                match apply_presence(&mut self.workers, pr) {
+                    Some(Presence::Joined(w)) => actions.extend(p.worker_joined(&w)),
+                    Some(Presence::Left(w)) => actions.extend(p.worker_left(&w)),
+                    None => {}
+                }
+            }
+            self.apply(base, actions).map_err(|e| e.to_string())?;
+            if p.starved() {
+                let since = *starved_since.get_or_insert_with(Instant::now);
+                if since.elapsed() > self.opts.no_worker_timeout {
+                    return Err(format!(
+                        "no solver worker alive for {:?}: check the workers' output",
+                        self.opts.no_worker_timeout
+                    ));
+                }
+            } else {
+                starved_since = None;
+            }
+            // Presence comes through a channel, not the wait set: wake often enough for it.
+            waiter
+                .wait(Duration::from_millis(20), |_| {})
+                .map_err(|e| e.to_string())?;
+        }
+    }
+
+    /// Closes the zenoh session (the workers see the manager leave).
+    pub fn close(mut self) {
+        if let Some(s) = self.session.take() {
+            let _ = self.rt.block_on(s.close());
+        }
+    }
+}
+
+/// Keeps the set of live workers (actors named `solver*`) up to date; returns worker events.
+fn apply_presence(workers: &mut BTreeSet<String>, p: Presence) -> Option<Presence> {
+    match &p {
+        Presence::Joined(w) if w.starts_with("solver") => {
+            tracing::info!("worker {w} joined");
+            workers.insert(w.clone());
+        }
+        Presence::Left(w) if w.starts_with("solver") => {
+            tracing::warn!("worker {w} left");
+            workers.remove(w);
+        }
+        _ => return None,
+    }
+    Some(p)
+}
+
+fn tolerate_dead(r: Result<(), BusError>) -> Result<(), BusError> {
+    scene_actor::process::tolerate_dead(r)
+}
+
+impl Engine for BusEngine<'_> {
+    type Solution = schema::Solution;
+
+    fn observe(&mut self, state: &WorldState, render: bool) -> Observation {
+        match self.request_state(render, Some(state)) {
+            Ok(w) => Observation {
+                relations: w.facts.iter().filter_map(|f| parse_relation(f)).collect(),
+                text: w.relations,
+                // The prompter gets the image from the scene; the query only names it.
+                image_png: render.then(Vec::new),
+            },
+            Err(e) => {
+                // The Engine seam has no error path for observing; the episode then sees an
+                // empty world and fails its items, and the log says why.
+                tracing::error!("observe: {e}");
+                Observation::default()
+            }
+        }
+    }
+
+    fn check(
+        &mut self,
+        state: &WorldState,
+        facts: &EpisodeFacts,
+        target: &Target,
+    ) -> Result<(), String> {
+        match self
+            .kitchen
+            .reachable(self.scene, state, &facts.sprinkled, &target.goal)
+        {
+            Ok(r) => r,
+            Err(e) => Err(e.to_string()),
+        }
+    }
+
+    fn solve(&mut self, job: &Job<'_>) -> Result<Solved<schema::Solution>, JobFailure> {
+        let started = Instant::now();
+        self.next_job += 1;
+        let base = schema::Subproblem {
+            job_id: self.next_job,
+            attempt: job.attempt,
+            seed: job.seed,
+            world: to_wire(self.scene, job.state),
+            objects: job.objects.to_vec(),
+            goals: vec![job.target.goal.clone()],
+            action: None,
+            budget: schema::Budget::default(),
+            slot: 0,
+            assignee: String::new(),
+            sprinkled: sprinkled_to_wire(&job.facts.sprinkled),
+            only: patterns_to_wire(&job.target.only),
+            item: job.target.item.to_string(),
+            sent_unix_ns: 0,
+        };
+        let decision = self.portfolio(&base);
+        let planning_s = started.elapsed().as_secs_f64();
+        match decision {
+            Ok(Decision::Solved(_, s)) => match plan_from_wire(&s) {
+                Ok(plan) => Ok(Solved {
+                    actions: plan.steps.iter().map(|s| s.text()).collect(),
+                    motions: plan.motions(),
+                    skeletons: plan.stats.skeletons,
+                    planning_s,
+                    solution: s,
+                }),
+                Err(e) => Err(JobFailure {
+                    reason: e.to_string(),
+                    collided: BTreeMap::new(),
+                    planning_s,
+                }),
+            },
+            Ok(Decision::Failed(fs)) => {
+                let mut collided = BTreeMap::new();
+                for f in &fs {
+                    for (k, v) in collided_from_wire(&f.collided) {
+                        *collided.entry(k).or_insert(0) += v;
+                    }
+                }
+                Err(JobFailure {
+                    reason: fs.first().map(|f| f.reason.clone()).unwrap_or_default(),
+                    collided,
+                    planning_s,
+                })
+            }
+            Err(reason) => Err(JobFailure {
+                reason,
+                collided: BTreeMap::new(),
+                planning_s,
+            }),
+        }
+    }
+
+    fn execute(
+        &mut self,
+        state: &WorldState,
+        facts: &mut EpisodeFacts,
+        solution: &schema::Solution,
+    ) -> Result<WorldState, String> {
+        let req = schema::Execute {
+            job_id: solution.job_id,
+            solution: solution.clone(),
+            world: to_wire(self.scene, state),
+            sprinkled: sprinkled_to_wire(&facts.sprinkled),
+        };
+        self.executes.send(&req).map_err(|e| e.to_string())?;
+        let deadline = Instant::now() + self.opts.timeout;
+        let done = loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                return Err(format!(
+                    "the executor did not answer job {} within {:?}",
+                    req.job_id, self.opts.timeout
+                ));
+            }
+            if let Some(s) = self
+                .executed
+                .recv_timeout(left)
+                .map_err(|e| e.to_string())?
+            {
+                let d = s.decode().map_err(|e| e.to_string())?;
+                if d.job_id == req.job_id {
+                    break d;
+                }
+            }
+        };
+        if !done.ok {
+            let why = done
+                .steps
+                .iter()
+                .find(|s| !s.ok)
+                .map(|s| s.message.clone())
+                .unwrap_or_else(|| "the executor refused the solution".into());
+            return Err(why);
+        }
+        facts.sprinkled = sprinkled_from_wire(&done.sprinkled);
+        from_wire(self.scene, &done.world).map_err(|e| e.to_string())
+    }
+}

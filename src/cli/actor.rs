@@ -1,0 +1,292 @@
+//! `vlm-tamp actor <kind>`: one actor of a pipeline as its own process (the supervisor starts
+//! these; a user rarely does). Each prints `ready` on stdout once its ports exist, then serves
+//! until SIGINT or SIGTERM.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+use anyhow::Context;
+use bus::local::LocalConfig;
+use bus::remote::RemoteConfig;
+use clap::{Args, ValueEnum};
+use manager::bus::{BusEngine, BusOptions};
+use manager::{EpisodeConfig, Event, run_episode};
+
+use super::episode::{backend, manager_mode, prompter, setup};
+use super::run::{RunArgs, progress};
+
+/// The kinds of actor.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ActorKind {
+    /// Records every topic into run.mcap.
+    Recorder,
+    /// Owns the world state; answers state requests with relations and images.
+    Scene,
+    /// Turns VLM queries into plans.
+    Prompter,
+    /// Plays solutions on the world model, checking them densely.
+    Executor,
+    /// A TAMP solver worker.
+    Solver,
+    /// Runs the episode (Algorithm 1) over the other actors.
+    Manager,
+}
+
+/// Where an actor finds the rest of its pipeline (the supervisor fills these in).
+#[derive(Debug, Clone, Args)]
+pub struct Wiring {
+    /// Run id: the pipeline segment of every topic (`vlm-tamp/<run-id>/...`).
+    #[arg(long)]
+    pub run_id: String,
+    /// iceoryx2 prefix of the run's shared memory.
+    #[arg(long, default_value = "vlmtamp_")]
+    pub bus_prefix: String,
+    /// zenoh endpoint the manager listens on (workers' liveliness tokens come here).
+    #[arg(long)]
+    pub zenoh_listen: Vec<String>,
+    /// zenoh endpoints to connect to.
+    #[arg(long)]
+    pub zenoh_connect: Vec<String>,
+    /// The actor's name (solver workers: `solver-0`, ...).
+    #[arg(long)]
+    pub name: Option<String>,
+    /// Portfolio slots per subproblem (the manager; the pipeline's number of workers).
+    #[arg(long, default_value_t = 1)]
+    pub slots: u32,
+    /// The recording file (the recorder).
+    #[arg(long)]
+    pub record: Option<PathBuf>,
+}
+
+impl Wiring {
+    /// The iceoryx2 side.
+    pub fn local(&self) -> LocalConfig {
+        LocalConfig::new(&self.run_id).with_prefix(&self.bus_prefix)
+    }
+
+    /// The zenoh side.
+    pub fn remote(&self) -> RemoteConfig {
+        RemoteConfig {
+            pipeline: self.run_id.clone(),
+            listen: self.zenoh_listen.clone(),
+            connect: self.zenoh_connect.clone(),
+        }
+    }
+}
+
+/// Flags of `vlm-tamp actor`.
+#[derive(Debug, Args)]
+pub struct ActorArgs {
+    /// Which actor.
+    #[arg(value_enum)]
+    pub kind: ActorKind,
+    /// Where the actor is wired to.
+    #[command(flatten)]
+    pub wiring: Wiring,
+    /// The episode's settings (the same flags as `vlm-tamp run`).
+    #[command(flatten)]
+    pub run: RunArgs,
+}
+
+/// SIGINT and SIGTERM set the returned flag (signal-hook: no handler code of ours runs in the
+/// signal context), and so does the supervisor's death (the actor was re-parented), so no actor
+/// outlives a SIGKILLed supervisor.
+pub fn stop_flag() -> anyhow::Result<Arc<AtomicBool>> {
+    let stop = Arc::new(AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(sig, stop.clone()).context("installing a signal handler")?;
+    }
+    let parent = std::os::unix::process::parent_id();
+    let orphaned = stop.clone();
+    std::thread::spawn(move || {
+        while std::os::unix::process::parent_id() == parent {
+            std::thread::sleep(Duration::from_millis(100));
+        }
+        orphaned.store(true, Ordering::Relaxed);
+    });
+    Ok(stop)
+}
+
+fn ready() {
+    println!("ready");
+}
+
+/// Runs one actor until it is told to stop.
+pub fn run(args: ActorArgs) -> anyhow::Result<ExitCode> {
+    let stop = stop_flag()?;
+    let w = &args.wiring;
+    let r = &args.run;
+    let local = w.local();
+    match args.kind {
+        ActorKind::Recorder => {
+            let path = w
+                .record
+                .clone()
+                .context("the recorder needs --record FILE")?;
+            let subs = recorder::Subscriptions::new(&local)?;
+            ready();
+            let seen = recorder::run(subs, &path, &stop, true)
+                .with_context(|| format!("recording into {}", path.display()))?;
+            tracing::info!("recorded {} messages ({} bytes)", seen.messages, seen.bytes);
+        }
+        ActorKind::Scene => {
+            let s = setup(&r.scene, r.variant.as_deref(), r.seed)?;
+            let scene = &s.scene;
+            let render = |st: &world::WorldState| {
+                let png = crate::engine::png(scene, st)?;
+                let img = image::load_from_memory(&png).ok()?;
+                Some((png, img.width(), img.height()))
+            };
+            scene_actor::process::run(scene, s.state.clone(), &local, &render, &stop, &mut ready)?;
+        }
+        ActorKind::Prompter => {
+            let mut p = prompter(&r.vlm, r.seed)?;
+            let out = r.out.as_ref().map(|o| o.join("vlm.jsonl"));
+            prompter::process::serve(&mut p, &local, out.as_deref(), &stop, &mut ready)?;
+        }
+        ActorKind::Executor => {
+            let s = setup(&r.scene, r.variant.as_deref(), r.seed)?;
+            executor::run(&s.scene, &local, &stop, &mut ready)?;
+        }
+        ActorKind::Solver => {
+            let s = setup(&r.scene, r.variant.as_deref(), r.seed)?;
+            let opts = solver::process::WorkerOptions {
+                name: w.name.clone().unwrap_or_else(|| "solver-0".into()),
+                transport: solver::process::Transport::Local {
+                    local,
+                    remote: w.remote(),
+                },
+            };
+            ready();
+            solver::process::run_worker(&s.scene, &s.kitchen, &opts, &stop)?;
+        }
+        ActorKind::Manager => return manager(&args, &stop),
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The manager: waits for the workers, plays the episode, publishes the report, and stays
+/// until told to stop (so its last messages are read before its ports go).
+fn manager(args: &ActorArgs, stop: &Arc<AtomicBool>) -> anyhow::Result<ExitCode> {
+    let w = &args.wiring;
+    let r = &args.run;
+    let s = setup(&r.scene, r.variant.as_deref(), r.seed)?;
+    let scene = &s.scene;
+    let b = backend(&r.vlm, r.seed)?;
+    let (describe, stand_in) = (b.describe(), b.is_stand_in());
+    let mut engine = BusEngine::new(
+        scene,
+        &s.kitchen,
+        BusOptions {
+            local: w.local(),
+            remote: w.remote(),
+            slots: w.slots.max(1),
+            timeout: Duration::from_secs(120),
+            no_worker_timeout: Duration::from_secs(60),
+        },
+    )?;
+    let mut vlm = prompter::process::Client::new(
+        &w.local(),
+        describe,
+        stand_in,
+        Duration::from_secs_f64(r.vlm.vlm_timeout.max(1.0) * 4.0),
+    )?;
+    vlm.image = engine.image.clone();
+    // The episode loop has no stop check of its own: a stop mid-episode ends the process (the
+    // supervisor removes its iceoryx2 node afterwards); after the report it ends normally.
+    let done = Arc::new(AtomicBool::new(false));
+    {
+        let done = done.clone();
+        let stop_now = stop.clone();
+        std::thread::spawn(move || {
+            loop {
+                if done.load(Ordering::Relaxed) {
+                    return;
+                }
+                if stop_now.load(Ordering::Relaxed) {
+                    eprintln!("manager: stopped mid-episode");
+                    std::process::exit(130);
+                }
+                std::thread::sleep(Duration::from_millis(20));
+            }
+        });
+    }
+    let report_pub = bus::local::LocalBus::new(&w.local(), "manager-report")?;
+    let reports = report_pub.publisher::<schema::EpisodeReport>()?;
+    ready();
+    let live = engine.wait_for_workers(w.slots.max(1) as usize, Duration::from_secs(60));
+    eprintln!(
+        "pipeline: {live} of {} solver workers alive",
+        w.slots.max(1)
+    );
+    let initial = engine
+        .request_state(false, None)
+        .map_err(anyhow::Error::msg)
+        .context("asking the scene actor for the initial state")?;
+    let initial = scene_actor::wire::from_wire(scene, &initial)?;
+    let config = EpisodeConfig {
+        goal: r.goal.clone(),
+        mode: manager_mode(r.mode),
+        max_reprompts: r.reprompts,
+        n_tamp: r.n_tamp,
+        seed: r.seed,
+        render: !r.no_images,
+    };
+    let objects = scene_actor::prompt_objects(scene)?;
+    let arms = initial.usable_arms.clone();
+    let surf = |n: &str| scene_actor::is_surface(scene, n);
+    let space = |n: &str| scene_actor::is_space(scene, n);
+    let mut executed = 0usize;
+    let images = !r.no_images;
+    let out = r.out.clone().unwrap_or_else(|| PathBuf::from("."));
+    let mut on_event = |e: Event<'_>| progress(&e, &mut executed, scene, images, &out);
+    let (report, end) = run_episode(
+        &config,
+        &objects,
+        &arms,
+        &surf,
+        &space,
+        scene,
+        initial,
+        &mut vlm,
+        &mut engine,
+        &mut on_event,
+    )?;
+    if images && let Some(png) = crate::engine::png(scene, &end) {
+        std::fs::write(out.join("99-final.png"), png)?;
+    }
+    if !engine.dispatch_s.is_empty() {
+        let mut d = engine.dispatch_s.clone();
+        d.sort_by(f64::total_cmp);
+        eprintln!(
+            "pipeline: subproblem to first worker start: median {:.2} ms, max {:.2} ms over {} jobs",
+            1e3 * d[d.len() / 2],
+            1e3 * d[d.len() - 1],
+            d.len()
+        );
+    }
+    let msg = schema::EpisodeReport {
+        episode: w.run_id.clone(),
+        success: report.success,
+        completion: report.completion,
+        subproblems: report.subproblems as u32,
+        solved: report.solved as u32,
+        actions: report.actions as u32,
+        inserted: report.inserted as u32,
+        reprompts: report.reprompts,
+        planning_s: report.planning_s,
+        vlm_s: report.vlm_s,
+        wall_s: report.wall_s,
+        report_json: serde_json::to_string(&report)?,
+    };
+    done.store(true, Ordering::Relaxed);
+    reports.send(&msg)?;
+    while !stop.load(Ordering::Relaxed) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    engine.close();
+    Ok(ExitCode::SUCCESS)
+}

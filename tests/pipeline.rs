@@ -1,0 +1,236 @@
+//! `vlm-tamp run` as a pipeline of processes, end to end: a short episode (the test recipe
+//! "get the chicken" on the easy dual-arm kitchen) through every actor on iceoryx2, compared
+//! with the same episode `--in-process`; a solver worker SIGKILLed mid-solve; a run stopped
+//! mid-way. Each run has its own iceoryx2 prefix and zenoh port, so the tests run in parallel.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use bus::record::Recording;
+use schema::Message;
+
+const GOAL: &str = "get the chicken";
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn episode_args(out: &Path) -> Vec<String> {
+    [
+        "run",
+        "--variant",
+        "easy-dual",
+        "--goal",
+        GOAL,
+        "--recipes",
+        "tests/data/short-recipes.toml",
+        "--no-images",
+        "--json",
+        "--out",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain([out.display().to_string()])
+    .collect()
+}
+
+fn vlm_tamp(args: &[String], env: &[(&str, String)]) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_vlm-tamp"));
+    c.current_dir(root()).args(args);
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().expect("run vlm-tamp")
+}
+
+fn prefix(tag: &str) -> String {
+    format!("vt{}{tag}_", std::process::id())
+}
+
+/// The report without its timings (which differ run to run).
+fn untimed(mut v: serde_json::Value) -> serde_json::Value {
+    fn strip(v: &mut serde_json::Value) {
+        match v {
+            serde_json::Value::Object(m) => {
+                m.retain(|k, _| !k.ends_with("_s"));
+                m.values_mut().for_each(strip);
+            }
+            serde_json::Value::Array(a) => a.iter_mut().for_each(strip),
+            _ => {}
+        }
+    }
+    strip(&mut v);
+    v
+}
+
+fn report(out: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(out.join("report.json")).expect("report.json");
+    untimed(serde_json::from_str(&text).expect("report.json is JSON"))
+}
+
+/// No iceoryx2 file of `prefix` is left in shared memory or iceoryx2's folder.
+fn no_shared_memory_left(prefix: &str) {
+    for dir in [
+        "/dev/shm",
+        "/tmp/iceoryx2",
+        "/tmp/iceoryx2/nodes",
+        "/tmp/iceoryx2/services",
+    ] {
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            continue;
+        };
+        let left: Vec<String> = entries
+            .filter_map(|e| e.ok())
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .filter(|n| n.contains(prefix))
+            .collect();
+        assert!(left.is_empty(), "left in {dir}: {left:?}");
+    }
+}
+
+fn in_process_report(dir: &Path) -> serde_json::Value {
+    let out = dir.join("in-process");
+    let mut args = episode_args(&out);
+    args.push("--in-process".into());
+    let o = vlm_tamp(&args, &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    report(&out)
+}
+
+fn pipeline(dir: &Path, name: &str, workers: u32, env: &[(&str, String)]) -> (PathBuf, Output) {
+    let out = dir.join(name);
+    let mut args = episode_args(&out);
+    args.extend([
+        "--workers".into(),
+        workers.to_string(),
+        "--iox-prefix".into(),
+        prefix(name),
+    ]);
+    let o = vlm_tamp(&args, env);
+    (out, o)
+}
+
+#[test]
+fn a_pipeline_episode_gives_the_in_process_report_and_a_readable_recording() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let expected = in_process_report(dir.path());
+    let (out, o) = pipeline(dir.path(), "one", 1, &[]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    let summary: serde_json::Value =
+        serde_json::from_slice(&o.stdout).expect("--json prints one object");
+    assert_eq!(summary["success"], expected["success"], "{stderr}");
+    assert_eq!(report(&out), expected, "{stderr}");
+    assert!(out.join("vlm.jsonl").is_file());
+
+    let rec = Recording::open(&out.join("run.mcap")).expect("the recording reads");
+    assert!(rec.incomplete.is_none(), "{:?}", rec.incomplete);
+    let summary = rec.summary();
+    let count = |t: &str| {
+        summary
+            .topics
+            .iter()
+            .find(|s| s.topic.ends_with(&format!("/{t}")))
+            .map_or(0, |s| s.count)
+    };
+    for t in [
+        "state_request",
+        "world_state",
+        "vlm_query",
+        "plan",
+        "subproblem",
+        "execute",
+        "executed",
+        "episode_report",
+    ] {
+        assert!(count(t) > 0, "no {t} recorded: {summary:?}");
+    }
+    assert_eq!(
+        count("solution") + count("failure"),
+        count("subproblem"),
+        "every slot sent got an answer"
+    );
+    let last = rec
+        .messages
+        .iter()
+        .rev()
+        .find(|m| m.topic.ends_with("/episode_report"))
+        .expect("a report");
+    let r = schema::EpisodeReport::decode(&last.data).expect("decodes");
+    let recorded: serde_json::Value = serde_json::from_str(&r.report_json).expect("JSON");
+    assert_eq!(untimed(recorded), expected);
+    no_shared_memory_left(&prefix("one"));
+}
+
+#[test]
+fn a_worker_killed_mid_solve_is_replaced_and_the_episode_ends_the_same() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let expected = in_process_report(dir.path());
+    let marker = dir.path().join("killed");
+    let env = [(
+        "VLM_TAMP_FAULT_KILL",
+        format!("solver-0:{}", marker.display()),
+    )];
+    let (out, o) = pipeline(dir.path(), "kill", 2, &env);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(marker.is_file(), "the worker was not killed: {stderr}");
+    assert!(stderr.contains("solver-0 exited"), "{stderr}");
+    assert_eq!(report(&out), expected, "{stderr}");
+    no_shared_memory_left(&prefix("kill"));
+}
+
+#[test]
+fn a_run_killed_mid_way_leaves_a_readable_recording_and_the_next_run_cleans_up() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("killed");
+    let mut args = episode_args(&out);
+    args.extend([
+        "--workers".into(),
+        "1".into(),
+        "--iox-prefix".into(),
+        prefix("kill9"),
+    ]);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_vlm-tamp"))
+        .current_dir(root())
+        .args(&args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("start");
+    // SIGKILL the supervisor once the manager has sent its first subproblem.
+    let rec = out.join("run.mcap");
+    let deadline = Instant::now() + Duration::from_secs(120);
+    loop {
+        let sent = Recording::open(&rec)
+            .map(|r| r.messages.iter().any(|m| m.topic.ends_with("/subproblem")))
+            .unwrap_or(false);
+        if sent || Instant::now() > deadline || child.try_wait().expect("poll").is_some() {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.kill().expect("SIGKILL");
+    child.wait().expect("reap");
+    // The orphaned actors notice and stop (the manager leaves its node behind).
+    std::thread::sleep(Duration::from_secs(2));
+    let r = Recording::open(&rec).expect("the recording of a killed run reads");
+    assert!(
+        r.messages.iter().any(|m| m.topic.ends_with("/subproblem")),
+        "{:?}",
+        r.summary()
+    );
+    // The next run under the same prefix removes what the killed one left, and leaves nothing.
+    let next = dir.path().join("next");
+    let mut args = episode_args(&next);
+    args.extend([
+        "--workers".into(),
+        "1".into(),
+        "--iox-prefix".into(),
+        prefix("kill9"),
+    ]);
+    let o = vlm_tamp(&args, &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    no_shared_memory_left(&prefix("kill9"));
+}
