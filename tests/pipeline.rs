@@ -161,6 +161,85 @@ fn a_pipeline_episode_gives_the_in_process_report_and_a_readable_recording() {
     let recorded: serde_json::Value = serde_json::from_str(&r.report_json).expect("JSON");
     assert_eq!(untimed(recorded), expected);
     no_shared_memory_left(&prefix("one"));
+
+    // The recorded VLM answers re-run the episode to the same report (only the VLM's name and
+    // stand-in label, now the replay's, differ).
+    let again = dir.path().join("again");
+    let mut args = episode_args(&again);
+    args.extend([
+        "--in-process".into(),
+        "--vlm".into(),
+        format!("replay:{}", out.join("run.mcap").display()),
+    ]);
+    let o = vlm_tamp(&args, &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let without_vlm = |mut v: serde_json::Value| {
+        if let Some(m) = v.as_object_mut() {
+            m.remove("vlm");
+            m.remove("vlm_stand_in");
+        }
+        v
+    };
+    assert_eq!(without_vlm(report(&again)), without_vlm(expected));
+
+    // `vlm-tamp replay` republishes the recording: a recorder listening gets every message.
+    let p = prefix("replay");
+    let copy = dir.path().join("copy.mcap");
+    let mut recorder = Command::new(env!("CARGO_BIN_EXE_vlm-tamp"))
+        .current_dir(root())
+        .args([
+            "actor",
+            "recorder",
+            "--run-id",
+            "rp",
+            "--bus-prefix",
+            &p,
+            "--record",
+        ])
+        .arg(&copy)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .expect("start a recorder");
+    let mut line = String::new();
+    let stdout = recorder.stdout.take().expect("stdout");
+    std::io::BufRead::read_line(&mut std::io::BufReader::new(stdout), &mut line).expect("ready");
+    assert_eq!(line.trim(), "ready");
+    let o = vlm_tamp(
+        &[
+            "replay".into(),
+            out.join("run.mcap").display().to_string(),
+            "--rate".into(),
+            "0".into(),
+            "--run-id".into(),
+            "rp".into(),
+            "--iox-prefix".into(),
+            p.clone(),
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(recorder.wait().expect("recorder ends").success());
+    let counts = |path: &Path| {
+        let s = Recording::open(path).expect("reads").summary();
+        let mut c: Vec<(String, usize)> = s
+            .topics
+            .into_iter()
+            // vlm-tamp/<run id>/<topic>: the run ids differ.
+            .map(|t| {
+                let topic = t
+                    .topic
+                    .splitn(3, '/')
+                    .nth(2)
+                    .unwrap_or_default()
+                    .to_string();
+                (topic, t.count)
+            })
+            .collect();
+        c.sort();
+        c
+    };
+    assert_eq!(counts(&copy), counts(&out.join("run.mcap")));
 }
 
 #[test]

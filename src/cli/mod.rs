@@ -7,6 +7,7 @@ mod inspect;
 mod motion;
 mod pddl;
 mod pure;
+mod replay;
 mod run;
 mod scene;
 mod solve;
@@ -46,6 +47,8 @@ enum Command {
     Bench(bench::BenchCommand),
     /// Summarise a recording: topics, counts, the episode report.
     Inspect(inspect::InspectArgs),
+    /// Republish a recording onto the bus.
+    Replay(replay::ReplayArgs),
     /// One actor of a pipeline as its own process (started by `vlm-tamp run`).
     #[command(hide = true)]
     Actor(actor::ActorArgs),
@@ -62,5 +65,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Bench(cmd) => bench::run(cmd),
         Command::Actor(args) => actor::run(args),
         Command::Inspect(args) => inspect::run(args),
+        Command::Replay(args) => replay::run(args),
     }
 }
