@@ -335,12 +335,19 @@ fn receive_local(
     while !stop.load(Ordering::Relaxed) {
         // Cancels first: a cancel and the next job may arrive together.
         cancels.drain_events()?;
+        // A message that does not decode is a sender's bug: say so, keep serving.
         while let Some(c) = cancels.try_recv()? {
-            shared.cancel(&c.decode()?);
+            match c.decode() {
+                Ok(c) => shared.cancel(&c),
+                Err(e) => tracing::error!("{name}: {e}"),
+            }
         }
         jobs.drain_events()?;
         while let Some(j) = jobs.try_recv()? {
-            shared.offer(name, j.decode()?);
+            match j.decode() {
+                Ok(j) => shared.offer(name, j),
+                Err(e) => tracing::error!("{name}: {e}"),
+            }
         }
         waiter.wait(Duration::from_millis(200), |_| {})?;
     }

@@ -361,3 +361,25 @@ fn nodes_of_killed_processes_are_cleaned_up() {
     let got = sub.recv_timeout(WAIT).expect("recv").expect("sample");
     assert_eq!(got.decode().expect("decode").seq, 9);
 }
+
+#[test]
+fn a_smaller_message_in_a_recycled_chunk_arrives_exactly_as_built() {
+    // FlatBuffers' builder assumes a zeroed buffer; recycled chunks hold older messages. Sizes
+    // go up and down so that smaller messages land in chunks a bigger one dirtied.
+    let domain = Domain::new();
+    let bus = LocalBus::new(&domain.0, "recycle").expect("bus");
+    let sub = bus.subscriber::<schema::Subproblem>().expect("subscriber");
+    let publ = bus.publisher::<schema::Subproblem>().expect("publisher");
+    for (i, n) in [10usize, 30, 5, 40, 2, 25, 1].into_iter().enumerate() {
+        let job = schema::Subproblem {
+            job_id: i as u64,
+            objects: (0..n).map(|k| format!("object-{k}")).collect(),
+            item: "x".repeat(i * 7 + 1),
+            ..Default::default()
+        };
+        publ.send(&job).expect("send");
+        let got = sub.recv_timeout(WAIT).expect("receive").expect("a message");
+        assert_eq!(got.bytes(), job.encode().as_slice(), "message {i} differs");
+        assert_eq!(got.decode().expect("decodes"), job);
+    }
+}

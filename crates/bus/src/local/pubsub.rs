@@ -113,7 +113,24 @@ pub struct LocalPublisher<M: Message> {
     service: PubSubService<M>,
     notifier: Notifier<ipc::Service>,
     topic: TopicName,
+    /// Bytes at the end of a chunk that an earlier message may have written (see
+    /// [`zero_tail`]), and a zeroed buffer of that length.
+    dirty: std::cell::RefCell<Vec<u8>>,
     _message: PhantomData<M>,
+}
+
+/// The FlatBuffers builder assumes its buffer is zeroed: it writes only the vtable entries of
+/// present fields and leaves padding as it finds it. iceoryx2 hands out recycled chunks that
+/// still hold an earlier message, so a message built in one came out corrupt whenever it was
+/// smaller than a predecessor (a real bug seen with subproblems). A builder fills from the end
+/// of its buffer, so the dirty part is the last `zeros.len()` bytes: writing a zero vector over
+/// them and resetting the builder (which zeroes what it used) leaves them clean.
+fn zero_tail<A: flatbuffers::Allocator>(fbb: &mut FlatBufferBuilder<'_, A>, zeros: &[u8]) {
+    if zeros.is_empty() {
+        return;
+    }
+    fbb.create_vector(zeros);
+    fbb.reset();
 }
 
 impl LocalBus {
@@ -151,6 +168,7 @@ impl LocalBus {
             service: pubsub,
             notifier,
             topic: topic.clone(),
+            dirty: std::cell::RefCell::new(Vec::new()),
             _message: PhantomData,
         })
     }
@@ -211,10 +229,17 @@ impl<M: Message> LocalPublisher<M> {
                 .publisher
                 .loan_flatbuffer()
                 .map_err(local("loan a sample", name))?;
+            zero_tail(sample.flatbuffer_builder(), &self.dirty.borrow());
             let root = build(sample.flatbuffer_builder());
             let unfinished = sample.flatbuffer_builder().unfinished_data().len();
             let sample = sample.assume_init(root);
             if !grew(unfinished, sample.payload_bytes().len()) {
+                let written = sample.payload_bytes().len();
+                let mut dirty = self.dirty.borrow_mut();
+                if written > dirty.len() {
+                    // Rounded up: the builder's alignment padding may reach a little further.
+                    dirty.resize(written.next_multiple_of(64), 0);
+                }
                 break sample;
             }
             attempt += 1;
