@@ -313,3 +313,56 @@ fn a_run_killed_mid_way_leaves_a_readable_recording_and_the_next_run_cleans_up()
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     no_shared_memory_left(&prefix("kill9"));
 }
+
+#[test]
+fn the_shipped_recording_is_inspected_with_its_report() {
+    let o = vlm_tamp(
+        &[
+            "inspect".into(),
+            "recordings/chicken-soup.mcap".into(),
+            "--json".into(),
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    assert_eq!(v["report"]["goal"], "make chicken soup");
+    assert!(v["incomplete"].is_null());
+    let topics = v["topics"].as_array().expect("topics");
+    assert!(
+        topics.iter().any(|t| t["schema"] == "vlm_tamp.Solution"),
+        "{v}"
+    );
+}
+
+#[test]
+fn two_workers_over_zenoh_give_the_in_process_report() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let expected = in_process_report(dir.path());
+    let file = dir.path().join("zenoh.toml");
+    // The distributed pipeline on loopback, with a free port of its own.
+    std::fs::write(
+        &file,
+        "[transport]\nzenoh_listen = \"tcp/127.0.0.1:0\"\n[solver]\ntransport = \"zenoh\"\nworkers = 2\n",
+    )
+    .expect("write the pipeline file");
+    let out = dir.path().join("zenoh");
+    let mut args = episode_args(&out);
+    args.extend([
+        "--pipeline".into(),
+        file.display().to_string(),
+        "--iox-prefix".into(),
+        prefix("zenoh"),
+    ]);
+    let o = vlm_tamp(&args, &[]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(stderr.contains("over zenoh"), "{stderr}");
+    assert_eq!(report(&out), expected, "{stderr}");
+    let rec = Recording::open(&out.join("run.mcap")).expect("reads");
+    assert!(
+        rec.messages.iter().any(|m| m.topic.ends_with("/solution")),
+        "results from zenoh workers are recorded too"
+    );
+    no_shared_memory_left(&prefix("zenoh"));
+}

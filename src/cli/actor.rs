@@ -59,6 +59,9 @@ pub struct Wiring {
     /// The recording file (the recorder).
     #[arg(long)]
     pub record: Option<PathBuf>,
+    /// Jobs and results between manager and workers over zenoh (the distributed pipeline).
+    #[arg(long)]
+    pub jobs_over_zenoh: bool,
 }
 
 impl Wiring {
@@ -153,12 +156,17 @@ pub fn run(args: ActorArgs) -> anyhow::Result<ExitCode> {
         }
         ActorKind::Solver => {
             let s = setup(&r.scene, r.variant.as_deref(), r.seed)?;
-            let opts = solver::process::WorkerOptions {
-                name: w.name.clone().unwrap_or_else(|| "solver-0".into()),
-                transport: solver::process::Transport::Local {
+            let transport = if w.jobs_over_zenoh {
+                solver::process::Transport::Remote(w.remote())
+            } else {
+                solver::process::Transport::Local {
                     local,
                     remote: w.remote(),
-                },
+                }
+            };
+            let opts = solver::process::WorkerOptions {
+                name: w.name.clone().unwrap_or_else(|| "solver-0".into()),
+                transport,
             };
             ready();
             solver::process::run_worker(&s.scene, &s.kitchen, &opts, &stop)?;
@@ -186,6 +194,7 @@ fn manager(args: &ActorArgs, stop: &Arc<AtomicBool>) -> anyhow::Result<ExitCode>
             slots: w.slots.max(1),
             timeout: Duration::from_secs(120),
             no_worker_timeout: Duration::from_secs(60),
+            jobs_over_zenoh: w.jobs_over_zenoh,
         },
     )?;
     let mut vlm = prompter::process::Client::new(

@@ -11,6 +11,7 @@ mod replay;
 mod run;
 mod scene;
 mod solve;
+mod worker;
 
 use std::process::ExitCode;
 
@@ -45,6 +46,8 @@ enum Command {
     /// Benchmarks of the whole system (the paper's experiment).
     #[command(subcommand)]
     Bench(bench::BenchCommand),
+    /// A solver worker on another machine, joining a distributed pipeline over zenoh.
+    Worker(worker::WorkerArgs),
     /// Summarise a recording: topics, counts, the episode report.
     Inspect(inspect::InspectArgs),
     /// Republish a recording onto the bus.
@@ -65,6 +68,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Bench(cmd) => bench::run(cmd),
         Command::Actor(args) => actor::run(args),
         Command::Inspect(args) => inspect::run(args),
+        Command::Worker(args) => worker::run(args),
         Command::Replay(args) => replay::run(args),
     }
 }

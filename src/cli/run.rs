@@ -13,6 +13,9 @@ use serde_json::json;
 use super::episode::{RunMode, VlmArgs, episode, manager_mode, prompter, setup, tamp_goal};
 use super::pure::tamp_episode;
 
+/// The pipeline file `vlm-tamp run` uses unless told otherwise.
+const DEFAULT_PIPELINE: &str = "pipelines/local.toml";
+
 /// Flags of `vlm-tamp run`.
 #[derive(Debug, Args)]
 pub struct RunArgs {
@@ -217,10 +220,36 @@ pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
 
 /// `vlm-tamp run` as a pipeline of processes (the supervisor).
 fn pipeline_run(args: &RunArgs, out: &Path) -> anyhow::Result<ExitCode> {
-    let pipeline = crate::supervisor::Pipeline::load(&args.pipeline)?;
+    // The default file is looked up in the working directory, then in the source tree; without
+    // either the built-in defaults (the same values) apply.
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join(&args.pipeline);
+    let pipeline = if args.pipeline.is_file() {
+        crate::supervisor::Pipeline::load(&args.pipeline)?
+    } else if args.pipeline == Path::new(DEFAULT_PIPELINE) && repo.is_file() {
+        crate::supervisor::Pipeline::load(&repo)?
+    } else if args.pipeline == Path::new(DEFAULT_PIPELINE) {
+        crate::supervisor::Pipeline::default()
+    } else {
+        anyhow::bail!(
+            "the pipeline file {} does not exist; see pipelines/local.toml",
+            args.pipeline.display()
+        );
+    };
+    let mut episode_argv = args.episode_argv(out);
+    if let Some(mode) = &pipeline.episode.mode {
+        use clap::ValueEnum;
+        RunMode::from_str(mode, true).map_err(|_| {
+            anyhow::anyhow!(
+                "{}: [episode] mode must be `subgoals` or `actions`, not `{mode}`",
+                args.pipeline.display()
+            )
+        })?;
+        episode_argv.extend(["--mode".into(), mode.clone()]);
+        eprintln!("pipeline: mode {mode} (set by {})", args.pipeline.display());
+    }
     let launch = crate::supervisor::Launch {
         exe: std::env::current_exe().context("finding the vlm-tamp binary")?,
-        episode_argv: args.episode_argv(out),
+        episode_argv,
         out: out.to_path_buf(),
         workers: args.workers,
         iox_prefix: args.iox_prefix.clone(),

@@ -205,7 +205,12 @@ pub fn run(pipeline: &Pipeline, launch: &Launch) -> anyhow::Result<Outcome> {
         .iox_prefix
         .clone()
         .unwrap_or_else(|| pipeline.transport.iceoryx_prefix.clone());
-    let run_id = format!("r{}", std::process::id());
+    let run_id = if pipeline.transport.run_id.is_empty() {
+        format!("r{}", std::process::id())
+    } else {
+        pipeline.transport.run_id.clone()
+    };
+    let zenoh_jobs = pipeline.solver.transport == pipeline::JobTransport::Zenoh;
     let local = LocalConfig::new(&run_id).with_prefix(&prefix);
     let stale = cleanup_dead_nodes(&local)?;
     if stale.removed > 0 {
@@ -216,6 +221,8 @@ pub fn run(pipeline: &Pipeline, launch: &Launch) -> anyhow::Result<Outcome> {
     }
     let workers = launch.workers.unwrap_or_else(|| pipeline.workers()).max(1);
     let listen = resolve_endpoint(&pipeline.transport.zenoh_listen)?;
+    // The supervisor's own workers reach a manager listening on every interface via loopback.
+    let connect = listen.replace("0.0.0.0", "127.0.0.1");
     let wiring = |kind: &str, name: &str| -> Vec<String> {
         let mut v = vec![
             "actor".to_string(),
@@ -227,6 +234,9 @@ pub fn run(pipeline: &Pipeline, launch: &Launch) -> anyhow::Result<Outcome> {
             "--name".into(),
             name.to_string(),
         ];
+        if zenoh_jobs {
+            v.push("--jobs-over-zenoh".into());
+        }
         v.extend(launch.episode_argv.iter().cloned());
         v
     };
@@ -259,7 +269,7 @@ pub fn run(pipeline: &Pipeline, launch: &Launch) -> anyhow::Result<Outcome> {
         for i in 0..workers {
             let name = format!("solver-{i}");
             let mut argv = wiring("solver", &name);
-            argv.extend(["--zenoh-connect".into(), listen.clone()]);
+            argv.extend(["--zenoh-connect".into(), connect.clone()]);
             actors.push(spawn(&launch.exe, &name, "solver", argv)?);
         }
         for a in actors.iter_mut().filter(|a| a.kind != "recorder") {
@@ -270,12 +280,17 @@ pub fn run(pipeline: &Pipeline, launch: &Launch) -> anyhow::Result<Outcome> {
             "--zenoh-listen".into(),
             listen.clone(),
             "--slots".into(),
-            workers.to_string(),
+            (workers + pipeline.solver.remote_workers).to_string(),
         ]);
         actors.push(spawn(&launch.exe, "manager", "manager", argv)?);
         eprintln!(
-            "pipeline: {} actors up ({workers} solver workers), run id {run_id}",
-            actors.len()
+            "pipeline: {} actors up ({workers} solver workers{}), run id {run_id}",
+            actors.len(),
+            if zenoh_jobs {
+                format!(" over zenoh, manager at {listen}")
+            } else {
+                String::new()
+            }
         );
         let mut restarts = 0u32;
         let mut pending_restarts: Vec<(usize, Instant)> = Vec::new();

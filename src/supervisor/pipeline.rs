@@ -18,6 +18,16 @@ pub struct Pipeline {
     pub recorder: RecorderSection,
     /// Supervision policy.
     pub supervisor: Policy,
+    /// Episode settings the pipeline fixes.
+    pub episode: EpisodeSection,
+}
+
+/// `[episode]`.
+#[derive(Debug, Clone, Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct EpisodeSection {
+    /// `subgoals` or `actions`: overrides `--mode` (the actions baseline pipeline sets it).
+    pub mode: Option<String>,
 }
 
 /// `[transport]`.
@@ -28,6 +38,8 @@ pub struct Transport {
     pub iceoryx_prefix: String,
     /// zenoh endpoint of the manager (port 0: a free one per run).
     pub zenoh_listen: String,
+    /// The topics' run segment; empty: unique per run. Remote workers must use the same.
+    pub run_id: String,
 }
 
 impl Default for Transport {
@@ -35,6 +47,7 @@ impl Default for Transport {
         Self {
             iceoryx_prefix: "vlmtamp_".into(),
             zenoh_listen: "tcp/127.0.0.1:0".into(),
+            run_id: String::new(),
         }
     }
 }
@@ -43,8 +56,23 @@ impl Default for Transport {
 #[derive(Debug, Clone, Deserialize, Default)]
 #[serde(default, deny_unknown_fields)]
 pub struct SolverSection {
-    /// Number of workers; 0 = one per core.
+    /// Number of workers the supervisor starts; 0 = one per core.
     pub workers: u32,
+    /// How jobs reach the workers.
+    pub transport: JobTransport,
+    /// Remote workers (`vlm-tamp worker --connect`) the manager waits for besides its own.
+    pub remote_workers: u32,
+}
+
+/// How jobs reach the workers.
+#[derive(Debug, Clone, Copy, Deserialize, Default, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum JobTransport {
+    /// iceoryx2 shared memory (workers on this machine).
+    #[default]
+    Iceoryx2,
+    /// zenoh (workers anywhere).
+    Zenoh,
 }
 
 /// `[recorder]`.
@@ -123,7 +151,7 @@ impl Pipeline {
         })
     }
 
-    /// The number of workers (0 = cores).
+    /// The number of workers the supervisor starts (0 in the file = cores).
     pub fn workers(&self) -> u32 {
         if self.solver.workers > 0 {
             self.solver.workers
@@ -145,6 +173,9 @@ mod tests {
         let p = Pipeline::load(&dir.join("local.toml")).expect("local.toml");
         assert_eq!(p.transport.iceoryx_prefix, "vlmtamp_");
         assert!(p.workers() >= 1);
+        let d = Pipeline::load(&dir.join("distributed.toml")).expect("distributed.toml");
+        assert_eq!(d.solver.transport, JobTransport::Zenoh);
+        Pipeline::load(&dir.join("actions-baseline.toml")).expect("actions-baseline.toml");
         let tmp = std::env::temp_dir().join(format!("vt-pipeline-{}.toml", std::process::id()));
         std::fs::write(&tmp, "[solver]\nworkerz = 2\n").expect("write");
         let e = Pipeline::load(&tmp).expect_err("unknown key");

@@ -39,6 +39,26 @@ pub struct BusOptions {
     pub timeout: Duration,
     /// How long a job may wait without any live worker before it fails.
     pub no_worker_timeout: Duration,
+    /// Send jobs to the workers over zenoh (workers on other machines) instead of iceoryx2.
+    /// Every job and result is still published on the local bus, so the recorder has it.
+    pub jobs_over_zenoh: bool,
+}
+
+/// A worker's message that came over zenoh, to be mirrored onto the local bus.
+enum Inbound {
+    Solution(Box<schema::Solution>),
+    Failure(Box<schema::Failure>),
+    Status(schema::Heartbeat),
+}
+
+/// The zenoh side of the jobs (distributed pipeline).
+struct RemoteJobs {
+    jobs: bus::remote::RemotePublisher<schema::Subproblem>,
+    cancels: bus::remote::RemotePublisher<schema::Cancel>,
+    inbox: mpsc::Receiver<Inbound>,
+    mirror_solutions: LocalPublisher<schema::Solution>,
+    mirror_failures: LocalPublisher<schema::Failure>,
+    mirror_status: LocalPublisher<schema::Heartbeat>,
 }
 
 /// Why the bus engine could not start.
@@ -78,6 +98,7 @@ pub struct BusEngine<'s> {
     pub dispatch_s: Vec<f64>,
     rt: tokio::runtime::Runtime,
     session: Option<RemoteBus>,
+    remote_jobs: Option<RemoteJobs>,
 }
 
 impl<'s> BusEngine<'s> {
@@ -116,7 +137,66 @@ impl<'s> BusEngine<'s> {
                 }
             }
         });
+        let remote_jobs = if opts.jobs_over_zenoh {
+            let status_topic = session.topic(solver::process::STATUS_TOPIC)?;
+            let solutions_in = rt.block_on(session.subscriber::<schema::Solution>())?;
+            let failures_in = rt.block_on(session.subscriber::<schema::Failure>())?;
+            let status_in =
+                rt.block_on(session.subscriber_on::<schema::Heartbeat>(status_topic.as_str()))?;
+            let (tx, inbox) = mpsc::channel();
+            let (tx2, tx3) = (tx.clone(), tx.clone());
+            rt.spawn(async move {
+                while let Some(m) = solutions_in.recv().await {
+                    match m.decode() {
+                        Ok(s) => {
+                            if tx.send(Inbound::Solution(Box::new(s))).is_err() {
+                                break;
+                            }
+                        }
+                        Err(e) => tracing::error!("{e}"),
+                    }
+                }
+            });
+            rt.spawn(async move {
+                while let Some(m) = failures_in.recv().await {
+                    match m.decode() {
+                        Ok(f) => {
+                            if tx2.send(Inbound::Failure(Box::new(f))).is_err() {
+                                break;
+                            }
+                        }
+                        Err(e) => tracing::error!("{e}"),
+                    }
+                }
+            });
+            rt.spawn(async move {
+                while let Some(m) = status_in.recv().await {
+                    match m.decode() {
+                        Ok(b) => {
+                            if tx3.send(Inbound::Status(b)).is_err() {
+                                break;
+                            }
+                        }
+                        Err(e) => tracing::error!("{e}"),
+                    }
+                }
+            });
+            Some(RemoteJobs {
+                jobs: rt.block_on(session.publisher())?,
+                cancels: rt.block_on(session.publisher())?,
+                inbox,
+                mirror_solutions: bus.publisher()?,
+                mirror_failures: bus.publisher()?,
+                mirror_status: bus.publisher_on(
+                    &bus.topic(solver::process::STATUS_TOPIC)?,
+                    Qos::of::<schema::Heartbeat>(),
+                )?,
+            })
+        } else {
+            None
+        };
         Ok(Self {
+            remote_jobs,
             scene,
             kitchen,
             opts,
@@ -229,14 +309,21 @@ impl<'s> BusEngine<'s> {
                     job.slot = slot;
                     job.assignee = worker;
                     job.sent_unix_ns = solver::process::unix_ns();
+                    if let Some(r) = &self.remote_jobs {
+                        self.rt.block_on(r.jobs.send(&job))?;
+                    }
                     tolerate_dead(self.jobs.send(&job))?;
                 }
                 Action::Cancel { from_slot } => {
-                    tolerate_dead(self.cancels.send(&schema::Cancel {
+                    let c = schema::Cancel {
                         job_id: base.job_id,
                         reason: "a lower slot succeeded".into(),
                         from_slot,
-                    }))?;
+                    };
+                    if let Some(r) = &self.remote_jobs {
+                        self.rt.block_on(r.cancels.send(&c))?;
+                    }
+                    tolerate_dead(self.cancels.send(&c))?;
                 }
             }
         }
@@ -270,6 +357,18 @@ impl<'s> BusEngine<'s> {
             }
             let mut actions = Vec::new();
             let e = |e: BusError| e.to_string();
+            // Workers over zenoh: their messages go onto the local bus (and so into the
+            // recording) and are read from there like a local worker's.
+            if let Some(r) = &self.remote_jobs {
+                while let Ok(m) = r.inbox.try_recv() {
+                    tolerate_dead(match m {
+                        Inbound::Solution(s) => r.mirror_solutions.send(&s),
+                        Inbound::Failure(f) => r.mirror_failures.send(&f),
+                        Inbound::Status(b) => r.mirror_status.send(&b),
+                    })
+                    .map_err(e)?;
+                }
+            }
             self.status.drain_events().map_err(e)?;
             while let Some(b) = self.status.try_recv().map_err(e)? {
                 let b = b.view().map_err(e)?;
@@ -310,9 +409,11 @@ impl<'s> BusEngine<'s> {
             } else {
                 starved_since = None;
             }
-            // Presence comes through a channel, not the wait set: wake often enough for it.
+            // Presence (and zenoh traffic) comes through channels, not the wait set: wake often
+            // enough for them.
+            let tick = if self.remote_jobs.is_some() { 2 } else { 20 };
             waiter
-                .wait(Duration::from_millis(20), |_| {})
+                .wait(Duration::from_millis(tick), |_| {})
                 .map_err(|e| e.to_string())?;
         }
     }
