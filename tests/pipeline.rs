@@ -151,6 +151,10 @@ fn a_pipeline_episode_gives_the_in_process_report_and_a_readable_recording() {
         count("subproblem"),
         "every slot sent got an answer"
     );
+    assert!(
+        count("viz/scene") > 2,
+        "the robot is drawn along its trajectories: {summary:?}"
+    );
     let last = rec
         .messages
         .iter()
@@ -235,6 +239,8 @@ fn a_pipeline_episode_gives_the_in_process_report_and_a_readable_recording() {
                     .to_string();
                 (topic, t.count)
             })
+            // The copy's recorder writes no visualization channels.
+            .filter(|(t, _)| !t.starts_with("viz/"))
             .collect();
         c.sort();
         c

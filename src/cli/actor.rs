@@ -62,6 +62,9 @@ pub struct Wiring {
     /// Jobs and results between manager and workers over zenoh (the distributed pipeline).
     #[arg(long)]
     pub jobs_over_zenoh: bool,
+    /// The recorder also writes Foxglove visualization channels (needs the scene flags).
+    #[arg(long)]
+    pub viz: bool,
 }
 
 impl Wiring {
@@ -130,8 +133,15 @@ pub fn run(args: ActorArgs) -> anyhow::Result<ExitCode> {
                 .clone()
                 .context("the recorder needs --record FILE")?;
             let subs = recorder::Subscriptions::new(&local)?;
+            // The scene for the visualization channels (`--viz`); loaded after subscribing so
+            // nothing is missed meanwhile (messages wait in the queues).
             ready();
-            let seen = recorder::run(subs, &path, &stop, true)
+            let s = if w.viz {
+                Some(setup(&r.scene, r.variant.as_deref(), r.seed)?)
+            } else {
+                None
+            };
+            let seen = recorder::run(subs, &path, &stop, true, s.as_ref().map(|s| &s.scene))
                 .with_context(|| format!("recording into {}", path.display()))?;
             tracing::info!("recorded {} messages ({} bytes)", seen.messages, seen.bytes);
         }

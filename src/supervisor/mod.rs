@@ -257,6 +257,9 @@ pub fn run(pipeline: &Pipeline, launch: &Launch) -> anyhow::Result<Outcome> {
         if let Some(rec) = &recording {
             let mut argv = wiring("recorder", "recorder");
             argv.extend(["--record".into(), rec.display().to_string()]);
+            if pipeline.recorder.viz {
+                argv.push("--viz".into());
+            }
             actors.push(spawn(&launch.exe, "recorder", "recorder", argv)?);
             actors
                 .last_mut()

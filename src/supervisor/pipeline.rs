@@ -83,6 +83,8 @@ pub struct RecorderSection {
     pub enabled: bool,
     /// File name in the run folder.
     pub file: String,
+    /// Also write the Foxglove visualization channels (robot and kitchen, images).
+    pub viz: bool,
 }
 
 impl Default for RecorderSection {
@@ -90,6 +92,7 @@ impl Default for RecorderSection {
         Self {
             enabled: true,
             file: "run.mcap".into(),
+            viz: true,
         }
     }
 }

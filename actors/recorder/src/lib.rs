@@ -6,8 +6,11 @@
 //! every message recorded so far readable. [`Taps`] is the logic (which topics, what to do
 //! with a received message, when the episode is over); [`run`] the process wrapper.
 //!
-//! Not done yet: the Foxglove visualization channels (`foxglove.SceneUpdate` of the robot and
-//! kitchen, `foxglove.CompressedImage` of the labelled images).
+//! With a scene ([`foxglove::Viz`]) it also writes visualization channels in Foxglove's
+//! schemas: the robot and kitchen as `foxglove.SceneUpdate` primitives moving along every
+//! executed trajectory, the labelled images as `foxglove.CompressedImage`.
+
+pub mod foxglove;
 
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -47,13 +50,14 @@ pub struct Recorded {
 }
 
 /// The recording logic: one MCAP channel per topic, messages appended as they come.
-pub struct Taps<W: std::io::Write + std::io::Seek> {
+pub struct Taps<'s, W: std::io::Write + std::io::Seek> {
     recorder: Recorder<W>,
     channels: Vec<(TopicName, ChannelId)>,
     seen: Recorded,
+    viz: Option<(foxglove::Viz<'s>, ChannelId, ChannelId)>,
 }
 
-impl<W: std::io::Write + std::io::Seek> Taps<W> {
+impl<'s, W: std::io::Write + std::io::Seek> Taps<'s, W> {
     /// Registers every channel of `topics` in `recorder` up front, so even an empty recording
     /// lists the pipeline's topics with their schemas.
     pub fn new(
@@ -68,7 +72,26 @@ impl<W: std::io::Write + std::io::Seek> Taps<W> {
             recorder,
             channels,
             seen: Recorded::default(),
+            viz: None,
         })
+    }
+
+    /// Adds the Foxglove visualization channels of `scene` (under `pipeline`'s topics).
+    pub fn with_viz(mut self, scene: &'s world::Scene, pipeline: &str) -> Result<Self, BusError> {
+        let scene_topic = TopicName::new(pipeline, foxglove::SCENE_TOPIC)?;
+        let image_topic = TopicName::new(pipeline, foxglove::IMAGE_TOPIC)?;
+        let s = self.recorder.json_channel(
+            scene_topic.as_str(),
+            foxglove::SCENE_SCHEMA,
+            foxglove::SCENE_JSON_SCHEMA,
+        )?;
+        let i = self.recorder.json_channel(
+            image_topic.as_str(),
+            foxglove::IMAGE_SCHEMA,
+            foxglove::IMAGE_JSON_SCHEMA,
+        )?;
+        self.viz = Some((foxglove::Viz::new(scene), s, i));
+        Ok(self)
     }
 
     /// Records one message received on topic number `index` of the list given to [`Taps::new`].
@@ -82,6 +105,18 @@ impl<W: std::io::Write + std::io::Seek> Taps<W> {
         self.recorder.write(*channel, bytes)?;
         self.seen.messages += 1;
         self.seen.bytes += bytes.len() as u64;
+        if let Some((viz, scene_ch, image_ch)) = &mut self.viz {
+            let now = self.recorder.now_ns();
+            for m in viz.step(topic.topic(), bytes, now) {
+                let ch = if m.topic == foxglove::SCENE_TOPIC {
+                    *scene_ch
+                } else {
+                    *image_ch
+                };
+                self.recorder
+                    .write_at(ch, m.log_time_ns, m.json.as_bytes())?;
+            }
+        }
         Ok(())
     }
 
@@ -184,14 +219,18 @@ impl Subscriptions {
 
 /// Records into `path` until `stop` is set or, with `until_report`, an EpisodeReport was
 /// recorded (then everything still queued is drained first, so nothing published before the
-/// report is missing).
+/// report is missing). With `scene`, the Foxglove visualization channels are written too.
 pub fn run(
     subs: Subscriptions,
     path: &Path,
     stop: &AtomicBool,
     until_report: bool,
+    scene: Option<&world::Scene>,
 ) -> Result<Recorded, BusError> {
     let mut taps = Taps::new(Recorder::create(path)?, &subs.topics)?;
+    if let Some(scene) = scene {
+        taps = taps.with_viz(scene, &subs.bus.config().pipeline)?;
+    }
     let waiter = Waiter::new()?;
     let _attached = subs
         .taps

@@ -155,6 +155,36 @@ impl<W: Write + Seek> Recorder<W> {
         Ok(id)
     }
 
+    /// A JSON channel (message encoding `json`, schema encoding `jsonschema`): for the
+    /// visualization channels in Foxglove's schemas (`foxglove.SceneUpdate`, ...), which
+    /// Foxglove recognises by schema name.
+    pub fn json_channel(
+        &mut self,
+        topic: &str,
+        schema_name: &str,
+        json_schema: &str,
+    ) -> Result<ChannelId, BusError> {
+        if let Some((id, _)) = self.channels.get(topic) {
+            return Ok(*id);
+        }
+        let schema_id = self
+            .writer
+            .add_schema(schema_name, "jsonschema", json_schema.as_bytes())
+            .map_err(mcap_err(&self.path, "add a JSON schema"))?;
+        let id = self
+            .writer
+            .add_channel(schema_id, topic, "json", &BTreeMap::new())
+            .map_err(mcap_err(&self.path, "add a JSON channel"))?;
+        let id = ChannelId(id);
+        self.channels.insert(topic.to_owned(), (id, "json"));
+        Ok(id)
+    }
+
+    /// Nanoseconds since the Unix epoch on the recording's clock.
+    pub fn now_ns(&self) -> u64 {
+        self.clock.now_ns()
+    }
+
     /// Appends one message (its FlatBuffer bytes) stamped now, and flushes it to the file.
     pub fn write(&mut self, channel: ChannelId, bytes: &[u8]) -> Result<(), BusError> {
         let now = self.clock.now_ns();
