@@ -15,7 +15,7 @@ use clap::{Args, ValueEnum};
 use manager::bus::{BusEngine, BusOptions};
 use manager::{EpisodeConfig, Event, run_episode};
 
-use super::episode::{backend, manager_mode, prompter, setup};
+use super::episode::{backend, load, manager_mode, prompter, setup};
 use super::run::{RunArgs, progress};
 
 /// The kinds of actor.
@@ -65,6 +65,10 @@ pub struct Wiring {
     /// The recorder also writes Foxglove visualization channels (needs the scene flags).
     #[arg(long)]
     pub viz: bool,
+    /// The manager waits until the scene, prompter and executor topics have this many
+    /// subscribers (1, or 2 with a recorder) before it asks anything.
+    #[arg(long, default_value_t = 1)]
+    pub wait_subscribers: usize,
 }
 
 impl Wiring {
@@ -136,12 +140,8 @@ pub fn run(args: ActorArgs) -> anyhow::Result<ExitCode> {
             // The scene for the visualization channels (`--viz`); loaded after subscribing so
             // nothing is missed meanwhile (messages wait in the queues).
             ready();
-            let s = if w.viz {
-                Some(setup(&r.scene, r.variant.as_deref(), r.seed)?)
-            } else {
-                None
-            };
-            let seen = recorder::run(subs, &path, &stop, true, s.as_ref().map(|s| &s.scene))
+            let scene = if w.viz { Some(load(&r.scene)?.0) } else { None };
+            let seen = recorder::run(subs, &path, &stop, true, scene.as_ref())
                 .with_context(|| format!("recording into {}", path.display()))?;
             tracing::info!("recorded {} messages ({} bytes)", seen.messages, seen.bytes);
         }
@@ -161,11 +161,11 @@ pub fn run(args: ActorArgs) -> anyhow::Result<ExitCode> {
             prompter::process::serve(&mut p, &local, out.as_deref(), &stop, &mut ready)?;
         }
         ActorKind::Executor => {
-            let s = setup(&r.scene, r.variant.as_deref(), r.seed)?;
-            executor::run(&s.scene, &local, &stop, &mut ready)?;
+            let (scene, _) = load(&r.scene)?;
+            executor::run(&scene, &local, &stop, &mut ready)?;
         }
         ActorKind::Solver => {
-            let s = setup(&r.scene, r.variant.as_deref(), r.seed)?;
+            let (scene, kitchen) = load(&r.scene)?;
             let transport = if w.jobs_over_zenoh {
                 solver::process::Transport::Remote(w.remote())
             } else {
@@ -179,7 +179,7 @@ pub fn run(args: ActorArgs) -> anyhow::Result<ExitCode> {
                 transport,
             };
             ready();
-            solver::process::run_worker(&s.scene, &s.kitchen, &opts, &stop)?;
+            solver::process::run_worker(&scene, &kitchen, &opts, &stop)?;
         }
         ActorKind::Manager => return manager(&args, &stop),
     }
@@ -191,13 +191,14 @@ pub fn run(args: ActorArgs) -> anyhow::Result<ExitCode> {
 fn manager(args: &ActorArgs, stop: &Arc<AtomicBool>) -> anyhow::Result<ExitCode> {
     let w = &args.wiring;
     let r = &args.run;
-    let s = setup(&r.scene, r.variant.as_deref(), r.seed)?;
-    let scene = &s.scene;
+    // The initial state comes from the scene actor.
+    let (loaded, kitchen) = load(&r.scene)?;
+    let scene = &loaded;
     let b = backend(&r.vlm, r.seed)?;
     let (describe, stand_in) = (b.describe(), b.is_stand_in());
     let mut engine = BusEngine::new(
         scene,
-        &s.kitchen,
+        &kitchen,
         BusOptions {
             local: w.local(),
             remote: w.remote(),
@@ -236,6 +237,10 @@ fn manager(args: &ActorArgs, stop: &Arc<AtomicBool>) -> anyhow::Result<ExitCode>
     let report_pub = bus::local::LocalBus::new(&w.local(), "manager-report")?;
     let reports = report_pub.publisher::<schema::EpisodeReport>()?;
     ready();
+    let n = w.wait_subscribers;
+    if !engine.wait_for_actors(n, &|| vlm.subscribers() >= n, Duration::from_secs(120)) {
+        anyhow::bail!("the scene, prompter or executor actor did not come up within 120 s");
+    }
     let live = engine.wait_for_workers(w.slots.max(1) as usize, Duration::from_secs(60));
     eprintln!(
         "pipeline: {live} of {} solver workers alive",

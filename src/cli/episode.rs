@@ -87,6 +87,20 @@ pub fn setup(scene: &str, variant: Option<&str>, seed: u64) -> anyhow::Result<Se
     })
 }
 
+/// Loads a scene and its kitchen solver only (no initial state, arms not readied): what the
+/// actors that get their states in messages need.
+pub fn load(scene: &str) -> anyhow::Result<(Scene, Kitchen)> {
+    let path = super::scene::find_scene(scene)?;
+    let loaded = Scene::load(&path)?;
+    let dir = kitchen_dir(&path);
+    let kitchen = Kitchen::load(
+        &dir.join("domain.pddl"),
+        &dir.join("stream.pddl"),
+        default_settings(),
+    )?;
+    Ok((loaded, kitchen))
+}
+
 /// The domain folder of a scene: `kitchen/` next to the scene file, else the scenes folder's.
 fn kitchen_dir(scene_path: &Path) -> PathBuf {
     let beside = scene_path

@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use clap::Args;
 
 use super::actor::stop_flag;
-use super::episode::setup;
+use super::episode::load;
 
 /// Flags of `vlm-tamp worker`.
 #[derive(Debug, Args)]
@@ -38,7 +38,7 @@ pub fn run(args: WorkerArgs) -> anyhow::Result<ExitCode> {
             "--name must start with `solver` (the manager takes only those), not `{name}`"
         );
     }
-    let s = setup(&args.scene, None, 0)?;
+    let (scene, kitchen) = load(&args.scene)?;
     let connect: Vec<&str> = args.connect.iter().map(String::as_str).collect();
     let opts = solver::process::WorkerOptions {
         name: name.clone(),
@@ -49,6 +49,6 @@ pub fn run(args: WorkerArgs) -> anyhow::Result<ExitCode> {
         )),
     };
     eprintln!("worker {name}: connecting to {}", args.connect.join(", "));
-    solver::process::run_worker(&s.scene, &s.kitchen, &opts, &stop)?;
+    solver::process::run_worker(&scene, &kitchen, &opts, &stop)?;
     Ok(ExitCode::SUCCESS)
 }

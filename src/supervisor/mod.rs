@@ -275,17 +275,21 @@ pub fn run(pipeline: &Pipeline, launch: &Launch) -> anyhow::Result<Outcome> {
             argv.extend(["--zenoh-connect".into(), connect.clone()]);
             actors.push(spawn(&launch.exe, &name, "solver", argv)?);
         }
-        for a in actors.iter_mut().filter(|a| a.kind != "recorder") {
-            a.wait_ready(start_timeout)?;
-        }
+        // The manager starts alongside them: it waits itself until their subscribers exist
+        // (and the workers' tokens), so loading it overlaps with theirs.
         let mut argv = wiring("manager", "manager");
         argv.extend([
             "--zenoh-listen".into(),
             listen.clone(),
             "--slots".into(),
             (workers + pipeline.solver.remote_workers).to_string(),
+            "--wait-subscribers".into(),
+            (1 + usize::from(recording.is_some())).to_string(),
         ]);
         actors.push(spawn(&launch.exe, "manager", "manager", argv)?);
+        for a in actors.iter_mut().filter(|a| a.kind != "recorder") {
+            a.wait_ready(start_timeout)?;
+        }
         eprintln!(
             "pipeline: {} actors up ({workers} solver workers{}), run id {run_id}",
             actors.len(),

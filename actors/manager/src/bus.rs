@@ -233,6 +233,24 @@ impl<'s> BusEngine<'s> {
         self.workers.len()
     }
 
+    /// Waits until the scene's and the executor's topics have `n` subscribers each (the
+    /// actor, and the recorder when one runs), so the manager may start alongside them and
+    /// still lose no request; `also` checks more topics (the prompter's). Returns whether they
+    /// came within `timeout`.
+    pub fn wait_for_actors(&self, n: usize, also: &dyn Fn() -> bool, timeout: Duration) -> bool {
+        let deadline = Instant::now() + timeout;
+        loop {
+            if self.state_requests.subscribers() >= n && self.executes.subscribers() >= n && also()
+            {
+                return true;
+            }
+            if Instant::now() > deadline {
+                return false;
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    }
+
     /// The live workers.
     pub fn workers(&self) -> &BTreeSet<String> {
         &self.workers

@@ -278,6 +278,11 @@ impl Client {
         })
     }
 
+    /// Subscribers of the query topic now (the prompter actor, and the recorder if any).
+    pub fn subscribers(&self) -> usize {
+        self.queries.subscribers()
+    }
+
     fn ask(&mut self, q: &Query) -> Result<schema::Plan, String> {
         self.next_id += 1;
         let id = self.next_id;
