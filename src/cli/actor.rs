@@ -292,6 +292,16 @@ fn manager(args: &ActorArgs, stop: &Arc<AtomicBool>) -> anyhow::Result<ExitCode>
             d.len()
         );
     }
+    if !engine.cancel_s.is_empty() {
+        let mut d = engine.cancel_s.clone();
+        d.sort_by(f64::total_cmp);
+        eprintln!(
+            "pipeline: cancel to the solving worker's stop: median {:.2} ms, max {:.2} ms over {} slots",
+            1e3 * d[d.len() / 2],
+            1e3 * d[d.len() - 1],
+            d.len()
+        );
+    }
     let msg = schema::EpisodeReport {
         episode: w.run_id.clone(),
         success: report.success,

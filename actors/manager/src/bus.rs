@@ -96,6 +96,11 @@ pub struct BusEngine<'s> {
     pub image: Rc<Cell<Option<schema::ImageRef>>>,
     /// Seconds from each Subproblem's publication to the first worker starting on it.
     pub dispatch_s: Vec<f64>,
+    /// Seconds from a Cancel to the cancelled slot's report that it stopped (slots that were
+    /// still solving when cancelled).
+    pub cancel_s: Vec<f64>,
+    /// When each job's cancel went out.
+    cancelled_at: std::cell::RefCell<BTreeMap<u64, Instant>>,
     rt: tokio::runtime::Runtime,
     session: Option<RemoteBus>,
     remote_jobs: Option<RemoteJobs>,
@@ -217,6 +222,8 @@ impl<'s> BusEngine<'s> {
             next_job: 0,
             image: Rc::new(Cell::new(None)),
             dispatch_s: Vec::new(),
+            cancel_s: Vec::new(),
+            cancelled_at: std::cell::RefCell::new(BTreeMap::new()),
             rt,
             session: Some(session),
         })
@@ -342,6 +349,9 @@ impl<'s> BusEngine<'s> {
                         self.rt.block_on(r.cancels.send(&c))?;
                     }
                     tolerate_dead(self.cancels.send(&c))?;
+                    self.cancelled_at
+                        .borrow_mut()
+                        .insert(base.job_id, Instant::now());
                 }
             }
         }
@@ -404,6 +414,11 @@ impl<'s> BusEngine<'s> {
             self.failures.drain_events().map_err(e)?;
             while let Some(f) = self.failures.try_recv().map_err(e)? {
                 let f = f.decode().map_err(e)?;
+                if f.cancelled
+                    && let Some(t) = self.cancelled_at.borrow().get(&f.job_id)
+                {
+                    self.cancel_s.push(t.elapsed().as_secs_f64());
+                }
                 if f.job_id == base.job_id {
                     p.failed(f.slot, f);
                 }
