@@ -1,14 +1,18 @@
 //! Command-line surface: one module per sub-command group.
 
+mod actor;
 mod bench;
 mod bench_subgoals;
 mod episode;
+mod inspect;
 mod motion;
 mod pddl;
 mod pure;
+mod replay;
 mod run;
 mod scene;
 mod solve;
+mod worker;
 
 use std::process::ExitCode;
 
@@ -54,6 +58,15 @@ enum Command {
     /// Benchmarks of the whole system (the paper's experiment).
     #[command(subcommand)]
     Bench(bench::BenchCommand),
+    /// A solver worker on another machine, joining a distributed pipeline over zenoh.
+    Worker(worker::WorkerArgs),
+    /// Summarise a recording: topics, counts, the episode report.
+    Inspect(inspect::InspectArgs),
+    /// Republish a recording onto the bus.
+    Replay(replay::ReplayArgs),
+    /// One actor of a pipeline as its own process (started by `vlm-tamp run`).
+    #[command(hide = true)]
+    Actor(actor::ActorArgs),
 }
 
 /// Runs the parsed command line.
@@ -65,5 +78,9 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Run(args) => run::run(args),
         Command::Solve(args) => solve::run(args),
         Command::Bench(cmd) => bench::run(cmd),
+        Command::Actor(args) => actor::run(args),
+        Command::Inspect(args) => inspect::run(args),
+        Command::Worker(args) => worker::run(args),
+        Command::Replay(args) => replay::run(args),
     }
 }
