@@ -43,7 +43,7 @@ pub use messages::{
 };
 pub use types::{
     Base2, CollisionCount, GroundedAction, Held, MotionEvent, MotionEventKind, NamedPose,
-    NamedValue, Pose, RobotState, Solution, Sprinkled, Timings, Trajectory, WorldState,
+    NamedValue, Pose, Rider, RobotState, Solution, Sprinkled, Timings, Trajectory, WorldState,
 };
 
 use flatbuffers::{Allocator, FlatBufferBuilder, Follow, Verifiable, WIPOffset};
@@ -51,7 +51,7 @@ use flatbuffers::{Allocator, FlatBufferBuilder, Follow, Verifiable, WIPOffset};
 /// The schema version every message written by this build carries in its `version` field.
 ///
 /// Bump it with every change to a `.fbs` file (see README: fields are only ever appended).
-pub const SCHEMA_VERSION: u32 = 3;
+pub const SCHEMA_VERSION: u32 = 4;
 
 /// The oldest schema version this build can still read; raise it only on a deliberate break.
 pub const MIN_READABLE_VERSION: u32 = 1;

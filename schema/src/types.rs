@@ -91,6 +91,17 @@ pub struct Held {
     pub object: String,
     /// Grasp transform: the object's pose in the hand frame.
     pub hand_from_object: Pose,
+    /// Movables riding on or in the held object (the lid on a carried pot).
+    pub riders: Vec<Rider>,
+}
+
+/// A movable riding along with a held one.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Rider {
+    /// Object name.
+    pub object: String,
+    /// Its pose in the held object's frame.
+    pub object_from_rider: Pose,
 }
 
 /// The robot's base and joints.
@@ -217,12 +228,23 @@ fn write_held<'b, A: Allocator + 'b>(
     tables(fbb, items, |h, fbb| {
         let arm = fbb.create_string(&h.arm);
         let object = fbb.create_string(&h.object);
+        let riders = tables(fbb, &h.riders, |r, fbb| {
+            let object = fbb.create_string(&r.object);
+            fb::Rider::create(
+                fbb,
+                &fb::RiderArgs {
+                    object: Some(object),
+                    object_from_rider: Some(&r.object_from_rider.to_fb()),
+                },
+            )
+        });
         fb::Held::create(
             fbb,
             &fb::HeldArgs {
                 arm: Some(arm),
                 object: Some(object),
                 hand_from_object: Some(&h.hand_from_object.to_fb()),
+                riders: Some(riders),
             },
         )
     })
@@ -240,6 +262,16 @@ fn read_held(
                 "vlm_tamp.Held",
                 "hand_from_object",
             )?,
+            riders: read_tables(h.riders(), |r| {
+                Ok(Rider {
+                    object: read_str(r.object()),
+                    object_from_rider: Pose::required(
+                        r.object_from_rider(),
+                        "vlm_tamp.Rider",
+                        "object_from_rider",
+                    )?,
+                })
+            })?,
         })
     })
 }

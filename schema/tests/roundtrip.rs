@@ -52,6 +52,13 @@ fn world() -> WorldState {
                 translation: [0.1, 0.0, 0.0],
                 rotation: [0.0, 0.0, 0.0, 1.0],
             },
+            riders: vec![schema::Rider {
+                object: "pepper-shaker".into(),
+                object_from_rider: Pose {
+                    translation: [0.0, 0.0, 0.05],
+                    rotation: [0.0, 0.0, 0.0, 1.0],
+                },
+            }],
         }],
         relations: vec!["chicken-leg is on fridge-shelf".into()],
         scene: "chicken-soup".into(),
@@ -84,6 +91,7 @@ fn solution() -> Solution {
                     translation: [0.0, 0.0, 0.1],
                     rotation: [0.0, 0.0, 0.0, 1.0],
                 },
+                riders: vec![],
             }],
             driven_object: "fridge-door".into(),
             driven_values: vec![0.0, 0.4, 0.8],

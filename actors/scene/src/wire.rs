@@ -109,6 +109,18 @@ pub fn to_wire(scene: &Scene, st: &WorldState) -> schema::WorldState {
                     .map(|b| b.name.clone())
                     .unwrap_or_default(),
                 hand_from_object: pose_to_wire(&h.hand_from_object),
+                riders: h
+                    .riders
+                    .iter()
+                    .map(|r| schema::Rider {
+                        object: scene
+                            .bodies
+                            .get(r.body)
+                            .map(|b| b.name.clone())
+                            .unwrap_or_default(),
+                        object_from_rider: pose_to_wire(&r.object_from_rider),
+                    })
+                    .collect(),
             })
         })
         .collect();
@@ -210,9 +222,23 @@ pub fn from_wire(scene: &Scene, w: &schema::WorldState) -> Result<WorldState, Wi
         let body = scene
             .body_index(&h.object)
             .map_err(|_| err(format!("arm {} holds unknown `{}`", h.arm, h.object)))?;
+        let mut riders = Vec::with_capacity(h.riders.len());
+        for r in &h.riders {
+            let body = scene.body_index(&r.object).map_err(|_| {
+                err(format!(
+                    "`{}` rides on `{}` but is not in the scene",
+                    r.object, h.object
+                ))
+            })?;
+            riders.push(world::Rider {
+                body,
+                object_from_rider: pose_from_wire(&r.object_from_rider),
+            });
+        }
         held[arm] = Some(Held {
             body,
             hand_from_object: pose_from_wire(&h.hand_from_object),
+            riders,
         });
     }
     let st = WorldState {
@@ -294,12 +320,20 @@ mod tests {
             .expect("variant");
         // Hold something so the hands are covered too.
         let body = scene.body_index("chicken-leg").expect("chicken-leg");
+        let rider = scene.body_index("pot-lid").expect("pot-lid");
         st.held[0] = Some(Held {
             body,
             hand_from_object: Pose::from_parts(
                 Translation3::new(0.01, -0.02, 0.1),
                 UnitQuaternion::from_euler_angles(0.1, 0.2, 0.3),
             ),
+            riders: vec![world::Rider {
+                body: rider,
+                object_from_rider: Pose::from_parts(
+                    Translation3::new(0.0, 0.0, 0.12),
+                    UnitQuaternion::from_euler_angles(0.0, 0.0, 0.4),
+                ),
+            }],
         });
         let w = with_relations(&scene, &st);
         assert!(!w.relations.is_empty() && w.relations.len() == w.facts.len());

@@ -54,6 +54,8 @@ fn trajectory_to_wire(action_index: u32, t: &Trajectory) -> schema::Trajectory {
                 arm: a.arm.clone(),
                 object: a.object.clone(),
                 hand_from_object: pose_to_wire(&a.hand_from_object),
+                // Riders are part of the world state, not of a trajectory's attachment.
+                riders: Vec::new(),
             })
             .collect(),
         driven_object: t

@@ -18,6 +18,8 @@ pub mod vlm_tamp {
   pub use self::named_pose_generated::*;
   mod named_value_generated;
   pub use self::named_value_generated::*;
+  mod rider_generated;
+  pub use self::rider_generated::*;
   mod held_generated;
   pub use self::held_generated::*;
   mod robot_state_generated;

@@ -22,6 +22,7 @@ impl<'a> Held<'a> {
   pub const VT_ARM: ::flatbuffers::VOffsetT = 4;
   pub const VT_OBJECT: ::flatbuffers::VOffsetT = 6;
   pub const VT_HAND_FROM_OBJECT: ::flatbuffers::VOffsetT = 8;
+  pub const VT_RIDERS: ::flatbuffers::VOffsetT = 10;
 
   #[inline]
   pub unsafe fn init_from_table(table: ::flatbuffers::Table<'a>) -> Self {
@@ -33,6 +34,7 @@ impl<'a> Held<'a> {
     args: &'args HeldArgs<'args>
   ) -> ::flatbuffers::WIPOffset<Held<'bldr>> {
     let mut builder = HeldBuilder::new(_fbb);
+    if let Some(x) = args.riders { builder.add_riders(x); }
     if let Some(x) = args.hand_from_object { builder.add_hand_from_object(x); }
     if let Some(x) = args.object { builder.add_object(x); }
     if let Some(x) = args.arm { builder.add_arm(x); }
@@ -61,6 +63,14 @@ impl<'a> Held<'a> {
     // which contains a valid value in this slot
     unsafe { self._tab.get::<Pose>(Held::VT_HAND_FROM_OBJECT, None)}
   }
+  /// What rides along with the held object until it is released (added in v4).
+  #[inline]
+  pub fn riders(&self) -> Option<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<Rider<'a>>>> {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<Rider>>>>(Held::VT_RIDERS, None)}
+  }
 }
 
 impl ::flatbuffers::Verifiable for Held<'_> {
@@ -72,6 +82,7 @@ impl ::flatbuffers::Verifiable for Held<'_> {
      .visit_field::<::flatbuffers::ForwardsUOffset<&str>>("arm", Self::VT_ARM, false)?
      .visit_field::<::flatbuffers::ForwardsUOffset<&str>>("object", Self::VT_OBJECT, false)?
      .visit_field::<Pose>("hand_from_object", Self::VT_HAND_FROM_OBJECT, false)?
+     .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, ::flatbuffers::ForwardsUOffset<Rider>>>>("riders", Self::VT_RIDERS, false)?
      .finish();
     Ok(())
   }
@@ -80,6 +91,7 @@ pub struct HeldArgs<'a> {
     pub arm: Option<::flatbuffers::WIPOffset<&'a str>>,
     pub object: Option<::flatbuffers::WIPOffset<&'a str>>,
     pub hand_from_object: Option<&'a Pose>,
+    pub riders: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<Rider<'a>>>>>,
 }
 impl<'a> Default for HeldArgs<'a> {
   #[inline]
@@ -88,6 +100,7 @@ impl<'a> Default for HeldArgs<'a> {
       arm: None,
       object: None,
       hand_from_object: None,
+      riders: None,
     }
   }
 }
@@ -110,6 +123,10 @@ impl<'a: 'b, 'b, A: ::flatbuffers::Allocator + 'a> HeldBuilder<'a, 'b, A> {
     self.fbb_.push_slot_always::<&Pose>(Held::VT_HAND_FROM_OBJECT, hand_from_object);
   }
   #[inline]
+  pub fn add_riders(&mut self, riders: ::flatbuffers::WIPOffset<::flatbuffers::Vector<'b , ::flatbuffers::ForwardsUOffset<Rider<'b >>>>) {
+    self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(Held::VT_RIDERS, riders);
+  }
+  #[inline]
   pub fn new(_fbb: &'b mut ::flatbuffers::FlatBufferBuilder<'a, A>) -> HeldBuilder<'a, 'b, A> {
     let start = _fbb.start_table();
     HeldBuilder {
@@ -130,6 +147,7 @@ impl ::core::fmt::Debug for Held<'_> {
       ds.field("arm", &self.arm());
       ds.field("object", &self.object());
       ds.field("hand_from_object", &self.hand_from_object());
+      ds.field("riders", &self.riders());
       ds.finish()
   }
 }
