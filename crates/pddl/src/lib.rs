@@ -67,6 +67,7 @@ pub mod search;
 pub mod sexpr;
 pub mod state;
 pub mod successor;
+mod symmetry;
 mod task;
 pub mod topk;
 pub mod validate;

@@ -389,3 +389,42 @@ fn cancel_flag_stops_a_search_from_another_thread() {
     cancel.store(true, Ordering::Relaxed);
     assert_eq!(handle.join().ok().flatten(), Some(Outcome::Cancelled));
 }
+
+#[test]
+fn symmetry_reduction_keeps_every_plan() {
+    // Gripper's balls and grippers are interchangeable, so the merged search differs most
+    // there; k = 60 reaches past the optimal cost.
+    let mut cases: Vec<(&str, &str, usize)> = CASES.iter().map(|c| (c.0, c.1, 12)).collect();
+    cases.push(("gripper", "p01.pddl", 60));
+    for (domain, problem, k) in cases {
+        let t = load(domain, problem);
+        let g = ground(&t);
+        let run = |symmetry| {
+            pddl::top_k(
+                &g,
+                &TopKOptions {
+                    k,
+                    symmetry,
+                    ..TopKOptions::default()
+                },
+            )
+        };
+        let (with, without) = (run(true), run(false));
+        let costs = |r: &pddl::TopKResult| r.plans.iter().map(|p| p.cost).collect::<Vec<_>>();
+        assert_eq!(costs(&with), costs(&without), "{domain}/{problem}");
+        assert_eq!(with.plans.len(), k, "{domain}/{problem}");
+        let seqs: HashSet<Vec<String>> = with.plans.iter().map(|p| p.steps(&g)).collect();
+        assert_eq!(seqs.len(), k, "{domain}/{problem}: duplicate plans");
+        for p in &with.plans {
+            check_valid(&t, &g, p);
+        }
+        if domain == "gripper" {
+            assert!(
+                with.stats.expanded < without.stats.expanded,
+                "symmetric states were not merged: {:?} vs {:?}",
+                with.stats,
+                without.stats
+            );
+        }
+    }
+}
