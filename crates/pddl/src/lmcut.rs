@@ -10,6 +10,42 @@ use crate::ground::GroundTask;
 use crate::heuristic::{BucketQueue, INF};
 use crate::state::test;
 
+/// Compressed rows: `data[start[i]..start[i + 1]]` is row `i`.
+#[derive(Debug, Clone, Default)]
+struct Rows {
+    start: Vec<u32>,
+    data: Vec<u32>,
+}
+
+impl Rows {
+    fn from_lists(lists: &[Vec<u32>]) -> Self {
+        let mut start = Vec::with_capacity(lists.len() + 1);
+        let mut data = Vec::new();
+        start.push(0);
+        for l in lists {
+            data.extend_from_slice(l);
+            start.push(data.len() as u32);
+        }
+        Rows { start, data }
+    }
+
+    /// Row `i` transposed: for each value, the rows holding it.
+    fn transpose(&self, values: usize) -> Self {
+        let mut lists = vec![Vec::new(); values];
+        for i in 0..self.start.len().saturating_sub(1) {
+            for &v in self.row(i) {
+                lists[v as usize].push(i as u32);
+            }
+        }
+        Rows::from_lists(&lists)
+    }
+
+    #[inline]
+    fn row(&self, i: usize) -> &[u32] {
+        &self.data[self.start[i] as usize..self.start[i + 1] as usize]
+    }
+}
+
 /// LM-cut for one ground task.
 #[derive(Debug, Clone)]
 pub struct LmCut {
@@ -20,11 +56,11 @@ pub struct LmCut {
     top: u32,
     /// The artificial goal proposition.
     goal: u32,
-    pre: Vec<Vec<u32>>,
-    eff: Vec<Vec<u32>>,
+    pre: Rows,
+    eff: Rows,
     base: Vec<u32>,
-    pre_of: Vec<Vec<u32>>,
-    eff_of: Vec<Vec<u32>>,
+    pre_of: Rows,
+    eff_of: Rows,
     // scratch
     cost: Vec<u32>,
     hmax: Vec<u32>,
@@ -36,6 +72,7 @@ pub struct LmCut {
     queue: BucketQueue,
     stack: Vec<u32>,
     cut: Vec<u32>,
+    init: Vec<u32>,
 }
 
 impl LmCut {
@@ -76,15 +113,19 @@ impl LmCut {
                 .copied()
                 .chain(op.pre_neg.iter().filter_map(|&a| neg(a)))
                 .collect();
+            p.sort_unstable();
+            p.dedup();
             if p.is_empty() {
                 p.push(top);
             }
-            let e: Vec<u32> = op
+            let mut e: Vec<u32> = op
                 .add
                 .iter()
                 .copied()
                 .chain(op.del.iter().filter_map(|&a| neg(a)))
                 .collect();
+            e.sort_unstable();
+            e.dedup();
             if e.is_empty() {
                 continue;
             }
@@ -100,17 +141,11 @@ impl LmCut {
         pre.push(g);
         eff.push(vec![goal]);
         base.push(0);
-        let mut pre_of = vec![Vec::new(); num_props];
-        let mut eff_of = vec![Vec::new(); num_props];
-        for (i, (p, e)) in pre.iter().zip(&eff).enumerate() {
-            for &x in p {
-                pre_of[x as usize].push(i as u32);
-            }
-            for &x in e {
-                eff_of[x as usize].push(i as u32);
-            }
-        }
         let nops = pre.len();
+        let pre = Rows::from_lists(&pre);
+        let eff = Rows::from_lists(&eff);
+        let pre_of = pre.transpose(num_props);
+        let eff_of = eff.transpose(num_props);
         Some(LmCut {
             num_atoms: n,
             neg_atoms,
@@ -132,55 +167,62 @@ impl LmCut {
             queue: BucketQueue::default(),
             stack: Vec::new(),
             cut: Vec::new(),
+            init: Vec::new(),
         })
     }
 
-    fn state_props(&self, state: &[u64], mut f: impl FnMut(u32)) {
-        f(self.top);
-        for a in 0..self.num_atoms {
-            if test(state, a) {
-                f(a);
-            }
-        }
+    fn state_props(&mut self, state: &[u64]) {
+        self.init.clear();
+        self.init.push(self.top);
+        self.init
+            .extend(crate::state::ones(state).filter(|&a| a < self.num_atoms));
         for &a in &self.neg_atoms {
             if !test(state, a) {
-                f(self.neg_prop[a as usize]);
+                self.init.push(self.neg_prop[a as usize]);
             }
+        }
+    }
+
+    /// Lowers the h_max value of `e` to `v` if that is an improvement.
+    #[inline]
+    fn lower(&mut self, e: usize, v: u32) {
+        if v < self.hmax[e] {
+            self.hmax[e] = v;
+            self.queue.push(v, e as u32);
         }
     }
 
     /// h_max under the current costs, with each operator's h_max supporter.
-    fn compute_hmax(&mut self, state: &[u64]) {
+    fn compute_hmax(&mut self) {
         self.hmax.fill(INF);
         self.queue.clear();
-        let mut init = Vec::new();
-        self.state_props(state, |p| init.push(p));
-        for p in init {
+        for i in 0..self.init.len() {
+            let p = self.init[i];
             self.hmax[p as usize] = 0;
             self.queue.push(0, p);
         }
-        for (i, p) in self.pre.iter().enumerate() {
-            self.unsat[i] = p.len() as u32;
-            self.op_h[i] = 0;
+        for i in 0..self.unsat.len() {
+            self.unsat[i] = self.pre.start[i + 1] - self.pre.start[i];
         }
         while let Some((c, p)) = self.queue.pop() {
             if c > self.hmax[p as usize] {
                 continue;
             }
-            for k in 0..self.pre_of[p as usize].len() {
-                let o = self.pre_of[p as usize][k] as usize;
+            let (a, b) = (
+                self.pre_of.start[p as usize] as usize,
+                self.pre_of.start[p as usize + 1] as usize,
+            );
+            for k in a..b {
+                let o = self.pre_of.data[k] as usize;
                 self.unsat[o] -= 1;
                 if self.unsat[o] == 0 {
                     // The last condition settled is one with maximal h_max: the supporter.
                     self.op_h[o] = c;
                     self.supporter[o] = p;
                     let v = c.saturating_add(self.cost[o]);
-                    for j in 0..self.eff[o].len() {
-                        let e = self.eff[o][j] as usize;
-                        if v < self.hmax[e] {
-                            self.hmax[e] = v;
-                            self.queue.push(v, e as u32);
-                        }
+                    for j in self.eff.start[o] as usize..self.eff.start[o + 1] as usize {
+                        let e = self.eff.data[j] as usize;
+                        self.lower(e, v);
                     }
                 }
             }
@@ -190,9 +232,10 @@ impl LmCut {
     /// The LM-cut estimate of `state` ([`INF`] for a dead end).
     pub fn eval(&mut self, state: &[u64]) -> u32 {
         self.cost.copy_from_slice(&self.base);
+        self.state_props(state);
+        self.compute_hmax();
         let mut h = 0u32;
         loop {
-            self.compute_hmax(state);
             let hg = self.hmax[self.goal as usize];
             if hg == INF {
                 return INF;
@@ -206,8 +249,9 @@ impl LmCut {
             self.stack.clear();
             self.stack.push(self.goal);
             while let Some(p) = self.stack.pop() {
-                for k in 0..self.eff_of[p as usize].len() {
-                    let o = self.eff_of[p as usize][k] as usize;
+                let p = p as usize;
+                for k in self.eff_of.start[p] as usize..self.eff_of.start[p + 1] as usize {
+                    let o = self.eff_of.data[k] as usize;
                     if self.unsat[o] != 0 || self.cost[o] != 0 {
                         continue;
                     }
@@ -221,9 +265,8 @@ impl LmCut {
             // Forward from the state, not entering the zone; operators into it form the cut.
             self.reached.fill(false);
             self.stack.clear();
-            let mut init = Vec::new();
-            self.state_props(state, |p| init.push(p));
-            for p in init {
+            for i in 0..self.init.len() {
+                let p = self.init[i];
                 if !self.reached[p as usize] {
                     self.reached[p as usize] = true;
                     self.stack.push(p);
@@ -231,14 +274,15 @@ impl LmCut {
             }
             self.cut.clear();
             while let Some(p) = self.stack.pop() {
-                for k in 0..self.pre_of[p as usize].len() {
-                    let o = self.pre_of[p as usize][k] as usize;
+                let pu = p as usize;
+                for k in self.pre_of.start[pu] as usize..self.pre_of.start[pu + 1] as usize {
+                    let o = self.pre_of.data[k] as usize;
                     if self.unsat[o] != 0 || self.supporter[o] != p {
                         continue;
                     }
                     let mut into_zone = false;
-                    for j in 0..self.eff[o].len() {
-                        let e = self.eff[o][j] as usize;
+                    for j in self.eff.start[o] as usize..self.eff.start[o + 1] as usize {
+                        let e = self.eff.data[j] as usize;
                         if self.zone[e] {
                             into_zone = true;
                         } else if !self.reached[e] {
@@ -265,6 +309,84 @@ impl LmCut {
             for &o in &self.cut {
                 self.cost[o as usize] -= m;
             }
+            // h_max is recomputed rather than updated incrementally (as Fast Downward does):
+            // the incremental update keeps stale supporters on ties, which made LM-cut weaker
+            // and top-12 slower overall (rovers p05: 6x the expansions).
+            self.compute_hmax();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Task;
+    use crate::successor::{Successors, apply};
+
+    fn ground(domain: &str, problem: &str) -> GroundTask {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/domains");
+        let t = Task::from_files(
+            &dir.join(domain).join("domain.pddl"),
+            &dir.join(domain).join(problem),
+        );
+        t.and_then(|t| t.ground())
+            .unwrap_or_else(|e| panic!("{domain}: {e}"))
+    }
+
+    /// On states of a random walk, h_max <= LM-cut <= the optimal cost to a goal.
+    #[test]
+    fn lmcut_lies_between_hmax_and_the_optimum() {
+        use crate::heuristic::{CostType, HeuristicKind, Relaxed};
+        use crate::search::{Outcome, SearchOptions, Strategy, search};
+        for (domain, problem) in [
+            ("gripper", "p01.pddl"),
+            ("logistics", "p01.pddl"),
+            ("blocksworld", "p02.pddl"),
+            ("roads-costs", "p01.pddl"),
+        ] {
+            let task = ground(domain, problem);
+            let mut lm = LmCut::new(&task, |o| task.ops[o as usize].cost).expect("STRIPS task");
+            let mut hmax = Relaxed::new(&task, HeuristicKind::Max, CostType::Normal);
+            let succ = Successors::new(&task);
+            let mut axioms = task.axiom_eval.clone();
+            let (mut state, mut next, mut apps) = (task.init.clone(), Vec::new(), Vec::new());
+            // A fixed linear congruential walk: deterministic without a rand dependency.
+            let mut x: u64 = 12345;
+            let mut positive = 0;
+            for _ in 0..30 {
+                let h = lm.eval(&state);
+                assert!(
+                    h >= hmax.eval(&task, &state, None),
+                    "{domain}: LM-cut below h_max"
+                );
+                let mut from_here = task.clone();
+                from_here.init = state.clone();
+                let opts = SearchOptions {
+                    strategy: Strategy::AStar,
+                    heuristic: HeuristicKind::Blind,
+                    ..SearchOptions::optimal()
+                };
+                // Relaxations need not see every dead end, so only plans are compared.
+                if let Outcome::Plan(p) = search(&from_here, &opts).outcome {
+                    assert!(
+                        u64::from(h) <= p.cost,
+                        "{domain}: LM-cut {h} > h* {}",
+                        p.cost
+                    );
+                }
+                positive += usize::from(h > 0 && h != INF);
+                succ.applicable(&task, &state, &mut apps);
+                if apps.is_empty() {
+                    break;
+                }
+                x = x
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                let o = apps[(x >> 33) as usize % apps.len()];
+                apply(&task, o, &state, &mut next, &mut axioms);
+                std::mem::swap(&mut state, &mut next);
+            }
+            assert!(positive > 0, "{domain}: the walk met no informative state");
         }
     }
 }
