@@ -7,7 +7,9 @@ use std::time::{Duration, Instant};
 
 use anyhow::Context;
 use clap::{Subcommand, ValueEnum};
-use pddl::{HeuristicKind, Outcome, SearchOptions, Strategy, Task, TopKOptions, Validation};
+use pddl::{
+    HeuristicKind, Outcome, SearchOptions, Strategy, Task, TopKMode, TopKOptions, Validation,
+};
 
 /// Exit code when the planner proves there is no plan (or a plan is invalid).
 const EXIT_NO_PLAN: u8 = 1;
@@ -31,6 +33,10 @@ pub enum PddlCommand {
         /// With --top-k: no plan's action set may contain an earlier plan's (PDDLStream's rule).
         #[arg(long, requires = "top_k")]
         forbid_superset: bool,
+        /// With --top-k: exact (proven cheapest), satisficing (fast, no proof) or auto (exact
+        /// within 20000 expansions, then satisficing).
+        #[arg(long, value_enum, default_value_t = TopKModeArg::Exact, requires = "top_k")]
+        top_k_mode: TopKModeArg,
         /// Find a cheapest plan (A* with h_max).
         #[arg(long, conflicts_with = "top_k")]
         optimal: bool,
@@ -55,6 +61,27 @@ pub enum PddlCommand {
         /// Plan file (IPC format, one `(action arg ...)` per line).
         plan: PathBuf,
     },
+}
+
+/// Top-k modes (see `pddl::TopKMode`).
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum TopKModeArg {
+    /// The K cheapest plans, proven.
+    Exact,
+    /// K distinct plans in non-decreasing cost, fast, without proof.
+    Satisficing,
+    /// Exact within an expansion budget, then satisficing.
+    Auto,
+}
+
+impl TopKModeArg {
+    fn mode(self) -> TopKMode {
+        match self {
+            TopKModeArg::Exact => TopKMode::Exact,
+            TopKModeArg::Satisficing => TopKMode::Satisficing,
+            TopKModeArg::Auto => TopKMode::default(),
+        }
+    }
 }
 
 /// Satisficing search configurations.
@@ -109,6 +136,7 @@ fn execute(cmd: PddlCommand, out: &mut dyn Write) -> anyhow::Result<u8> {
             problem,
             top_k,
             forbid_superset,
+            top_k_mode,
             optimal,
             search,
             time_limit,
@@ -125,18 +153,22 @@ fn execute(cmd: PddlCommand, out: &mut dyn Write) -> anyhow::Result<u8> {
                 None => None,
             };
             let remaining = limit.map(|l| l.saturating_sub(start.elapsed()));
+            let mut proven = None;
             let (plans, status, expanded) = match top_k {
                 Some(k) => {
                     let opts = TopKOptions {
                         k,
                         forbid_superset,
+                        mode: top_k_mode.mode(),
                         time_limit: remaining,
                         ..TopKOptions::default()
                     };
                     let r = pddl::top_k(&ground, &opts);
+                    proven = Some(r.proven);
+                    // A stopped run is a time-out even with plans: they may not be all K.
                     let status = match (&r.stopped, r.plans.is_empty()) {
-                        (_, false) => 0,
-                        (Some(_), true) => EXIT_TIMEOUT,
+                        (Some(_), _) => EXIT_TIMEOUT,
+                        (None, false) => 0,
                         (None, true) => EXIT_NO_PLAN,
                     };
                     (r.plans, status, r.stats.expanded)
@@ -169,7 +201,11 @@ fn execute(cmd: PddlCommand, out: &mut dyn Write) -> anyhow::Result<u8> {
                     EXIT_NO_PLAN => "unsolvable",
                     _ => "timeout",
                 };
-                let json = serde_json::json!({"plans": plans, "expanded": expanded, "wall_s": wall_s, "status": status_name});
+                let mut json = serde_json::json!({"plans": plans, "expanded": expanded, "wall_s": wall_s, "status": status_name});
+                if let Some(n) = proven {
+                    // How many leading plans are proven cheapest (top-k only).
+                    json["proven"] = n.into();
+                }
                 writeln!(out, "{json}")?;
             } else {
                 for (i, p) in plans.iter().enumerate() {
@@ -186,6 +222,11 @@ fn execute(cmd: PddlCommand, out: &mut dyn Write) -> anyhow::Result<u8> {
                     EXIT_TIMEOUT if plans.is_empty() => {
                         eprintln!("time limit reached before a plan was found")
                     }
+                    EXIT_TIMEOUT => eprintln!(
+                        "time limit reached: {} plans found, the first {} proven cheapest",
+                        plans.len(),
+                        proven.unwrap_or(0)
+                    ),
                     _ => {}
                 }
             }
@@ -255,6 +296,7 @@ mod tests {
             problem: p,
             top_k,
             forbid_superset: false,
+            top_k_mode: TopKModeArg::Exact,
             optimal,
             search: Config::LazyGreedy,
             time_limit,

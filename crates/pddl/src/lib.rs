@@ -41,9 +41,13 @@
 //! - Search: greedy best-first, weighted A* and A*, eager and lazy, h_FF / h_add / h_max /
 //!   LM-cut, preferred operators in a boosted second open list; time limit and an
 //!   `Arc<AtomicBool>` cancel flag checked in the loop.
-//! - Top-k: K-shortest paths on the state space with LM-cut and pathmax (exact, non-decreasing
-//!   cost, as SymK's top-k), or PDDLStream's forbid-superset rule by A* over states augmented
-//!   with the earlier plans' used actions. Grounding a small TAMP subproblem takes well under a
+//! - Top-k ([`TopKMode`]): exact (A* with LM-cut explores every state that can lie on a plan
+//!   within a bound, once; the K cheapest paths are read off with exact goal distances; as
+//!   SymK's top-k), satisficing (a lazy-greedy first plan, then an h_FF-ordered exploration
+//!   around it until K loop-free plans are in the explored graph: for long TAMP skeletons), or
+//!   auto (exact within an expansion budget, then satisficing; the default). PDDLStream's
+//!   forbid-superset rule is A* over states augmented with the earlier plans' used actions.
+//!   A time-out returns the plans found so far, with how many are proven cheapest. Grounding a small TAMP subproblem takes well under a
 //!   millisecond, so the solver can rebuild a [`Task`] per subgoal and call [`top_k()`] each time.
 //!
 //! Written here rather than taken from crates.io: the `pddl` crate parses only (and is EUPL),
@@ -79,5 +83,5 @@ pub use parse::{parse_domain, parse_problem, parse_stream_file};
 pub use reach::{ContinuousSpec, Reachability, check_reachable, discrete_domain};
 pub use search::{Outcome, Plan, SearchOptions, SearchResult, Stats, Strategy, search};
 pub use task::{Task, parse_formula, read_file};
-pub use topk::{TopKOptions, TopKResult, top_k};
+pub use topk::{TopKMode, TopKOptions, TopKResult, top_k};
 pub use validate::{PlanStep, Validation, parse_plan, validate};

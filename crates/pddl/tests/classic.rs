@@ -5,8 +5,8 @@ use std::collections::HashSet;
 use std::path::PathBuf;
 
 use pddl::{
-    GroundTask, HeuristicKind, Outcome, Plan, PlanStep, SearchOptions, Strategy, Task, TopKOptions,
-    Validation,
+    GroundTask, HeuristicKind, Outcome, Plan, PlanStep, SearchOptions, Strategy, Task, TopKMode,
+    TopKOptions, Validation,
 };
 
 fn dir(domain: &str) -> PathBuf {
@@ -175,6 +175,7 @@ fn top_k_is_distinct_ordered_valid_and_matches_symk() {
                 &TopKOptions {
                     k: 12,
                     heuristic,
+                    mode: TopKMode::Exact,
                     ..TopKOptions::default()
                 },
             );
@@ -405,6 +406,7 @@ fn symmetry_reduction_keeps_every_plan() {
                 &TopKOptions {
                     k,
                     symmetry,
+                    mode: TopKMode::Exact,
                     ..TopKOptions::default()
                 },
             )

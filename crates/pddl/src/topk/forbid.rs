@@ -124,6 +124,7 @@ fn rounds(cx: &mut Ctx, opts: &TopKOptions, limits: &Limits) -> TopKResult {
             }
             Ok(None) => {
                 return TopKResult {
+                    proven: plans.len(),
                     plans,
                     exhausted: true,
                     stopped: None,
@@ -132,6 +133,7 @@ fn rounds(cx: &mut Ctx, opts: &TopKOptions, limits: &Limits) -> TopKResult {
             }
             Err(o) => {
                 return TopKResult {
+                    proven: plans.len(),
                     plans,
                     exhausted: false,
                     stopped: Some(o),
@@ -141,6 +143,7 @@ fn rounds(cx: &mut Ctx, opts: &TopKOptions, limits: &Limits) -> TopKResult {
         }
     }
     TopKResult {
+        proven: plans.len(),
         plans,
         exhausted: false,
         stopped: None,

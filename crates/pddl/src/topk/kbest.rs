@@ -37,14 +37,14 @@ const NO_EDGES: u64 = u64::MAX;
 const UNREACHED: u64 = u64::MAX;
 
 /// A path of the explored graph: (operator, state reached) per step, and its cost.
-struct GraphPath {
-    steps: Vec<(u32, u32)>,
-    cost: u64,
+pub(super) struct GraphPath {
+    pub(super) steps: Vec<(u32, u32)>,
+    pub(super) cost: u64,
 }
 
 /// Why [`Explorer::explore`] returned.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Pause {
+pub(super) enum Pause {
     /// Every key up to the bound is done.
     Bound,
     /// Time for a check whether the explored graph already holds K certain plans.
@@ -53,35 +53,35 @@ enum Pause {
     Empty,
 }
 
-struct Explorer<'t> {
-    task: &'t GroundTask,
-    h: Relaxed,
-    succ: Successors,
-    axioms: AxiomLayers,
-    sym: Option<Symmetry>,
-    reg: StateRegistry,
+pub(super) struct Explorer<'t> {
+    pub(super) task: &'t GroundTask,
+    pub(super) h: Relaxed,
+    pub(super) succ: Successors,
+    pub(super) axioms: AxiomLayers,
+    pub(super) sym: Option<Symmetry>,
+    pub(super) reg: StateRegistry,
     /// Per state: best g so far.
-    g: Vec<u64>,
+    pub(super) g: Vec<u64>,
     /// Per state: heuristic value once evaluated, a lower bound before.
-    hv: Vec<u32>,
-    evaluated: Vec<bool>,
-    goal: Vec<bool>,
+    pub(super) hv: Vec<u32>,
+    pub(super) evaluated: Vec<bool>,
+    pub(super) goal: Vec<bool>,
     /// Per state: g of its last expansion (`u64::MAX`: never; 0 for dead ends).
-    closed_g: Vec<u64>,
+    pub(super) closed_g: Vec<u64>,
     /// Per state: its first edge in `edges`, or `NO_EDGES` before its first expansion.
-    edge_start: Vec<u64>,
-    edge_len: Vec<u32>,
+    pub(super) edge_start: Vec<u64>,
+    pub(super) edge_len: Vec<u32>,
     /// (operator, successor state), grouped by source state.
-    edges: Vec<(u32, u32)>,
+    pub(super) edges: Vec<(u32, u32)>,
     /// (f, u64::MAX - g, state): deeper first among equal f.
-    open: BinaryHeap<Reverse<(u64, u64, u32)>>,
-    stats: Stats,
-    apps: Vec<u32>,
-    names: FxHashSet<u32>,
+    pub(super) open: BinaryHeap<Reverse<(u64, u64, u32)>>,
+    pub(super) stats: Stats,
+    pub(super) apps: Vec<u32>,
+    pub(super) names: FxHashSet<u32>,
 }
 
 impl<'t> Explorer<'t> {
-    fn new(task: &'t GroundTask, kind: HeuristicKind, symmetry: bool) -> Self {
+    pub(super) fn new(task: &'t GroundTask, kind: HeuristicKind, symmetry: bool) -> Self {
         Explorer {
             task,
             h: Relaxed::new(task, kind, CostType::Normal),
@@ -109,7 +109,7 @@ impl<'t> Explorer<'t> {
     }
 
     /// The id of (the representative of) `state`, registering it if new.
-    fn register(&mut self, state: &mut [u64]) -> u32 {
+    pub(super) fn register(&mut self, state: &mut [u64]) -> u32 {
         if let Some(sym) = self.sym.as_mut() {
             sym.canonicalize(self.task, state, None);
         }
@@ -128,7 +128,7 @@ impl<'t> Explorer<'t> {
 
     /// Smallest key in the open list (`u64::MAX` when empty): every plan cheaper than this
     /// lies among the expanded states.
-    fn threshold(&self) -> u64 {
+    pub(super) fn threshold(&self) -> u64 {
         self.open.peek().map_or(u64::MAX, |Reverse((f, _, _))| *f)
     }
 
@@ -142,7 +142,7 @@ impl<'t> Explorer<'t> {
     }
 
     /// Generates the successors of `id` once, one per distinct printed action name.
-    fn generate(&mut self, id: u32) {
+    pub(super) fn generate(&mut self, id: u32) {
         let task = self.task;
         let state = self.reg.get(id).to_vec();
         let mut apps = std::mem::take(&mut self.apps);
@@ -166,7 +166,7 @@ impl<'t> Explorer<'t> {
 
     /// A* up to `bound` (until the first goal when `None`, which then sets it), pausing
     /// for a check once `check_at` states are expanded after a goal was found.
-    fn explore(
+    pub(super) fn explore(
         &mut self,
         bound: &mut Option<u64>,
         check_at: u64,
@@ -285,7 +285,14 @@ impl<'t> Explorer<'t> {
     }
 
     /// The explored graph's (up to) `k` cheapest paths from `root` to a goal, cheapest first.
-    fn enumerate(&self, root: u32, k: usize, limits: &Limits) -> (Vec<GraphPath>, Option<Outcome>) {
+    /// With `simple`, paths that visit a state twice or go on past a goal are left out.
+    pub(super) fn enumerate(
+        &self,
+        root: u32,
+        k: usize,
+        simple: bool,
+        limits: &Limits,
+    ) -> (Vec<GraphPath>, Option<Outcome>) {
         struct Node {
             state: u32,
             parent: u32,
@@ -327,9 +334,26 @@ impl<'t> Explorer<'t> {
                 if paths.len() >= k {
                     break;
                 }
+                if simple {
+                    continue;
+                }
             }
             for &(o, c) in self.edges_of(s) {
                 if d[c as usize] == UNREACHED {
+                    continue;
+                }
+                if simple && {
+                    let mut i = ni;
+                    loop {
+                        if nodes[i as usize].state == c {
+                            break true;
+                        }
+                        i = nodes[i as usize].parent;
+                        if i == u32::MAX {
+                            break false;
+                        }
+                    }
+                } {
                     continue;
                 }
                 let cg = g + u64::from(self.task.ops[o as usize].cost);
@@ -353,7 +377,7 @@ impl<'t> Explorer<'t> {
     }
 
     /// The concrete plan of a path among representatives (see [`crate::symmetry`]).
-    fn concretize(&mut self, path: &GraphPath) -> Option<Plan> {
+    pub(super) fn concretize(&mut self, path: &GraphPath) -> Option<Plan> {
         let task = self.task;
         let Some(sym) = self.sym.as_mut() else {
             return Some(Plan {
@@ -395,17 +419,18 @@ pub(super) fn kbest(
     let mut ex = Explorer::new(task, kind, opts.symmetry);
     let mut init = task.init.clone();
     let root = ex.register(&mut init);
-    let done = |ex: Explorer, plans, exhausted, stopped| TopKResult {
+    let done = |ex: Explorer, plans, exhausted, stopped, proven| TopKResult {
         plans,
         exhausted,
         stopped,
+        proven,
         stats: ex.stats,
     };
     if k == 0 {
-        return done(ex, Vec::new(), false, None);
+        return done(ex, Vec::new(), false, None, 0);
     }
     if task.goal_unreachable {
-        return done(ex, Vec::new(), true, None);
+        return done(ex, Vec::new(), true, None, 0);
     }
     ex.g[root as usize] = 0;
     ex.open.push(Reverse((0, u64::MAX, root)));
@@ -415,22 +440,38 @@ pub(super) fn kbest(
     loop {
         let paused = ex.explore(&mut bound, check_at, limits);
         let threshold = ex.threshold();
-        if bound.is_none() {
-            // No goal taken: either the space is exhausted or time ran out first.
-            let stopped = paused.err();
-            let exhausted = stopped.is_none();
-            return done(ex, Vec::new(), exhausted, stopped);
+        let stopped = paused.as_ref().err().cloned();
+        if stopped.is_none() && bound.is_none() {
+            // No goal taken and nothing left: no plan exists.
+            return done(ex, Vec::new(), true, None, 0);
         }
-        let (paths, enum_stopped) = ex.enumerate(root, k, limits);
-        let stopped = paused.as_ref().err().cloned().or(enum_stopped);
+        // After a stop the graph is still read off (cheap with exact distances), so the
+        // plans found are returned rather than nothing.
+        let unlimited = Limits::new(None, None, None);
+        let (paths, enum_stopped) = ex.enumerate(
+            root,
+            k,
+            false,
+            if stopped.is_some() {
+                &unlimited
+            } else {
+                limits
+            },
+        );
+        let stopped = stopped.or(enum_stopped);
         // Plans up to the threshold are certain: all cheaper ones are among them.
         let certain = paths.iter().take_while(|p| p.cost <= threshold).count();
         let finished = certain >= k || paused == Ok(Pause::Empty);
         if stopped.is_some() || finished {
-            let take = if paused == Ok(Pause::Empty) && stopped.is_none() {
+            let take = if paused == Ok(Pause::Empty) || stopped.is_some() {
                 paths.len().min(k)
             } else {
                 certain.min(k)
+            };
+            let proven = if paused == Ok(Pause::Empty) && stopped.is_none() {
+                take
+            } else {
+                certain.min(take)
             };
             let exhausted = stopped.is_none() && take < k;
             let mut plans = Vec::with_capacity(take);
@@ -442,7 +483,7 @@ pub(super) fn kbest(
                 }
             }
             debug_assert_eq!(plans.len(), take, "every path maps to a concrete plan");
-            return done(ex, plans, exhausted, stopped);
+            return done(ex, plans, exhausted, stopped, proven);
         }
         if paused == Ok(Pause::Bound) {
             // The K-th cheapest explored path bounds the K-th cost from above.
@@ -453,5 +494,56 @@ pub(super) fn kbest(
             });
         }
         check_at = ex.stats.expanded.saturating_mul(2).max(64);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Task;
+
+    /// An exact run stopped by its budget still returns the plans it found, the proven
+    /// ones first.
+    #[test]
+    fn a_stopped_run_returns_the_plans_found() {
+        let dir =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/domains/blocksworld");
+        let task = Task::from_files(&dir.join("domain.pddl"), &dir.join("p02.pddl"))
+            .and_then(|t| t.ground())
+            .unwrap_or_else(|e| panic!("{e}"));
+        let opts = TopKOptions::default();
+        let full = kbest(
+            &task,
+            &opts,
+            &Limits::new(None, None, None),
+            HeuristicKind::LmCut,
+        );
+        let mut partial = false;
+        for budget in [5, 10, 20, 30, 40] {
+            let r = kbest(
+                &task,
+                &opts,
+                &Limits::new(None, None, Some(budget)),
+                HeuristicKind::LmCut,
+            );
+            assert!(r.proven <= r.plans.len());
+            for (p, q) in r.plans.iter().zip(&full.plans).take(r.proven) {
+                assert_eq!(
+                    p.cost, q.cost,
+                    "budget {budget}: a proven plan is not the cheapest"
+                );
+            }
+            for p in &r.plans {
+                let states = task
+                    .replay(&p.ops)
+                    .unwrap_or_else(|i| panic!("step {i} fails"));
+                assert!(states.last().is_some_and(|s| task.is_goal(s)));
+            }
+            partial |= r.stopped.is_some() && r.plans.len() > r.proven;
+        }
+        assert!(
+            partial,
+            "no budget stopped the run with unproven plans in hand"
+        );
     }
 }

@@ -6,11 +6,17 @@
 //! K cheapest paths are read off with those as a perfect heuristic. Symmetric states
 //! (interchangeable objects) are merged in a way that keeps every plan ([`crate::symmetry`]).
 //!
+//! Satisficing mode ([`satisficing`], [`TopKMode::Satisficing`]) is for tasks too large for
+//! that proof (long TAMP skeletons): a first plan by lazy greedy search, then an A*-ordered
+//! exploration on h_FF around it until the explored graph holds K loop-free plans, read off
+//! cheapest first. [`TopKMode::Auto`] tries the exact way within an expansion budget first.
+//!
 //! `forbid_superset` mode ([`forbid`]) follows PDDLStream's diverse planner: no plan's action
 //! set may contain an earlier plan's.
 
 mod forbid;
 mod kbest;
+mod satisficing;
 
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
@@ -20,11 +26,40 @@ use crate::ground::GroundTask;
 use crate::heuristic::HeuristicKind;
 use crate::search::{Limits, Outcome, Plan, Stats};
 
+/// How [`top_k`] searches (plain mode; `forbid_superset` is always exact under its rule).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TopKMode {
+    /// The K cheapest plans, proven (SymK's top-k semantics, loops included). On large tasks
+    /// the proof may not finish in time; the plans found by then are returned.
+    Exact,
+    /// K distinct loop-free plans in non-decreasing cost, found fast, with no proof that they
+    /// are the cheapest. Object symmetry is not used.
+    Satisficing,
+    /// Exact until `exact_expansions` states are expanded; if the K plans are not proven by
+    /// then, the proven ones followed by satisficing plans (each plan is distinct, costs stay
+    /// non-decreasing). Deterministic: the switch depends on expansions, not on time.
+    Auto {
+        /// Expansion budget of the exact search.
+        exact_expansions: u64,
+    },
+}
+
+impl Default for TopKMode {
+    /// [`TopKMode::Auto`] with a budget that small tasks (the kitchen's) never reach.
+    fn default() -> Self {
+        TopKMode::Auto {
+            exact_expansions: 20_000,
+        }
+    }
+}
+
 /// Settings of [`top_k`].
 #[derive(Debug, Clone)]
 pub struct TopKOptions {
     /// How many plans.
     pub k: usize,
+    /// Exact, satisficing, or exact within a budget then satisficing (the default).
+    pub mode: TopKMode,
     /// Reject a plan whose action set contains an earlier plan's (PDDLStream's diverse mode).
     pub forbid_superset: bool,
     /// Admissible heuristic guiding the search: [`HeuristicKind::LmCut`] (default; h_max on
@@ -44,6 +79,7 @@ impl Default for TopKOptions {
     fn default() -> Self {
         TopKOptions {
             k: 12,
+            mode: TopKMode::default(),
             forbid_superset: false,
             heuristic: HeuristicKind::LmCut,
             symmetry: true,
@@ -56,29 +92,56 @@ impl Default for TopKOptions {
 /// Result of [`top_k`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct TopKResult {
-    /// Plans, cheapest first.
+    /// Plans, in non-decreasing cost.
     pub plans: Vec<Plan>,
+    /// How many leading plans are proven the cheapest (all of them in a finished exact run;
+    /// fewer after a stop, after which the rest are valid plans found so far; 0 for
+    /// satisficing plans).
+    pub proven: usize,
     /// True when fewer than `k` plans exist (the search space was exhausted).
     pub exhausted: bool,
-    /// Why the search stopped early, if it did (time-out or cancel). The plans returned then
-    /// are still the cheapest ones, as far as they go.
+    /// Why the search stopped early, if it did (time-out, expansion budget or cancel).
     pub stopped: Option<Outcome>,
     /// Counters.
     pub stats: Stats,
 }
 
-/// Enumerates up to `opts.k` plans of `task`, cheapest first.
+/// Enumerates up to `opts.k` distinct plans of `task` in non-decreasing cost (see
+/// [`TopKMode`]). Whatever plans are found by a time-out are returned.
 pub fn top_k(task: &GroundTask, opts: &TopKOptions) -> TopKResult {
-    let limits = Limits::new(opts.time_limit, opts.cancel.clone(), None);
     let kind = match opts.heuristic {
         HeuristicKind::Blind => HeuristicKind::Blind,
         HeuristicKind::Max => HeuristicKind::Max,
         _ => HeuristicKind::LmCut,
     };
+    let limits = Limits::new(opts.time_limit, opts.cancel.clone(), None);
     let mut result = if opts.forbid_superset {
         forbid::forbid(task, opts, &limits, kind)
     } else {
-        kbest::kbest(task, opts, &limits, kind)
+        match opts.mode {
+            TopKMode::Exact => kbest::kbest(task, opts, &limits, kind),
+            TopKMode::Satisficing => satisficing::satisficing(task, opts.k, &[], &limits),
+            TopKMode::Auto { exact_expansions } => {
+                let budget =
+                    Limits::new(opts.time_limit, opts.cancel.clone(), Some(exact_expansions));
+                let exact = kbest::kbest(task, opts, &budget, kind);
+                if exact.stopped != Some(Outcome::TimedOut) || budget.past_deadline() {
+                    exact
+                } else {
+                    // Out of budget, not of time: the proven plans, then satisficing ones.
+                    let proven = &exact.plans[..exact.proven];
+                    let mut rest = satisficing::satisficing(task, opts.k, proven, &limits);
+                    let mut plans = proven.to_vec();
+                    plans.append(&mut rest.plans);
+                    rest.plans = plans;
+                    rest.proven = exact.proven;
+                    rest.stats.expanded += exact.stats.expanded;
+                    rest.stats.generated += exact.stats.generated;
+                    rest.stats.evaluated += exact.stats.evaluated;
+                    rest
+                }
+            }
+        }
     };
     result.stats.wall_s = limits.elapsed();
     result
