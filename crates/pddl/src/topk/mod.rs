@@ -1,17 +1,17 @@
 //! Top-k planning: K plans, pairwise distinct as action sequences, cheapest first.
 //!
-//! Plain mode ([`kbest`]) is exact, as SymK's top-k (loops included): A* with an admissible
+//! Plain mode (`kbest`) is exact, as SymK's top-k (loops included): A* with an admissible
 //! heuristic explores every state that can lie on a plan within a cost bound, each state
 //! once; a backward Dijkstra over the explored graph then gives exact goal distances, and the
 //! K cheapest paths are read off with those as a perfect heuristic. Symmetric states
-//! (interchangeable objects) are merged in a way that keeps every plan ([`crate::symmetry`]).
+//! (interchangeable objects) are merged in a way that keeps every plan (`symmetry`).
 //!
-//! Satisficing mode ([`satisficing`], [`TopKMode::Satisficing`]) is for tasks too large for
+//! Satisficing mode (`satisficing`, [`TopKMode::Satisficing`]) is for tasks too large for
 //! that proof (long TAMP skeletons): a first plan by lazy greedy search, then an A*-ordered
 //! exploration on h_FF around it until the explored graph holds K loop-free plans, read off
 //! cheapest first. [`TopKMode::Auto`] tries the exact way within an expansion budget first.
 //!
-//! `forbid_superset` mode ([`forbid`]) follows PDDLStream's diverse planner: no plan's action
+//! `forbid_superset` mode (`forbid`) follows PDDLStream's diverse planner: no plan's action
 //! set may contain an earlier plan's.
 
 mod forbid;
