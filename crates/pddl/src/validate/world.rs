@@ -1,99 +1,16 @@
-//! Plan validation on the lifted task, independent of the grounder: the plan is applied step by
-//! step to sets of ground atoms, derived predicates are evaluated by a naive stratified
-//! fixpoint, and the first failing precondition literal (or unmet goal) is reported.
+//! The validator's world: ground facts of one state, formulas evaluated over named objects,
+//! effects applied, derived predicates to their stratified fixpoint.
 
 use rustc_hash::{FxHashMap, FxHashSet};
 
 use crate::ast::{Action, CostExpr, Effect, Formula, OBJECT, Term};
-use crate::error::{ParseError, Span, TaskError};
-use crate::sexpr::{SExpr, read_all};
 use crate::task::Task;
-
-/// One step of a plan file: `(name arg ...)`.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct PlanStep {
-    /// Action name, lower case.
-    pub name: String,
-    /// Argument object names, lower case.
-    pub args: Vec<String>,
-    /// Where the step is written.
-    pub span: Span,
-}
-
-impl PlanStep {
-    /// `(name a b)`.
-    pub fn text(&self) -> String {
-        let mut s = format!("({}", self.name);
-        for a in &self.args {
-            s.push(' ');
-            s.push_str(a);
-        }
-        s.push(')');
-        s
-    }
-}
-
-/// Parses a plan in the IPC format: one `(action arg ...)` per line; `;` starts a comment.
-pub fn parse_plan(file: &str, text: &str) -> Result<Vec<PlanStep>, ParseError> {
-    let mut steps = Vec::new();
-    for e in read_all(file, text)? {
-        let err = |m: &str| ParseError {
-            file: file.to_string(),
-            span: e.span(),
-            message: m.to_string(),
-        };
-        let Some(items) = e.as_list() else {
-            return Err(err(&format!(
-                "expected a plan step `(action arg ...)`, found {}",
-                e.describe()
-            )));
-        };
-        let names = items.iter().map(SExpr::as_atom).collect::<Option<Vec<_>>>();
-        match names.as_deref() {
-            Some([name, args @ ..]) => steps.push(PlanStep {
-                name: name.to_string(),
-                args: args.iter().map(|s| s.to_string()).collect(),
-                span: e.span(),
-            }),
-            _ => {
-                return Err(err(
-                    "expected a plan step `(action arg ...)` of plain names",
-                ));
-            }
-        }
-    }
-    Ok(steps)
-}
-
-/// Outcome of validating a plan.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Validation {
-    /// Every step applies and the goal holds at the end.
-    Valid {
-        /// Total cost (number of steps without a cost metric).
-        cost: u64,
-    },
-    /// Step `step` (1-based) cannot be applied.
-    StepFailed {
-        /// 1-based index of the failing step.
-        step: usize,
-        /// The step as written.
-        action: String,
-        /// Which literal or check failed.
-        reason: String,
-    },
-    /// All steps apply but the goal does not hold.
-    GoalNotReached {
-        /// Goal literals (conjuncts) that are false at the end.
-        unmet: Vec<String>,
-    },
-}
 
 type Fact = (String, Vec<String>);
 
-struct World<'t> {
+pub(super) struct World<'t> {
     task: &'t Task,
-    objects: Vec<(String, Vec<String>)>,
+    pub(super) objects: Vec<(String, Vec<String>)>,
     parents: FxHashMap<String, Vec<String>>,
     facts: FxHashSet<Fact>,
     derived: FxHashSet<Fact>,
@@ -101,75 +18,8 @@ struct World<'t> {
     strata: Vec<Vec<usize>>,
 }
 
-/// Applies `plan` to `task` and reports the first failure, or the cost when valid.
-pub fn validate(task: &Task, plan: &[PlanStep]) -> Result<Validation, TaskError> {
-    // Grounding-free, but names must resolve: reuse the normaliser's checks.
-    crate::normalize::normalize(task)?;
-    let mut w = World::new(task);
-    w.derive();
-    let mut cost = 0u64;
-    for (i, step) in plan.iter().enumerate() {
-        let fail = |reason: String| {
-            Ok(Validation::StepFailed {
-                step: i + 1,
-                action: step.text(),
-                reason,
-            })
-        };
-        let Some(action) = task.domain.actions.iter().find(|a| a.name == step.name) else {
-            return fail(format!("no action named `{}` in the domain", step.name));
-        };
-        if action.params.len() != step.args.len() {
-            return fail(format!(
-                "`{}` takes {} argument(s), the plan gives {}",
-                action.name,
-                action.params.len(),
-                step.args.len()
-            ));
-        }
-        let mut env = Vec::new();
-        for (k, (p, a)) in action.params.iter().zip(&step.args).enumerate() {
-            if !w.objects.iter().any(|(o, _)| o == a) {
-                return fail(format!(
-                    "argument {} `{a}` is not an object of the problem",
-                    k + 1
-                ));
-            }
-            if !w.has_type(a, &p.types) {
-                return fail(format!(
-                    "argument {} `{a}` is not of type `{}` (parameter {})",
-                    k + 1,
-                    p.types.join("|"),
-                    p.name
-                ));
-            }
-            env.push((p.name.clone(), a.clone()));
-        }
-        if let Some(lit) = w.failure(&action.precondition, &mut env) {
-            return fail(format!("precondition {lit} is false"));
-        }
-        match w.apply(action, &mut env) {
-            Ok(c) => cost += if task.use_costs { c } else { 1 },
-            Err(e) => return fail(e),
-        }
-    }
-    let mut env = Vec::new();
-    if w.holds(&task.goal, &mut env) {
-        return Ok(Validation::Valid { cost });
-    }
-    let unmet = match &task.goal {
-        Formula::And(xs) => xs
-            .iter()
-            .filter(|x| !w.holds(x, &mut Vec::new()))
-            .map(|x| show(x, &[]))
-            .collect(),
-        g => vec![show(g, &env)],
-    };
-    Ok(Validation::GoalNotReached { unmet })
-}
-
 impl<'t> World<'t> {
-    fn new(task: &'t Task) -> Self {
+    pub(super) fn new(task: &'t Task) -> Self {
         let d = &task.domain;
         let mut objects: Vec<(String, Vec<String>)> = Vec::new();
         for o in d.constants.iter().chain(&task.objects) {
@@ -208,7 +58,7 @@ impl<'t> World<'t> {
         }
     }
 
-    fn is_subtype(&self, t: &str, of: &str) -> bool {
+    pub(super) fn is_subtype(&self, t: &str, of: &str) -> bool {
         if of == OBJECT || t == of {
             return true;
         }
@@ -225,7 +75,7 @@ impl<'t> World<'t> {
         false
     }
 
-    fn has_type(&self, obj: &str, types: &[String]) -> bool {
+    pub(super) fn has_type(&self, obj: &str, types: &[String]) -> bool {
         self.objects
             .iter()
             .filter(|(o, _)| o == obj)
@@ -233,7 +83,7 @@ impl<'t> World<'t> {
             .any(|t| types.iter().any(|want| self.is_subtype(t, want)))
     }
 
-    fn of_types(&self, types: &[String]) -> Vec<String> {
+    pub(super) fn of_types(&self, types: &[String]) -> Vec<String> {
         self.objects
             .iter()
             .filter(|(o, _)| self.has_type(o, types))
@@ -241,7 +91,7 @@ impl<'t> World<'t> {
             .collect()
     }
 
-    fn ground(&self, args: &[Term], env: &[(String, String)]) -> Vec<String> {
+    pub(super) fn ground(&self, args: &[Term], env: &[(String, String)]) -> Vec<String> {
         args.iter()
             .map(|t| match t {
                 Term::Var(v) => env
@@ -254,7 +104,7 @@ impl<'t> World<'t> {
             .collect()
     }
 
-    fn holds(&self, f: &Formula, env: &mut Vec<(String, String)>) -> bool {
+    pub(super) fn holds(&self, f: &Formula, env: &mut Vec<(String, String)>) -> bool {
         match f {
             Formula::And(xs) => xs.iter().all(|x| self.holds(x, env)),
             Formula::Or(xs) => xs.iter().any(|x| self.holds(x, env)),
@@ -279,7 +129,7 @@ impl<'t> World<'t> {
         }
     }
 
-    fn quantify(
+    pub(super) fn quantify(
         &self,
         vs: &[crate::ast::Typed],
         i: usize,
@@ -313,7 +163,12 @@ impl<'t> World<'t> {
 
     /// Values `v` can take for `f` to hold, read off a positive atom of `f`'s conjunctive
     /// part that mentions `v` (matched against the current facts); `None` when there is none.
-    fn candidates(&self, v: &str, f: &Formula, env: &[(String, String)]) -> Option<Vec<String>> {
+    pub(super) fn candidates(
+        &self,
+        v: &str,
+        f: &Formula,
+        env: &[(String, String)],
+    ) -> Option<Vec<String>> {
         match f {
             Formula::And(xs) => xs.iter().find_map(|x| self.candidates(v, x, env)),
             Formula::Exists(vs, b) if !vs.iter().any(|q| q.name == v) => self.candidates(v, b, env),
@@ -365,7 +220,7 @@ impl<'t> World<'t> {
     }
 
     /// The first false conjunct of `f` under `env`, instantiated, or `None` if `f` holds.
-    fn failure(&self, f: &Formula, env: &mut Vec<(String, String)>) -> Option<String> {
+    pub(super) fn failure(&self, f: &Formula, env: &mut Vec<(String, String)>) -> Option<String> {
         match f {
             Formula::And(xs) => xs.iter().find_map(|x| self.failure(x, env)),
             _ if self.holds(f, env) => None,
@@ -373,7 +228,11 @@ impl<'t> World<'t> {
         }
     }
 
-    fn apply(&mut self, action: &Action, env: &mut Vec<(String, String)>) -> Result<u64, String> {
+    pub(super) fn apply(
+        &mut self,
+        action: &Action,
+        env: &mut Vec<(String, String)>,
+    ) -> Result<u64, String> {
         let (mut adds, mut dels, mut cost) = (Vec::new(), Vec::new(), 0.0f64);
         self.effects(&action.effect, env, &mut adds, &mut dels, &mut cost)?;
         for d in dels {
@@ -387,7 +246,7 @@ impl<'t> World<'t> {
         Ok(cost as u64)
     }
 
-    fn effects(
+    pub(super) fn effects(
         &self,
         e: &Effect,
         env: &mut Vec<(String, String)>,
@@ -435,7 +294,7 @@ impl<'t> World<'t> {
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn forall_effects(
+    pub(super) fn forall_effects(
         &self,
         vs: &[crate::ast::Typed],
         i: usize,
@@ -458,7 +317,7 @@ impl<'t> World<'t> {
     }
 
     /// Recomputes derived atoms, stratum by stratum, each to its least fixpoint.
-    fn derive(&mut self) {
+    pub(super) fn derive(&mut self) {
         self.derived.clear();
         let axioms = &self.task.domain.axioms;
         for stratum in self.strata.clone() {
@@ -497,7 +356,7 @@ impl<'t> World<'t> {
 
     /// Adds every new head instance of `ax` whose body holds, binding the head variables one
     /// by one (restricted to values some positive body atom allows).
-    fn heads(
+    pub(super) fn heads(
         &self,
         ax: &crate::ast::Axiom,
         types: &[Vec<String>],
@@ -532,7 +391,7 @@ impl<'t> World<'t> {
 
 /// Groups axiom indices by stratum of their head (negative dependencies go one stratum up).
 fn strata(task: &Task, derived: &FxHashSet<String>) -> Vec<Vec<usize>> {
-    fn deps(f: &Formula, pos: bool, out: &mut Vec<(String, bool)>) {
+    pub(super) fn deps(f: &Formula, pos: bool, out: &mut Vec<(String, bool)>) {
         match f {
             Formula::And(xs) | Formula::Or(xs) => xs.iter().for_each(|x| deps(x, pos, out)),
             Formula::Not(x) => deps(x, !pos, out),
@@ -584,7 +443,7 @@ fn strata(task: &Task, derived: &FxHashSet<String>) -> Vec<Vec<usize>> {
 }
 
 /// Writes a formula back as PDDL text, with variables replaced by their objects.
-fn show(f: &Formula, env: &[(String, String)]) -> String {
+pub(super) fn show(f: &Formula, env: &[(String, String)]) -> String {
     let term = |t: &Term| match t {
         Term::Var(v) => env
             .iter()
