@@ -61,6 +61,7 @@ mod axioms;
 pub mod error;
 pub mod ground;
 pub mod heuristic;
+pub mod improve;
 pub mod landmarks;
 mod lifted;
 pub mod lmcut;

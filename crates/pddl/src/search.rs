@@ -50,6 +50,8 @@ pub struct SearchOptions {
     pub max_expansions: Option<u64>,
     /// Lazy greedy only: alternate h_FF with a landmark count (as LAMA does).
     pub landmarks: bool,
+    /// Remove steps the plan does not need ([`crate::improve::eliminate_redundant`]).
+    pub eliminate_redundant: bool,
 }
 
 impl Default for SearchOptions {
@@ -65,6 +67,7 @@ impl Default for SearchOptions {
             cancel: None,
             max_expansions: None,
             landmarks: true,
+            eliminate_redundant: true,
         }
     }
 }
@@ -301,11 +304,14 @@ fn key(strategy: Strategy, g: u32, h: u32) -> (u64, u64) {
 pub fn search(task: &GroundTask, opts: &SearchOptions) -> SearchResult {
     let limits = Limits::new(opts.time_limit, opts.cancel.clone(), opts.max_expansions);
     let mut stats = Stats::default();
-    let outcome = if opts.lazy {
+    let mut outcome = if opts.lazy {
         lazy(task, opts, &limits, &mut stats)
     } else {
         eager(task, opts, &limits, &mut stats)
     };
+    if let (Outcome::Plan(p), true) = (&mut outcome, opts.eliminate_redundant) {
+        *p = crate::improve::eliminate_redundant(task, p);
+    }
     stats.wall_s = limits.elapsed();
     SearchResult { outcome, stats }
 }
