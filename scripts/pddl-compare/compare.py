@@ -64,7 +64,7 @@ def domain_for(problem: Path):
     return None
 
 
-def instances(bench, domains, per_domain):
+def instances(bench, domains, per_domain, offset=0):
     out = []
     for dom in domains:
         d = Path(bench) / dom
@@ -72,7 +72,7 @@ def instances(bench, domains, per_domain):
             print(f"skipping {dom}: no {d}", file=sys.stderr)
             continue
         probs = sorted((p for p in d.glob("*.pddl") if "domain" not in p.name), key=lambda p: natural_key(p.name))
-        for p in probs[:per_domain]:
+        for p in probs[offset:offset + per_domain]:
             dp = domain_for(p)
             if dp:
                 out.append((dom, dp, p))
@@ -154,7 +154,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--bench-dir", required=True, help="directory with one folder per IPC domain")
     ap.add_argument("--domains", nargs="*", default=DEFAULT_DOMAINS)
-    ap.add_argument("--per-domain", type=int, default=5, help="first N problems of each domain (natural order)")
+    ap.add_argument("--per-domain", type=int, default=5, help="N problems of each domain (natural order)")
+    ap.add_argument("--offset", type=int, default=0, help="skip the first M problems of each domain")
     ap.add_argument("--time-limit", type=int, default=60)
     ap.add_argument("--top-k", type=int, default=12)
     ap.add_argument("--venv", default="/tmp/pddl-compare-venv")
@@ -167,7 +168,7 @@ def main():
     if not ours.exists():
         sys.exit(f"{ours} not found: build it with `cargo build --release -p vlm-tamp`")
     py, fd, symk = ensure_venv(a.venv)
-    insts = instances(a.bench_dir, a.domains, a.per_domain)
+    insts = instances(a.bench_dir, a.domains, a.per_domain, a.offset)
     if not insts:
         sys.exit("no instances found")
     work = Path(tempfile.mkdtemp(prefix="pddl-compare-"))
@@ -194,7 +195,8 @@ def main():
 
 
 def report(rows, a):
-    out = [f"Instances: first {a.per_domain} of each domain, {a.time_limit} s limit, one process at a time; "
+    which = f"problems {a.offset + 1}-{a.offset + a.per_domain}" if a.offset else f"first {a.per_domain}"
+    out = [f"Instances: {which} of each domain, {a.time_limit} s limit, one process at a time; "
            "times are wall-clock seconds of the whole process (FD: driver + Python translator + search).", ""]
     out.append("| domain | n | FD solved | ours solved | FD median s | ours median s | ours > 2x FD | FD median len | ours median len | invalid |")
     out.append("|---|---|---|---|---|---|---|---|---|---|")
