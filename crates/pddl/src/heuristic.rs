@@ -54,11 +54,14 @@ pub const INF: u32 = u32::MAX;
 
 const NO_OP: u32 = u32::MAX;
 
+/// A relaxed operator: one per operator (all its unconditional effects, so its conditions
+/// are counted down once, not once per effect), per conditional effect and per axiom.
 #[derive(Debug, Clone)]
 struct Unary {
     pre_start: u32,
     pre_len: u32,
-    eff: u32,
+    eff_start: u32,
+    eff_len: u32,
     base: u32,
     /// Ground operator, or `NO_OP` for axioms.
     op: u32,
@@ -126,6 +129,8 @@ pub struct Relaxed {
     neg_atoms: Vec<u32>,
     unary: Vec<Unary>,
     pre: Vec<u32>,
+    /// Effects of the relaxed operators (`Unary::eff_start`, `eff_len`).
+    effs: Vec<u32>,
     /// CSR: unary operators with a proposition among their conditions.
     pre_of_start: Vec<u32>,
     pre_of: Vec<u32>,
@@ -195,20 +200,26 @@ impl Relaxed {
         };
         let mut unary = Vec::new();
         let mut pre: Vec<u32> = Vec::new();
+        let mut effs: Vec<u32> = Vec::new();
         let mut push =
-            |conds: &mut Vec<u32>, eff: u32, base: u32, op: u32, unary: &mut Vec<Unary>| {
+            |conds: &mut Vec<u32>, eff: &[u32], base: u32, op: u32, unary: &mut Vec<Unary>| {
+                if eff.is_empty() {
+                    return;
+                }
                 conds.sort_unstable();
                 conds.dedup();
                 unary.push(Unary {
                     pre_start: pre.len() as u32,
                     pre_len: conds.len() as u32,
-                    eff,
+                    eff_start: effs.len() as u32,
+                    eff_len: eff.len() as u32,
                     base,
                     op,
                 });
                 pre.extend_from_slice(conds);
+                effs.extend_from_slice(eff);
             };
-        let mut conds = Vec::new();
+        let (mut conds, mut eff) = (Vec::new(), Vec::new());
         for (i, op) in task.ops.iter().enumerate() {
             let base = cost_type.adjust(op.cost);
             let op_pre: Vec<u32> = op
@@ -218,31 +229,26 @@ impl Relaxed {
                 .chain(op.pre_neg.iter().map(|&a| lit(a, false)))
                 .flatten()
                 .collect();
-            for &a in &op.add {
-                conds.clone_from(&op_pre);
-                push(&mut conds, a, base, i as u32, &mut unary);
-            }
-            for &a in &op.del {
-                if let Some(p) = lit(a, false) {
-                    conds.clone_from(&op_pre);
-                    push(&mut conds, p, base, i as u32, &mut unary);
-                }
-            }
+            eff.clear();
+            eff.extend(op.add.iter().copied());
+            eff.extend(op.del.iter().filter_map(|&a| lit(a, false)));
+            conds.clone_from(&op_pre);
+            push(&mut conds, &eff, base, i as u32, &mut unary);
             for c in &op.cond {
-                let Some(eff) = lit(c.atom, c.add) else {
+                let Some(e) = lit(c.atom, c.add) else {
                     continue;
                 };
                 conds.clone_from(&op_pre);
                 conds.extend(c.pos.iter().copied());
                 conds.extend(c.neg.iter().filter_map(|&a| lit(a, false)));
-                push(&mut conds, eff, base, i as u32, &mut unary);
+                push(&mut conds, &[e], base, i as u32, &mut unary);
             }
         }
         for ax in &task.axioms {
             conds.clear();
             conds.extend(ax.pos.iter().copied());
             conds.extend(ax.neg.iter().filter_map(|&a| lit(a, false)));
-            push(&mut conds, ax.head, 0, NO_OP, &mut unary);
+            push(&mut conds, &[ax.head], 0, NO_OP, &mut unary);
         }
         let mut count = vec![0u32; num_props + 1];
         for u in &unary {
@@ -271,6 +277,7 @@ impl Relaxed {
             neg_atoms,
             unary,
             pre,
+            effs,
             pre_of_start: count,
             pre_of,
             goal,
@@ -335,11 +342,12 @@ impl Relaxed {
             self.unsat[i] = u.pre_len;
             self.op_cost[i] = u.base;
             if u.pre_len == 0 {
-                let e = u.eff as usize;
-                if u.base < self.cost[e] {
-                    self.cost[e] = u.base;
-                    self.supporter[e] = i as u32;
-                    self.heap.push(u.base, u.eff);
+                for &e in &self.effs[u.eff_start as usize..(u.eff_start + u.eff_len) as usize] {
+                    if u.base < self.cost[e as usize] {
+                        self.cost[e as usize] = u.base;
+                        self.supporter[e as usize] = i as u32;
+                        self.heap.push(u.base, e);
+                    }
                 }
             }
         }
@@ -380,12 +388,14 @@ impl Relaxed {
                 };
                 self.unsat[ui] -= 1;
                 if self.unsat[ui] == 0 {
-                    let eff = self.unary[ui].eff as usize;
                     let v = self.op_cost[ui];
-                    if v < self.cost[eff] {
-                        self.cost[eff] = v;
-                        self.supporter[eff] = ui as u32;
-                        self.heap.push(v, eff as u32);
+                    let u = &self.unary[ui];
+                    for &e in &self.effs[u.eff_start as usize..(u.eff_start + u.eff_len) as usize] {
+                        if v < self.cost[e as usize] {
+                            self.cost[e as usize] = v;
+                            self.supporter[e as usize] = ui as u32;
+                            self.heap.push(v, e);
+                        }
                     }
                 }
             }
