@@ -34,7 +34,7 @@ pub enum PddlCommand {
         #[arg(long, requires = "top_k")]
         forbid_superset: bool,
         /// With --top-k: exact (proven cheapest), satisficing (fast, no proof) or auto (exact
-        /// within 20000 expansions, then satisficing).
+        /// within 1000 expansions, then satisficing).
         #[arg(long, value_enum, default_value_t = TopKModeArg::Exact, requires = "top_k")]
         top_k_mode: TopKModeArg,
         /// Find a cheapest plan (A* with h_max).

@@ -48,7 +48,7 @@ impl Default for TopKMode {
     /// [`TopKMode::Auto`] with a budget that small tasks (the kitchen's) never reach.
     fn default() -> Self {
         TopKMode::Auto {
-            exact_expansions: 20_000,
+            exact_expansions: 1_000,
         }
     }
 }
