@@ -380,6 +380,7 @@ fn cancel_flag_stops_a_search_from_another_thread() {
             &TopKOptions {
                 k: 1_000_000,
                 heuristic: HeuristicKind::Blind,
+                mode: TopKMode::Exact,
                 cancel: Some(flag),
                 ..TopKOptions::default()
             },

@@ -192,3 +192,26 @@ fn auto_keeps_the_proven_prefix_and_stays_ordered() {
         "no budget gave a proven prefix followed by satisficing plans"
     );
 }
+
+#[test]
+fn satisficing_obeys_the_cancel_flag() {
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let g = ground(&tray(8));
+    let cancel = Arc::new(AtomicBool::new(false));
+    let flag = cancel.clone();
+    // A million plans: far more work than the moment before the cancel.
+    let handle = std::thread::spawn(move || {
+        let r = pddl::top_k(
+            &g,
+            &TopKOptions {
+                cancel: Some(flag),
+                ..opts(1_000_000, TopKMode::Satisficing)
+            },
+        );
+        r.stopped
+    });
+    std::thread::sleep(std::time::Duration::from_millis(50));
+    cancel.store(true, Ordering::Relaxed);
+    assert_eq!(handle.join().ok().flatten(), Some(pddl::Outcome::Cancelled));
+}

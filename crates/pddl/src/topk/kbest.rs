@@ -447,17 +447,13 @@ pub(super) fn kbest(
         }
         // After a stop the graph is still read off (cheap with exact distances), so the
         // plans found are returned rather than nothing.
-        let unlimited = Limits::new(None, None, None);
-        let (paths, enum_stopped) = ex.enumerate(
-            root,
-            k,
-            false,
-            if stopped.is_some() {
-                &unlimited
-            } else {
-                limits
-            },
-        );
+        let after_stop = Limits::new(None, limits.cancel_flag(), None);
+        let reading = if stopped.is_some() {
+            &after_stop
+        } else {
+            limits
+        };
+        let (paths, enum_stopped) = ex.enumerate(root, k, false, reading);
         let stopped = stopped.or(enum_stopped);
         // Plans up to the threshold are certain: all cheaper ones are among them.
         let certain = paths.iter().take_while(|p| p.cost <= threshold).count();

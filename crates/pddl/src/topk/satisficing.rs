@@ -74,14 +74,16 @@ pub(super) fn satisficing(
     let names =
         |ops: &[u32]| -> Vec<u32> { ops.iter().map(|&o| task.ops[o as usize].name).collect() };
     let avoid: FxHashSet<Vec<u32>> = avoid.iter().map(|p| names(&p.ops)).collect();
-    // Everything is read off the graph after a stop too: the paths are already there.
-    let unlimited = Limits::new(None, None, None);
+    // After a time-out the graph is still read off (the paths are already there); a cancel
+    // is obeyed throughout.
+    let after_stop = Limits::new(None, limits.cancel_flag(), None);
     let mut bound = Some(u64::MAX);
     let mut check_at = ex.stats.expanded + seeded + 1;
     let mut polished = false;
     loop {
         let paused = ex.explore(&mut bound, check_at.min(budget), limits);
-        let (paths, _) = ex.enumerate(root, k, true, &unlimited);
+        let reading = if paused.is_err() { &after_stop } else { limits };
+        let (paths, read_stop) = ex.enumerate(root, k, true, reading);
         let mut plans = Vec::with_capacity(need);
         for p in &paths {
             if let Some(plan) = ex.concretize(p)
@@ -94,10 +96,11 @@ pub(super) fn satisficing(
             }
         }
         let over = ex.stats.expanded >= budget;
-        let stopped = match &paused {
-            Err(o) => Some(o.clone()),
-            Ok(_) if over && plans.len() < need => Some(Outcome::TimedOut),
-            Ok(_) => None,
+        let stopped = match (&paused, read_stop) {
+            (Err(o), _) => Some(o.clone()),
+            (Ok(_), Some(o)) => Some(o),
+            (Ok(_), None) if over && plans.len() < need => Some(Outcome::TimedOut),
+            (Ok(_), None) => None,
         };
         // Once K plans are there, the explored part doubles once more: cheaper ones often
         // turn up, for a bounded cost.
