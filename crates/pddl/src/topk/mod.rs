@@ -1,6 +1,6 @@
 //! Top-k planning: K plans, pairwise distinct as action sequences, cheapest first.
 //!
-//! Plain mode (`kbest`) is exact, as SymK's top-k (loops included): A* with an admissible
+//! Exact mode (`kbest`) is exact, as SymK's top-k (loops included): A* with an admissible
 //! heuristic explores every state that can lie on a plan within a cost bound, each state
 //! once; a backward Dijkstra over the explored graph then gives exact goal distances, and the
 //! K cheapest paths are read off with those as a perfect heuristic. Symmetric states
@@ -67,7 +67,7 @@ pub struct TopKOptions {
     /// [`HeuristicKind::Blind`]; others are replaced by LM-cut.
     pub heuristic: HeuristicKind,
     /// Merge states that differ only by a renaming of interchangeable objects (exact: every
-    /// plan is still enumerated; plain mode only).
+    /// plan is still enumerated; exact search only, the satisficing one does not use it).
     pub symmetry: bool,
     /// Stop after this long, returning the plans found so far.
     pub time_limit: Option<Duration>,
