@@ -125,7 +125,7 @@ impl Projector<'_> {
 }
 
 /// The discrete-only version of `domain`: continuous arguments dropped as described in the
-/// module docs. Stream rules are not part of it (see [`check_reachable`]).
+/// module docs. Stream rules are not part of it (see [`check_reachable`](super::check_reachable)).
 pub fn discrete_domain(domain: &Domain, spec: &ContinuousSpec) -> Domain {
     let mut fluents = FxHashSet::default();
     for a in &domain.actions {
