@@ -173,7 +173,9 @@ impl Samplers for KitchenSamplers<'_> {
             match held {
                 Some(hd) => {
                     hd.body.hash(&mut h);
-                    for x in hd.hand_from_object.translation.vector.iter() {
+                    // Rotation too: grasps of a block a quarter turn apart share a translation.
+                    let t = &hd.hand_from_object;
+                    for x in t.translation.vector.iter().chain(t.rotation.coords.iter()) {
                         hash_f64(&mut h, *x);
                     }
                 }
@@ -251,9 +253,16 @@ impl Samplers for KitchenSamplers<'_> {
                 let w = self.world_pose(state, pose(i, 2)?);
                 let g = grasp(i, 3)?;
                 let body = scene.object(o).map(|x| x.body).ok();
+                // Picking, the hand closes around the object; placing, the object comes to
+                // rest on its support (the pot's bottom under the chicken leg).
+                let ignore = if scene.held_by(state, arm) == Some(o) {
+                    body.and_then(|b| motion::support_at(scene, state, b, &w))
+                } else {
+                    body
+                };
                 let (pre, at) = (g.world_from_pregrasp(&w), g.world_from_tool(&w));
                 let env = self.env(state)?;
-                let r = motion::sample_base_for(env, arm, &pre, &at, body, rng);
+                let r = motion::sample_base_for(env, arm, &pre, &at, ignore, rng);
                 r.map(|r| vec![KValue::Base(r.base)])
                     .map_err(|e| self.failure(&format!("standing to reach {o}"), &e))
             }
@@ -295,8 +304,26 @@ impl Samplers for KitchenSamplers<'_> {
                 let rrt = self.opts.rrt.clone();
                 let env = self.env(state)?;
                 motion::plan_base(env, &to, &rrt, rng)
+                    .map_err(motion::SampleFailure::from)
+                    .and_then(|t| {
+                        // What the executor will check, densely, from this state.
+                        motion::validate_trajectory_in(env, &t).map_err(|v| {
+                            let mut collided = motion::Collided::new();
+                            if let motion::Violation::Collision { names, .. } = &v {
+                                for n in names {
+                                    collided.add(n);
+                                }
+                            }
+                            motion::SampleFailure::Plan(motion::PlanFailure::NoPath {
+                                iterations: 0,
+                                restarts: 0,
+                                collided,
+                            })
+                        })?;
+                        Ok(t)
+                    })
                     .map(|t| vec![KValue::BaseMotion(Box::new(t))])
-                    .map_err(|e| self.failure("moving the base", &SampleFailure::Plan(e)))
+                    .map_err(|e| self.failure("moving the base", &e))
             }
             "sample-joint-open" => {
                 let j = obj(i, 0)?;
