@@ -364,11 +364,12 @@ impl<'t> Explorer<'t> {
                     op: o,
                     g: cg,
                 });
-                // Newest first among equal (f, steps left): depth-first towards a plan.
+                // Oldest first among equal (f, steps left): equally cheap plans come in operator
+                // order (the order the TAMP tests were written against).
                 heap.push(Reverse((
                     cg + d[c as usize],
                     hops[c as usize],
-                    u64::MAX - u64::from(id),
+                    u64::from(id),
                     id,
                 )));
             }
