@@ -5,8 +5,8 @@ use std::collections::HashSet;
 use std::path::PathBuf;
 
 use pddl::{
-    GroundTask, HeuristicKind, Outcome, Plan, PlanStep, SearchOptions, Strategy, Task, TopKOptions,
-    Validation,
+    GroundTask, HeuristicKind, Outcome, Plan, PlanStep, SearchOptions, Strategy, Task, TopKMode,
+    TopKOptions, Validation,
 };
 
 fn dir(domain: &str) -> PathBuf {
@@ -175,6 +175,7 @@ fn top_k_is_distinct_ordered_valid_and_matches_symk() {
                 &TopKOptions {
                     k: 12,
                     heuristic,
+                    mode: TopKMode::Exact,
                     ..TopKOptions::default()
                 },
             );
@@ -379,6 +380,7 @@ fn cancel_flag_stops_a_search_from_another_thread() {
             &TopKOptions {
                 k: 1_000_000,
                 heuristic: HeuristicKind::Blind,
+                mode: TopKMode::Exact,
                 cancel: Some(flag),
                 ..TopKOptions::default()
             },
@@ -388,4 +390,44 @@ fn cancel_flag_stops_a_search_from_another_thread() {
     std::thread::sleep(std::time::Duration::from_millis(50));
     cancel.store(true, Ordering::Relaxed);
     assert_eq!(handle.join().ok().flatten(), Some(Outcome::Cancelled));
+}
+
+#[test]
+fn symmetry_reduction_keeps_every_plan() {
+    // Gripper's balls and grippers are interchangeable, so the merged search differs most
+    // there; k = 60 reaches past the optimal cost.
+    let mut cases: Vec<(&str, &str, usize)> = CASES.iter().map(|c| (c.0, c.1, 12)).collect();
+    cases.push(("gripper", "p01.pddl", 60));
+    for (domain, problem, k) in cases {
+        let t = load(domain, problem);
+        let g = ground(&t);
+        let run = |symmetry| {
+            pddl::top_k(
+                &g,
+                &TopKOptions {
+                    k,
+                    symmetry,
+                    mode: TopKMode::Exact,
+                    ..TopKOptions::default()
+                },
+            )
+        };
+        let (with, without) = (run(true), run(false));
+        let costs = |r: &pddl::TopKResult| r.plans.iter().map(|p| p.cost).collect::<Vec<_>>();
+        assert_eq!(costs(&with), costs(&without), "{domain}/{problem}");
+        assert_eq!(with.plans.len(), k, "{domain}/{problem}");
+        let seqs: HashSet<Vec<String>> = with.plans.iter().map(|p| p.steps(&g)).collect();
+        assert_eq!(seqs.len(), k, "{domain}/{problem}: duplicate plans");
+        for p in &with.plans {
+            check_valid(&t, &g, p);
+        }
+        if domain == "gripper" {
+            assert!(
+                with.stats.expanded < without.stats.expanded,
+                "symmetric states were not merged: {:?} vs {:?}",
+                with.stats,
+                without.stats
+            );
+        }
+    }
 }
