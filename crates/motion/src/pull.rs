@@ -63,9 +63,11 @@ pub fn joint_open_target(
 ) -> Result<f64, SampleFailure> {
     let (closed, open, kind) = joint_range(scene, joint)?;
     let (lo, hi): (f64, f64) = match kind {
-        // Half open and more: enough to reach in, and the shorter arc keeps the base and the
-        // arm out of the door's way far more often than a full swing does.
-        JointSemantic::Door => (0.5, 0.85),
+        // A wide door (the fridge's) half open and more: enough to reach in, and the shorter
+        // arc keeps the base and the arm out of its way far more often than a full swing does.
+        // A narrow one (the cabinet's) opens wide: half open, it is in the way of the reach.
+        JointSemantic::Door if handle_radius(scene, joint) > WIDE_DOOR => (0.5, 0.85),
+        JointSemantic::Door => (0.7, 1.0),
         JointSemantic::Knob | JointSemantic::Faucet => (0.26, 0.3),
     };
     let f0 = (from - closed) / (open - closed);
@@ -78,6 +80,31 @@ pub fn joint_open_target(
         lo
     };
     Ok(closed + f * (open - closed))
+}
+
+/// Handle-to-hinge distance above which a door counts as wide, metres.
+const WIDE_DOOR: f64 = 0.5;
+
+/// Horizontal distance of `joint`'s handle from its axis (0 when unknown).
+fn handle_radius(scene: &Scene, joint: &str) -> f64 {
+    let Ok(o) = scene.object(joint) else {
+        return 0.0;
+    };
+    let Some(role) = o.joint else {
+        return 0.0;
+    };
+    let m = &scene.bodies[o.body].model;
+    let child = m.joint(role.joint).child;
+    let Some(p) = m.relative_pose(&m.zero_configuration(), child, role.handle) else {
+        return 0.0;
+    };
+    // The handle link may sit at the door's origin with its shape offset: use the shape.
+    let shape = m
+        .link(role.handle)
+        .collisions
+        .first()
+        .map_or_else(Pose::identity, |c| c.link_from_shape);
+    (p * shape).translation.vector.xy().norm()
 }
 
 /// The closed position of `joint` (the `sample-joint-closed` stream).
