@@ -204,15 +204,17 @@ fn reach_specs() -> [ReachSpec; 3] {
                 yaw: std::f64::consts::PI,
                 torso: 0.25,
             },
-            min: Vec3::new(0.25, 6.9, 1.0),
-            max: Vec3::new(0.38, 7.4, 1.25),
+            // The cabinet stands at x = 0.3: its inside spans x 0.12..0.5.
+            min: Vec3::new(0.35, 6.9, 1.0),
+            max: Vec3::new(0.48, 7.4, 1.25),
             approach: -Vec3::x(),
         },
         ReachSpec {
             name: "stove",
             base: BaseConf {
+                // Clear of the open right cabinet door (it swings out to y ≈ 7.5).
                 x: 1.05,
-                y: 8.0,
+                y: 8.15,
                 yaw: std::f64::consts::PI,
                 torso: 0.2,
             },
