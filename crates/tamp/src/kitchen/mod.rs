@@ -241,7 +241,8 @@ impl Kitchen {
         seed: u64,
         cancel: Option<Arc<AtomicBool>>,
     ) -> Result<Result<KitchenPlan, Failure>, KitchenError> {
-        let problem = problem(scene, state, sprinkled, objects, goal, only)?;
+        let objects = with_put_down_places(scene, state, objects);
+        let problem = problem(scene, state, sprinkled, &objects, goal, only)?;
         let mut solver = self.solver.clone();
         solver.settings.seed = seed;
         solver.settings.cancel = cancel;
@@ -285,6 +286,38 @@ impl Kitchen {
             }
         }))
     }
+}
+
+/// `objects`, and when every usable hand is full, the surfaces what they hold may be put down
+/// on: nothing can be done with full hands, and a subgoal that needs a hand (closing the fridge
+/// while holding both shakers) would otherwise be unreachable whatever the samplers do.
+fn with_put_down_places(scene: &Scene, state: &WorldState, objects: &[String]) -> Vec<String> {
+    let mut out = objects.to_vec();
+    let usable: Vec<usize> = (0..scene.robot.arms.len())
+        .filter(|&a| state.usable_arms.contains(&scene.robot.arms[a].name))
+        .collect();
+    let held: Vec<&str> = usable
+        .iter()
+        .filter_map(|&a| scene.held_by(state, a))
+        .collect();
+    if usable.is_empty() || held.len() < usable.len() {
+        return out;
+    }
+    for h in &held {
+        if !out.iter().any(|o| o == h) {
+            out.push(h.to_string());
+        }
+    }
+    for s in scene
+        .objects
+        .iter()
+        .filter(|o| o.roles.surface && !o.roles.movable)
+    {
+        if held.iter().any(|h| scene.may_place(h, &s.name)) && !out.contains(&s.name) {
+            out.push(s.name.clone());
+        }
+    }
+    out
 }
 
 /// Why the executor rejected a plan.
