@@ -18,8 +18,10 @@ pub mod kitchen;
 mod learn;
 mod optimistic;
 mod problem;
+mod progress;
 mod refine;
 mod samplers;
+mod skeletons;
 mod solver;
 mod support;
 
@@ -67,6 +69,8 @@ pub struct Settings {
     pub cancel: Option<Arc<AtomicBool>>,
     /// Seed of every sampler call.
     pub seed: u64,
+    /// Time optimal top-k gets per round before a greedy search supplies the skeleton instead.
+    pub optimal_skeleton_time: Duration,
     /// Give up when this many skeletons fail at the same discrete action (0: never):
     /// a subgoal whose last step cannot be refined, whatever is moved out of its way first,
     /// fails in a few skeletons instead of its whole time budget.
@@ -90,6 +94,7 @@ impl Default for Settings {
             time_limit: Some(Duration::from_secs(30)),
             cancel: None,
             seed: 0,
+            optimal_skeleton_time: Duration::from_secs(2),
             max_stuck: 4,
         }
     }
