@@ -1,5 +1,7 @@
 //! Plans one PDDL problem and prints the time spent in each phase:
 //! `cargo run --release -p pddl --example plan -- DOMAIN PROBLEM [K]`.
+//! With K, `PDDL_MODE=exact|satisficing|auto` picks the top-k mode (default auto) and
+//! `PDDL_H=blind|max|lmcut` its heuristic (default LM-cut).
 
 use std::path::Path;
 use std::time::Instant;
@@ -48,10 +50,25 @@ fn main() {
     }
     match args.get(3).and_then(|k| k.parse::<usize>().ok()) {
         Some(k) => {
+            let mode = match std::env::var("PDDL_MODE").as_deref() {
+                Ok("exact") => pddl::TopKMode::Exact,
+                Ok("satisficing") => pddl::TopKMode::Satisficing,
+                Ok("auto") | Err(_) => pddl::TopKMode::default(),
+                Ok(other) => {
+                    eprintln!("PDDL_MODE={other}: expected exact, satisficing or auto");
+                    std::process::exit(2);
+                }
+            };
             let r = pddl::top_k(
                 &g,
                 &pddl::TopKOptions {
                     k,
+                    mode,
+                    heuristic: match std::env::var("PDDL_H").as_deref() {
+                        Ok("blind") => pddl::HeuristicKind::Blind,
+                        Ok("max") => pddl::HeuristicKind::Max,
+                        _ => pddl::HeuristicKind::LmCut,
+                    },
                     ..Default::default()
                 },
             );
@@ -59,10 +76,16 @@ fn main() {
             println!("top-{k}: costs {costs:?}, {:?}", r.stats);
         }
         None => {
-            let mut opts = pddl::SearchOptions::default();
             let cfg = std::env::var("PDDL_CFG").unwrap_or_default();
-            opts.lazy = !cfg.contains("eager");
-            opts.preferred = !cfg.contains("nopref");
+            let mut opts = if cfg.contains("optimal") {
+                pddl::SearchOptions::optimal()
+            } else {
+                pddl::SearchOptions::default()
+            };
+            if !cfg.contains("optimal") {
+                opts.lazy = !cfg.contains("eager");
+                opts.preferred = !cfg.contains("nopref");
+            }
             let r = pddl::search(&g, &opts);
             match &r.outcome {
                 pddl::Outcome::Plan(p) => println!(

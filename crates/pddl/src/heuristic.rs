@@ -304,6 +304,12 @@ impl Relaxed {
         self.kind
     }
 
+    /// With LM-cut: how much of the last finite estimate lies on landmarks holding `op`
+    /// (see [`crate::lmcut::LmCut::discount`]); `None` for the other kinds.
+    pub fn lmcut_discount(&self, op: u32) -> Option<u32> {
+        self.lmcut.as_deref().map(|lm| lm.discount(op))
+    }
+
     /// Estimates the cost to a goal from `state`; [`INF`] for a proven dead end. When
     /// `preferred` is given (h_FF only) it receives the relaxed plan's operators that are
     /// applicable now.

@@ -67,8 +67,17 @@ pub struct LmCut {
     unsat: Vec<u32>,
     op_h: Vec<u32>,
     supporter: Vec<u32>,
-    zone: Vec<bool>,
-    reached: Vec<bool>,
+    /// Per proposition: `UNREACHED`, `BEFORE_ZONE` or `GOAL_ZONE` in the current round.
+    status: Vec<u8>,
+    /// Propositions whose status was set this round (reset before the next).
+    touched: Vec<u32>,
+    /// Per LM-cut operator: its ground operator.
+    op_of: Vec<u32>,
+    /// Per ground operator: the cost the last evaluation's cuts took from it (see
+    /// [`LmCut::discount`]).
+    discount: Vec<u32>,
+    /// Ground operators with a nonzero `discount`.
+    discounted: Vec<u32>,
     queue: BucketQueue,
     stack: Vec<u32>,
     cut: Vec<u32>,
@@ -106,6 +115,7 @@ impl LmCut {
         let mut pre = Vec::new();
         let mut eff = Vec::new();
         let mut base = Vec::new();
+        let mut op_of = Vec::new();
         for (i, op) in task.ops.iter().enumerate() {
             let mut p: Vec<u32> = op
                 .pre_pos
@@ -132,6 +142,7 @@ impl LmCut {
             pre.push(p);
             eff.push(e);
             base.push(cost_of(i as u32));
+            op_of.push(i as u32);
         }
         let mut g: Vec<u32> = task.goal_pos.clone();
         g.extend(task.goal_neg.iter().filter_map(|&a| neg(a)));
@@ -162,8 +173,11 @@ impl LmCut {
             unsat: vec![0; nops],
             op_h: vec![0; nops],
             supporter: vec![u32::MAX; nops],
-            zone: vec![false; num_props],
-            reached: vec![false; num_props],
+            status: vec![UNREACHED; num_props],
+            touched: Vec::new(),
+            op_of,
+            discount: vec![0; task.ops.len()],
+            discounted: Vec::new(),
             queue: BucketQueue::default(),
             stack: Vec::new(),
             cut: Vec::new(),
@@ -232,8 +246,13 @@ impl LmCut {
     /// The LM-cut estimate of `state` ([`INF`] for a dead end).
     pub fn eval(&mut self, state: &[u64]) -> u32 {
         self.cost.copy_from_slice(&self.base);
+        for &o in &self.discounted {
+            self.discount[o as usize] = 0;
+        }
+        self.discounted.clear();
         self.state_props(state);
         self.compute_hmax();
+        self.status.fill(UNREACHED);
         let mut h = 0u32;
         loop {
             let hg = self.hmax[self.goal as usize];
@@ -243,64 +262,18 @@ impl LmCut {
             if hg == 0 {
                 return h;
             }
-            // Goal zone: backwards from the goal over zero-cost operators' supporters.
-            self.zone.fill(false);
-            self.zone[self.goal as usize] = true;
-            self.stack.clear();
-            self.stack.push(self.goal);
-            while let Some(p) = self.stack.pop() {
-                let p = p as usize;
-                for k in self.eff_of.start[p] as usize..self.eff_of.start[p + 1] as usize {
-                    let o = self.eff_of.data[k] as usize;
-                    if self.unsat[o] != 0 || self.cost[o] != 0 {
-                        continue;
-                    }
-                    let s = self.supporter[o];
-                    if !self.zone[s as usize] {
-                        self.zone[s as usize] = true;
-                        self.stack.push(s);
-                    }
-                }
-            }
-            // Forward from the state, not entering the zone; operators into it form the cut.
-            self.reached.fill(false);
-            self.stack.clear();
-            for i in 0..self.init.len() {
-                let p = self.init[i];
-                if !self.reached[p as usize] {
-                    self.reached[p as usize] = true;
-                    self.stack.push(p);
-                }
-            }
-            self.cut.clear();
-            while let Some(p) = self.stack.pop() {
-                let pu = p as usize;
-                for k in self.pre_of.start[pu] as usize..self.pre_of.start[pu + 1] as usize {
-                    let o = self.pre_of.data[k] as usize;
-                    if self.unsat[o] != 0 || self.supporter[o] != p {
-                        continue;
-                    }
-                    let mut into_zone = false;
-                    for j in self.eff.start[o] as usize..self.eff.start[o + 1] as usize {
-                        let e = self.eff.data[j] as usize;
-                        if self.zone[e] {
-                            into_zone = true;
-                        } else if !self.reached[e] {
-                            self.reached[e] = true;
-                            self.stack.push(e as u32);
-                        }
-                    }
-                    if into_zone {
-                        self.cut.push(o as u32);
-                    }
-                }
-            }
+            self.mark_goal_zone();
+            self.find_cut();
             let m = self
                 .cut
                 .iter()
                 .map(|&o| self.cost[o as usize])
                 .min()
                 .unwrap_or(0);
+            for &p in &self.touched {
+                self.status[p as usize] = UNREACHED;
+            }
+            self.touched.clear();
             if m == 0 {
                 // Cannot happen for a correct cut (zero-cost operators are in the zone).
                 return h;
@@ -308,14 +281,101 @@ impl LmCut {
             h = h.saturating_add(m);
             for &o in &self.cut {
                 self.cost[o as usize] -= m;
+                // The artificial goal operator costs 0, so it is never in a cut.
+                let g = self.op_of[o as usize] as usize;
+                if self.discount[g] == 0 {
+                    self.discounted.push(g as u32);
+                }
+                self.discount[g] += m;
             }
             // h_max is recomputed rather than updated incrementally (as Fast Downward does):
-            // the incremental update keeps stale supporters on ties, which made LM-cut weaker
-            // and top-12 slower overall (rovers p05: 6x the expansions).
+            // the incremental update keeps other supporters on ties, which made LM-cut much
+            // weaker here (rovers p05: 1.7M instead of 219k states evaluated for top-12).
             self.compute_hmax();
         }
     }
+
+    /// How much of the last estimate lies on cuts holding ground operator `op`. The other
+    /// cuts stay landmarks after `op` is applied (a plan from there, prefixed with `op`, is
+    /// a plan from the evaluated state), so `estimate - discount(op)` bounds the successor's
+    /// cost from below, as in Pommerening & Helmert's incremental LM-cut; it is at least
+    /// `estimate - cost(op)` and often the whole estimate.
+    pub fn discount(&self, op: u32) -> u32 {
+        self.discount[op as usize]
+    }
+
+    /// Goal zone: backwards from the goal over zero-cost operators' supporters.
+    fn mark_goal_zone(&mut self) {
+        self.status[self.goal as usize] = GOAL_ZONE;
+        self.touched.push(self.goal);
+        self.stack.clear();
+        self.stack.push(self.goal);
+        while let Some(p) = self.stack.pop() {
+            let p = p as usize;
+            for k in self.eff_of.start[p] as usize..self.eff_of.start[p + 1] as usize {
+                let o = self.eff_of.data[k] as usize;
+                if self.unsat[o] != 0 || self.cost[o] != 0 {
+                    continue;
+                }
+                let s = self.supporter[o];
+                if self.status[s as usize] != GOAL_ZONE {
+                    self.status[s as usize] = GOAL_ZONE;
+                    self.touched.push(s);
+                    self.stack.push(s);
+                }
+            }
+        }
+    }
+
+    /// Forward from the state along supporters, not entering the zone; the operators that
+    /// would enter it form the cut (their other effects are not followed, as in Fast
+    /// Downward: a smaller reached set gives a smaller cut).
+    fn find_cut(&mut self) {
+        self.stack.clear();
+        self.cut.clear();
+        for i in 0..self.init.len() {
+            let p = self.init[i];
+            if self.status[p as usize] == UNREACHED {
+                self.status[p as usize] = BEFORE_ZONE;
+                self.touched.push(p);
+                self.stack.push(p);
+            }
+        }
+        while let Some(p) = self.stack.pop() {
+            let pu = p as usize;
+            for k in self.pre_of.start[pu] as usize..self.pre_of.start[pu + 1] as usize {
+                let o = self.pre_of.data[k] as usize;
+                if self.unsat[o] != 0 || self.supporter[o] != p {
+                    continue;
+                }
+                let effs = self.eff.start[o] as usize..self.eff.start[o + 1] as usize;
+                if effs
+                    .clone()
+                    .any(|j| self.status[self.eff.data[j] as usize] == GOAL_ZONE)
+                {
+                    self.cut.push(o as u32);
+                    continue;
+                }
+                for j in effs {
+                    let e = self.eff.data[j];
+                    if self.status[e as usize] == UNREACHED {
+                        self.status[e as usize] = BEFORE_ZONE;
+                    } else {
+                        continue;
+                    }
+                    {
+                        self.touched.push(e);
+                        self.stack.push(e);
+                    }
+                }
+            }
+        }
+    }
 }
+
+const UNREACHED: u8 = 0;
+const BEFORE_ZONE: u8 = 1;
+const GOAL_ZONE: u8 = 2;
 
 #[cfg(test)]
 mod tests {
@@ -333,11 +393,13 @@ mod tests {
             .unwrap_or_else(|e| panic!("{domain}: {e}"))
     }
 
-    /// On states of a random walk, h_max <= LM-cut <= the optimal cost to a goal.
+    /// On states of a random walk, h_max <= LM-cut <= the optimal cost to a goal, and the
+    /// parent's landmarks that do not hold the step taken still bound the child's cost.
     #[test]
     fn lmcut_lies_between_hmax_and_the_optimum() {
         use crate::heuristic::{CostType, HeuristicKind, Relaxed};
         use crate::search::{Outcome, SearchOptions, Strategy, search};
+        let mut discounted = 0;
         for (domain, problem) in [
             ("gripper", "p01.pddl"),
             ("logistics", "p01.pddl"),
@@ -353,6 +415,9 @@ mod tests {
             // A fixed linear congruential walk: deterministic without a rand dependency.
             let mut x: u64 = 12345;
             let mut positive = 0;
+            // The previous state's estimate minus the discount of the step taken: a lower
+            // bound on this state's cost to a goal.
+            let mut child_bound = 0u32;
             for _ in 0..30 {
                 let h = lm.eval(&state);
                 assert!(
@@ -373,6 +438,11 @@ mod tests {
                         "{domain}: LM-cut {h} > h* {}",
                         p.cost
                     );
+                    assert!(
+                        u64::from(child_bound) <= p.cost,
+                        "{domain}: parent's landmarks bound {child_bound} > h* {}",
+                        p.cost
+                    );
                 }
                 positive += usize::from(h > 0 && h != INF);
                 succ.applicable(&task, &state, &mut apps);
@@ -383,10 +453,17 @@ mod tests {
                     .wrapping_mul(6364136223846793005)
                     .wrapping_add(1442695040888963407);
                 let o = apps[(x >> 33) as usize % apps.len()];
+                child_bound = if h == INF { 0 } else { h - lm.discount(o) };
+                let cost = task.ops[o as usize].cost;
+                discounted += usize::from(h != INF && lm.discount(o) < cost);
                 apply(&task, o, &state, &mut next, &mut axioms);
                 std::mem::swap(&mut state, &mut next);
             }
             assert!(positive > 0, "{domain}: the walk met no informative state");
         }
+        assert!(
+            discounted > 0,
+            "no step kept more than pathmax of its parent's estimate"
+        );
     }
 }

@@ -78,6 +78,10 @@ pub(super) struct Explorer<'t> {
     pub(super) stats: Stats,
     pub(super) apps: Vec<u32>,
     pub(super) names: FxHashSet<u32>,
+    /// The state whose LM-cut landmarks the heuristic holds (`u32::MAX`: none), and its
+    /// estimate.
+    lm_state: u32,
+    lm_h: u32,
 }
 
 impl<'t> Explorer<'t> {
@@ -105,6 +109,8 @@ impl<'t> Explorer<'t> {
             stats: Stats::default(),
             apps: Vec::new(),
             names: FxHashSet::default(),
+            lm_state: u32::MAX,
+            lm_h: 0,
         }
     }
 
@@ -193,6 +199,8 @@ impl<'t> Explorer<'t> {
                 self.evaluated[i] = true;
                 self.stats.evaluated += 1;
                 let h = self.h.eval(task, self.reg.get(id), None);
+                self.lm_state = id;
+                self.lm_h = h;
                 if h == INF {
                     self.hv[i] = INF;
                     self.closed_g[i] = 0;
@@ -213,6 +221,14 @@ impl<'t> Explorer<'t> {
             if self.edge_start[i] == NO_EDGES {
                 self.generate(id);
             }
+            let lmcut = self.h.kind() == HeuristicKind::LmCut;
+            if lmcut && self.lm_state != id {
+                // The LM-cut landmarks of this state were overwritten since it was evaluated;
+                // recomputing them costs one evaluation and spares many of its children.
+                self.lm_h = self.h.eval(task, self.reg.get(id), None);
+                self.lm_state = id;
+                self.stats.evaluated += 1;
+            }
             let start = self.edge_start[i] as usize;
             let hp = self.hv[i];
             for e in start..start + self.edge_len[i] as usize {
@@ -220,7 +236,13 @@ impl<'t> Explorer<'t> {
                 let cost = task.ops[o as usize].cost;
                 let c = c as usize;
                 if !self.evaluated[c] {
-                    self.hv[c] = self.hv[c].max(hp.saturating_sub(cost));
+                    // Pathmax, or better: the landmarks that do not hold `o` (their cost
+                    // partition stays admissible for the child).
+                    let mut lb = hp.saturating_sub(cost);
+                    if let Some(d) = self.h.lmcut_discount(o).filter(|_| lmcut) {
+                        lb = lb.max(self.lm_h.saturating_sub(d));
+                    }
+                    self.hv[c] = self.hv[c].max(lb);
                 }
                 let cg = g + u64::from(cost);
                 if cg < self.g[c] && self.hv[c] != INF {
