@@ -82,6 +82,12 @@ fn main() {
             } else {
                 pddl::SearchOptions::default()
             };
+            if let Some(e) = std::env::var("PDDL_EFFORT")
+                .ok()
+                .and_then(|e| e.parse().ok())
+            {
+                opts.improve_effort = e;
+            }
             if !cfg.contains("optimal") {
                 opts.lazy = !cfg.contains("eager");
                 opts.preferred = !cfg.contains("nopref");

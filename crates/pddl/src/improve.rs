@@ -1,12 +1,76 @@
-//! Plan post-processing: greedy action elimination (Nakhost & Müller 2010). Greedy search
-//! plans often carry steps nothing needs (a truck driven away and never used); each step is
-//! tried out, together with the later steps that then no longer apply, and the removal is
-//! kept when what is left still reaches the goal. Cost never rises, and the result is a valid
-//! plan by construction (every candidate is replayed).
+//! Plan improvement after a first plan.
+//!
+//! - Greedy action elimination (Nakhost & Müller 2010). Greedy search plans often carry
+//!   steps nothing needs (a truck driven away and never used); each step is tried out,
+//!   together with the later steps that then no longer apply, and the removal is kept when
+//!   what is left still reaches the goal. Cost never rises, and the result is a valid plan by
+//!   construction (every candidate is replayed).
+//! - Anytime restarts, as LAMA's later iterations: lazy weighted A* with falling weights,
+//!   pruned at the best cost so far, within an expansion budget tied to the first search's
+//!   effort. Elimination cannot merge steps (gripper: carrying two balls per trip instead of
+//!   one); a search that weighs g can.
 
 use crate::ground::GroundTask;
-use crate::search::Plan;
+use crate::search::{Limits, Outcome, Plan, SearchOptions, Stats, Strategy, lazy};
 use crate::successor::{apply, is_applicable};
+
+/// Weights of the anytime restarts, as LAMA's (after its greedy first iteration).
+const ANYTIME_WEIGHTS: [u32; 4] = [5, 3, 2, 1];
+
+/// Expansions the anytime restarts may take at least (per unit of
+/// [`SearchOptions::improve_effort`]): small tasks find their first plan in a few dozen.
+pub const ANYTIME_MIN_EXPANSIONS: u64 = 3_000;
+
+/// Restarts lazy weighted A* (h and preferred operators as in `opts`) with falling weights,
+/// each pruned at the cost of the best plan so far, until the budget, the limits or a proof
+/// that no cheaper plan exists (an exhausted pruned search) ends it. Returns the best plan.
+pub(crate) fn anytime(
+    task: &GroundTask,
+    opts: &SearchOptions,
+    limits: &Limits,
+    stats: &mut Stats,
+    first: Plan,
+) -> Plan {
+    let budget = stats
+        .expanded
+        .max(ANYTIME_MIN_EXPANSIONS)
+        .saturating_mul(opts.improve_effort);
+    let mut left = budget;
+    let mut best = first;
+    for w in ANYTIME_WEIGHTS {
+        if best.cost == 0 || left == 0 {
+            break;
+        }
+        let sub_opts = SearchOptions {
+            strategy: Strategy::Weighted(w),
+            improve_effort: 0,
+            ..opts.clone()
+        };
+        let sub = Limits::new(limits.remaining(), limits.cancel_flag(), Some(left));
+        let mut s = Stats::default();
+        let found = lazy(task, &sub_opts, &sub, &mut s, Some(best.cost));
+        left = left.saturating_sub(s.expanded);
+        stats.expanded += s.expanded;
+        stats.generated += s.generated;
+        stats.evaluated += s.evaluated;
+        match found {
+            Outcome::Plan(p) => {
+                let p = if opts.eliminate_redundant {
+                    eliminate_redundant(task, &p)
+                } else {
+                    p
+                };
+                if p.cost < best.cost {
+                    best = p;
+                }
+            }
+            // Nothing cheaper exists: the pruned search was exhaustive.
+            Outcome::Unsolvable => break,
+            Outcome::TimedOut | Outcome::Cancelled => break,
+        }
+    }
+    best
+}
 
 /// `plan` with redundant steps removed (`plan` itself if none is).
 pub fn eliminate_redundant(task: &GroundTask, plan: &Plan) -> Plan {

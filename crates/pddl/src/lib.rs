@@ -41,7 +41,8 @@
 //! - Search: greedy best-first, weighted A* and A*, eager and lazy, h_FF / h_add / h_max /
 //!   LM-cut, preferred operators in a boosted second open list; time limit and an
 //!   `Arc<AtomicBool>` cancel flag checked in the loop. Plans found are shortened by greedy
-//!   action elimination ([`improve`]).
+//!   action elimination and, after a greedy search, by LAMA-style weighted A* restarts pruned
+//!   at the best cost, within an expansion budget tied to the first search ([`improve`]).
 //! - Top-k ([`TopKMode`]): exact (A* with LM-cut explores every state that can lie on a plan
 //!   within a bound, once; the K cheapest paths are read off with exact goal distances; as
 //!   SymK's top-k), satisficing (a lazy-greedy first plan, then an h_FF-ordered exploration

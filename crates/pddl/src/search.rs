@@ -52,6 +52,12 @@ pub struct SearchOptions {
     pub landmarks: bool,
     /// Remove steps the plan does not need ([`crate::improve::eliminate_redundant`]).
     pub eliminate_redundant: bool,
+    /// Greedy only: after the first plan, look for cheaper ones as LAMA does (lazy weighted
+    /// A* restarts, w = 5, 3, 2, 1, each pruned at the best cost so far), within this many
+    /// expansions per expansion of the first search (at least
+    /// [`crate::improve::ANYTIME_MIN_EXPANSIONS`] each); 0 turns it off. The time limit and
+    /// cancel flag still apply; the best plan found by then is returned.
+    pub improve_effort: u64,
 }
 
 impl Default for SearchOptions {
@@ -68,6 +74,7 @@ impl Default for SearchOptions {
             max_expansions: None,
             landmarks: true,
             eliminate_redundant: true,
+            improve_effort: 1,
         }
     }
 }
@@ -305,12 +312,18 @@ pub fn search(task: &GroundTask, opts: &SearchOptions) -> SearchResult {
     let limits = Limits::new(opts.time_limit, opts.cancel.clone(), opts.max_expansions);
     let mut stats = Stats::default();
     let mut outcome = if opts.lazy {
-        lazy(task, opts, &limits, &mut stats)
+        lazy(task, opts, &limits, &mut stats, None)
     } else {
         eager(task, opts, &limits, &mut stats)
     };
     if let (Outcome::Plan(p), true) = (&mut outcome, opts.eliminate_redundant) {
         *p = crate::improve::eliminate_redundant(task, p);
+    }
+    if let Outcome::Plan(p) = &mut outcome
+        && opts.strategy == Strategy::Greedy
+        && opts.improve_effort > 0
+    {
+        *p = crate::improve::anytime(task, opts, &limits, &mut stats, p.clone());
     }
     stats.wall_s = limits.elapsed();
     SearchResult { outcome, stats }
@@ -429,7 +442,14 @@ fn eager(task: &GroundTask, opts: &SearchOptions, limits: &Limits, stats: &mut S
 
 /// Lazy search: open entries are (parent, operator) pairs keyed by the parent's value; a
 /// successor is generated and evaluated only when taken from the open list.
-fn lazy(task: &GroundTask, opts: &SearchOptions, limits: &Limits, stats: &mut Stats) -> Outcome {
+/// Lazy search; with `bound`, successors reached at a cost of `bound` or more are pruned.
+pub(crate) fn lazy(
+    task: &GroundTask,
+    opts: &SearchOptions,
+    limits: &Limits,
+    stats: &mut Stats,
+    bound: Option<u64>,
+) -> Outcome {
     let mut h = Relaxed::new(task, opts.heuristic, opts.cost_type);
     let use_pref = opts.preferred && opts.heuristic == HeuristicKind::Ff;
     let succ = Successors::new(task);
@@ -507,6 +527,9 @@ fn lazy(task: &GroundTask, opts: &SearchOptions, limits: &Limits, stats: &mut St
             let g =
                 pn.g.saturating_add(opts.cost_type.adjust(task.ops[o as usize].cost));
             let real_g = pn.real_g + u64::from(task.ops[o as usize].cost);
+            if bound.is_some_and(|b| real_g >= b) {
+                continue;
+            }
             let (sid, new) = reg.insert(&buf);
             if new {
                 if let Some(l) = &lms {

@@ -94,6 +94,8 @@ pub fn check_reachable(
     }
     let opts = SearchOptions {
         time_limit: Some(time_limit),
+        // Only reachability is asked; a shorter witness is not worth the extra search.
+        improve_effort: 0,
         ..SearchOptions::default()
     };
     let r = crate::search::search(&ground, &opts);

@@ -57,6 +57,8 @@ pub(super) fn satisficing(
         &SearchOptions {
             time_limit: limits.remaining(),
             cancel: limits.cancel_flag(),
+            // The exploration around the plan shortcuts it anyway, at less cost.
+            improve_effort: 0,
             ..SearchOptions::default()
         },
     );
