@@ -17,8 +17,9 @@ use crate::successor::{apply, is_applicable};
 /// Weights of the anytime restarts, as LAMA's (after its greedy first iteration).
 const ANYTIME_WEIGHTS: [u32; 4] = [5, 3, 2, 1];
 
-/// Expansions the anytime restarts may take at least (per unit of
-/// [`SearchOptions::improve_effort`]): small tasks find their first plan in a few dozen.
+/// Expansions the anytime restarts may take on top of a quarter of the first search's (per
+/// unit of [`SearchOptions::improve_effort`]): small tasks find their first plan in a few
+/// dozen, and the restarts need a few thousand.
 pub const ANYTIME_MIN_EXPANSIONS: u64 = 3_000;
 
 /// Restarts lazy weighted A* (h and preferred operators as in `opts`) with falling weights,
@@ -31,10 +32,9 @@ pub(crate) fn anytime(
     stats: &mut Stats,
     first: Plan,
 ) -> Plan {
-    let budget = stats
-        .expanded
-        .max(ANYTIME_MIN_EXPANSIONS)
-        .saturating_mul(opts.improve_effort);
+    // A quarter of the first search's effort: on hard tasks (depot) the restarts rarely
+    // beat the eliminated greedy plan, and a full share doubled the time for nothing.
+    let budget = (ANYTIME_MIN_EXPANSIONS + stats.expanded / 4).saturating_mul(opts.improve_effort);
     let mut left = budget;
     let mut best = first;
     for w in ANYTIME_WEIGHTS {

@@ -53,10 +53,10 @@ pub struct SearchOptions {
     /// Remove steps the plan does not need ([`crate::improve::eliminate_redundant`]).
     pub eliminate_redundant: bool,
     /// Greedy only: after the first plan, look for cheaper ones as LAMA does (lazy weighted
-    /// A* restarts, w = 5, 3, 2, 1, each pruned at the best cost so far), within this many
-    /// expansions per expansion of the first search (at least
-    /// [`crate::improve::ANYTIME_MIN_EXPANSIONS`] each); 0 turns it off. The time limit and
-    /// cancel flag still apply; the best plan found by then is returned.
+    /// A* restarts, w = 5, 3, 2, 1, each pruned at the best cost so far), within
+    /// `improve_effort` times ([`crate::improve::ANYTIME_MIN_EXPANSIONS`] + a quarter of the
+    /// first search's expansions); 0 turns it off. The time limit and cancel flag still
+    /// apply; the best plan found by then is returned.
     pub improve_effort: u64,
 }
 

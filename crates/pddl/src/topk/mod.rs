@@ -13,6 +13,18 @@
 //!
 //! `forbid_superset` mode (`forbid`) follows PDDLStream's diverse planner: no plan's action
 //! set may contain an earlier plan's.
+//!
+//! Two limits, on purpose:
+//! - `forbid_superset` ignores [`TopKOptions::mode`]: each round is the cheapest plan meeting
+//!   the rule (exact A* over augmented states). PDDLStream runs a satisficing planner per
+//!   round, but then a later round can return a cheaper plan than an earlier one, breaking
+//!   [`TopKResult::plans`]' non-decreasing cost; and the rule's rounds are few and small
+//!   (the tasks PDDLStream's diverse mode is used on), where the exact rounds are fast.
+//! - Satisficing mode does not merge symmetric states. It returns loop-free plans, and over
+//!   representatives "loop-free" means never meeting two states that are renamings of each
+//!   other, a stricter rule that drops concrete plans (swapping two interchangeable items
+//!   and going on). Tried: on an 8-item tray task it then found fewer than 12 plans within
+//!   its effort budget, where without symmetry it finds 12 at once.
 
 mod forbid;
 mod kbest;
@@ -33,7 +45,7 @@ pub enum TopKMode {
     /// the proof may not finish in time; the plans found by then are returned.
     Exact,
     /// K distinct loop-free plans in non-decreasing cost, found fast, with no proof that they
-    /// are the cheapest. Object symmetry is not used.
+    /// are the cheapest. Object symmetry is not used (module docs say why).
     Satisficing,
     /// Exact until `exact_expansions` states are expanded; if the K plans are not proven by
     /// then, the proven ones followed by satisficing plans (each plan is distinct, costs stay
@@ -61,6 +73,7 @@ pub struct TopKOptions {
     /// Exact, satisficing, or exact within a budget then satisficing (the default).
     pub mode: TopKMode,
     /// Reject a plan whose action set contains an earlier plan's (PDDLStream's diverse mode).
+    /// Always exact, whatever `mode` says (see the module docs for why).
     pub forbid_superset: bool,
     /// Admissible heuristic guiding the search: [`HeuristicKind::LmCut`] (default; h_max on
     /// tasks with conditional effects or axioms), [`HeuristicKind::Max`] or
