@@ -28,6 +28,19 @@ use crate::pull::{joint_open_target, plan_pull};
 use crate::reach::ik_from;
 use crate::rrt::RrtOptions;
 
+/// The kinds of problem of the suite, in the order they run.
+pub const KINDS: [&str; 9] = [
+    "ik",
+    "check",
+    "fridge",
+    "cabinet",
+    "stove",
+    "base",
+    "base-arm",
+    "door-pull",
+    "fridge-pull",
+];
+
 /// Results of one kind of problem.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct KindReport {
@@ -246,188 +259,272 @@ pub fn reach_problem<'s>(
 
 /// Runs the suite on `scene` with `trials` timed calls per kind.
 pub fn run(scene: &Scene, trials: usize) -> Result<BenchReport, MotionError> {
+    run_kinds(scene, trials, &[])
+}
+
+/// [`run`] restricted to the kinds named in `only` (every kind when it is empty); an unknown
+/// name is an input error.
+pub fn run_kinds(scene: &Scene, trials: usize, only: &[&str]) -> Result<BenchReport, MotionError> {
+    if let Some(k) = only.iter().find(|k| !KINDS.contains(k)) {
+        return Err(MotionError::Input(format!(
+            "no bench kind `{k}` (kinds: {})",
+            KINDS.join(", ")
+        )));
+    }
+    let wanted = |k: &str| only.is_empty() || only.contains(&k);
+    // Each kind draws its problems from its own seed, so a filtered run poses the same
+    // problems as the full one.
+    let setup = |kind: &str| {
+        let k = KINDS.iter().position(|&x| x == kind).unwrap_or(0);
+        ChaCha8Rng::seed_from_u64(2024 + k as u64)
+    };
     let mut kinds = BTreeMap::new();
     let easy = scene.state("easy-dual", Some(7))?;
     let obstacles = scene.state("obstacles-dual", None)?;
-    let mut setup_rng = ChaCha8Rng::seed_from_u64(2024);
 
-    // IK: reachable targets (FK of random in-limit arm values) from the carry configuration.
-    {
-        let env = Env::new(scene, &obstacles)?;
-        let solver = IkSolver::new(&scene.robot, 0, false)?;
-        let arm = &scene.robot.arms[0];
-        let start = env.canonical(&obstacles.robot);
-        let opts = IkOptions {
-            use_torso: false,
-            check_collisions: false,
-            ..IkOptions::default()
-        };
-        let mut times = Vec::new();
-        let mut ok = 0;
-        for t in 0..trials.max(1) * 4 {
-            let mut q = start.clone();
-            for &d in &arm.dofs {
-                let j = scene.robot.model.joint(scene.robot.model.dofs[d]);
-                q[d] = if j.lower.is_finite() {
-                    setup_rng.random_range(j.lower..=j.upper)
-                } else {
-                    setup_rng.random_range(-3.0..3.0)
-                };
-            }
-            let target = solver.tool_pose(&q);
-            let mut rng = ChaCha8Rng::seed_from_u64(t as u64);
-            let mut sol = start.clone();
-            let (r, ms) = timed(|| solver.solve(&mut sol, &target, &opts, &mut rng, |_| Ok(())));
-            ok += usize::from(r.is_ok());
-            times.push(ms);
-        }
-        kinds.insert("ik".to_string(), report(&mut times, ok));
+    if wanted("ik") {
+        kinds.insert(
+            "ik".to_string(),
+            bench_ik(scene, &obstacles, trials, &mut setup("ik"))?,
+        );
     }
-
-    // One collision check (robot against the kitchen and itself) at random arm values.
-    {
-        let mut env = Env::new(scene, &obstacles)?;
-        let start = env.canonical(&obstacles.robot);
-        let space = crate::config::arm_space(scene, 0);
-        let dofs = scene.robot.arms[0].dofs.clone();
-        let mut x = vec![0.0; dofs.len()];
-        let mut times = Vec::new();
-        let mut ok = 0;
-        env.set_buffer(&start);
-        for _ in 0..trials.max(1) * 10 {
-            space.sample(&mut setup_rng, &mut x);
-            let (free, ms) = timed(|| env.sub_valid(&dofs, &x));
-            ok += usize::from(free);
-            times.push(ms);
-        }
-        kinds.insert("check".to_string(), report(&mut times, ok));
+    if wanted("check") {
+        let r = bench_check(scene, &obstacles, trials, &mut setup("check"))?;
+        kinds.insert("check".to_string(), r);
     }
 
     // Arm reaches from carry into the fridge, the cabinet, over the stove.
-    let specs = reach_specs();
     let rrt = RrtOptions::default();
-    let mut cabinet_goals = Vec::new();
-    let mut cabinet_stance = specs[1].base;
-    for spec in &specs {
+    let mut cabinet = None;
+    for spec in &reach_specs() {
+        let needed = wanted(spec.name) || (spec.name == "cabinet" && wanted("base-arm"));
+        if !needed {
+            continue;
+        }
         let mut env = Env::new(scene, &easy)?;
-        let (stance, goals) = reach_goals(&mut env, spec, trials.clamp(1, 40), &mut setup_rng);
-        let mut times = Vec::new();
-        let mut ok = 0;
-        if !goals.is_empty() {
-            for t in 0..trials {
-                let (arm, goal) = &goals[t % goals.len()];
-                let mut rng = ChaCha8Rng::seed_from_u64(t as u64);
-                let (r, ms) = timed(|| plan_arm(&mut env, *arm, goal, &rrt, &mut rng));
-                ok += usize::from(r.is_ok());
-                times.push(ms);
+        let (stance, goals) =
+            reach_goals(&mut env, spec, trials.clamp(1, 40), &mut setup(spec.name));
+        if wanted(spec.name) {
+            let mut times = Vec::new();
+            let mut ok = 0;
+            if !goals.is_empty() {
+                for t in 0..trials {
+                    let (arm, goal) = &goals[t % goals.len()];
+                    let mut rng = ChaCha8Rng::seed_from_u64(t as u64);
+                    let (r, ms) = timed(|| plan_arm(&mut env, *arm, goal, &rrt, &mut rng));
+                    ok += usize::from(r.is_ok());
+                    times.push(ms);
+                }
             }
+            kinds.insert(spec.name.to_string(), report(&mut times, ok));
         }
         if spec.name == "cabinet" {
-            cabinet_goals = goals.clone();
-            cabinet_stance = stance;
+            cabinet = Some((stance, goals));
         }
-        kinds.insert(spec.name.to_string(), report(&mut times, ok));
     }
 
-    // Base moves between collision-free stances in front of the counters.
-    {
-        let mut env = Env::new(scene, &obstacles)?;
-        let canonical = env.canonical(&obstacles.robot);
-        let mut st = obstacles.clone();
-        st.robot.clone_from(&canonical);
-        env.set_state(&st);
-        let mut stances = Vec::new();
-        while stances.len() < 2 * trials.max(1) {
-            let b = BaseConf {
-                x: setup_rng.random_range(1.1..2.2),
-                y: setup_rng.random_range(4.4..9.2),
-                yaw: setup_rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
-                torso: setup_rng.random_range(0.0..0.33),
-            };
-            let mut q = canonical.clone();
-            b.write(scene, &mut q);
-            if env.robot_valid(&q) {
-                stances.push(b);
-            }
-        }
-        let mut times = Vec::new();
-        let mut ok = 0;
-        for t in 0..trials {
-            let mut s = st.clone();
-            stances[2 * t].write(scene, &mut s.robot);
-            env.set_state(&s);
-            let mut rng = ChaCha8Rng::seed_from_u64(t as u64);
-            let (r, ms) = timed(|| plan_base(&mut env, &stances[2 * t + 1], &rrt, &mut rng));
-            ok += usize::from(r.is_ok());
-            times.push(ms);
-        }
-        kinds.insert("base".to_string(), report(&mut times, ok));
-
-        // Base and arm: from a stance in the room to a reach into the open cabinet.
-        let mut env = Env::new(scene, &easy)?;
-        let mut times = Vec::new();
-        let mut ok = 0;
-        if !cabinet_goals.is_empty() {
-            let canonical = env.canonical(&easy.robot);
-            let cabinet = &cabinet_stance;
+    if wanted("base") || wanted("base-arm") {
+        let stances = room_stances(scene, &obstacles, trials, &mut setup("base"))?;
+        if wanted("base") {
+            let mut env = Env::new(scene, &obstacles)?;
+            let mut st = obstacles.clone();
+            st.robot = env.canonical(&obstacles.robot);
+            let mut times = Vec::new();
+            let mut ok = 0;
             for t in 0..trials {
-                let mut s = easy.clone();
-                s.robot.clone_from(&canonical);
+                let mut s = st.clone();
                 stances[2 * t].write(scene, &mut s.robot);
                 env.set_state(&s);
-                let (arm, goal) = &cabinet_goals[t % cabinet_goals.len()];
                 let mut rng = ChaCha8Rng::seed_from_u64(t as u64);
-                let (r, ms) =
-                    timed(|| plan_base_arm(&mut env, *arm, cabinet, goal, &rrt, &mut rng));
+                let (r, ms) = timed(|| plan_base(&mut env, &stances[2 * t + 1], &rrt, &mut rng));
                 ok += usize::from(r.is_ok());
                 times.push(ms);
             }
+            kinds.insert("base".to_string(), report(&mut times, ok));
         }
-        kinds.insert("base-arm".to_string(), report(&mut times, ok));
+        if wanted("base-arm") {
+            // Base and arm: from a stance in the room to a reach into the open cabinet.
+            let mut env = Env::new(scene, &easy)?;
+            let mut times = Vec::new();
+            let mut ok = 0;
+            if let Some((cabinet, goals)) = cabinet.as_ref().filter(|c| !c.1.is_empty()) {
+                let canonical = env.canonical(&easy.robot);
+                for t in 0..trials {
+                    let mut s = easy.clone();
+                    s.robot.clone_from(&canonical);
+                    stances[2 * t].write(scene, &mut s.robot);
+                    env.set_state(&s);
+                    let (arm, goal) = &goals[t % goals.len()];
+                    let mut rng = ChaCha8Rng::seed_from_u64(t as u64);
+                    let (r, ms) =
+                        timed(|| plan_base_arm(&mut env, *arm, cabinet, goal, &rrt, &mut rng));
+                    ok += usize::from(r.is_ok());
+                    times.push(ms);
+                }
+            }
+            kinds.insert("base-arm".to_string(), report(&mut times, ok));
+        }
     }
 
-    // Door pulls and knob turns from closed, stance sampled inside the timed call.
-    {
-        let mut env = Env::new(scene, &obstacles)?;
+    if wanted("door-pull") {
+        // Door pulls and knob turns from closed, stance sampled inside the timed call.
         let joints = [
             "cabinet-left-door",
             "cabinet-right-door",
             "left-knob",
             "right-knob",
         ];
-        let mut times = Vec::new();
-        let mut ok = 0;
-        for t in 0..trials {
-            let joint = joints[t % joints.len()];
-            let from = scene.joint_value(&obstacles, joint)?;
-            let mut rng = ChaCha8Rng::seed_from_u64(t as u64);
-            let grasps =
-                handle_grasps(scene, joint).map_err(|e| MotionError::Setup(e.to_string()))?;
-            let (r, ms) = timed(|| {
-                let to = joint_open_target(scene, joint, from, &mut rng)?;
-                let mut last = None;
-                for arm in 0..scene.robot.arms.len() {
-                    for g in &grasps {
-                        match plan_pull(&mut env, arm, joint, from, to, g, &mut rng) {
-                            Ok(p) => return Ok(p),
-                            Err(e) => last = Some(e),
-                        }
-                    }
-                }
-                Err(last.unwrap_or_else(|| {
-                    crate::failure::SampleFailure::NotApplicable("no grasp".into())
-                }))
-            });
-            ok += usize::from(r.is_ok());
-            times.push(ms);
-        }
-        kinds.insert("door-pull".to_string(), report(&mut times, ok));
+        let r = bench_pulls(scene, &obstacles, &joints, trials)?;
+        kinds.insert("door-pull".to_string(), r);
+    }
+    if wanted("fridge-pull") {
+        // The one-armed robot (left arm only) opening the closed fridge.
+        let single = scene.state("obstacles-single", None)?;
+        let r = bench_pulls(scene, &single, &["fridge-door"], trials)?;
+        kinds.insert("fridge-pull".to_string(), r);
     }
     Ok(BenchReport {
         scene: scene.name.clone(),
         trials,
         kinds,
     })
+}
+
+/// IK: reachable targets (FK of random in-limit arm values) from the carry configuration.
+fn bench_ik(
+    scene: &Scene,
+    state: &world::WorldState,
+    trials: usize,
+    setup_rng: &mut ChaCha8Rng,
+) -> Result<KindReport, MotionError> {
+    let env = Env::new(scene, state)?;
+    let solver = IkSolver::new(&scene.robot, 0, false)?;
+    let arm = &scene.robot.arms[0];
+    let start = env.canonical(&state.robot);
+    let opts = IkOptions {
+        use_torso: false,
+        check_collisions: false,
+        ..IkOptions::default()
+    };
+    let mut times = Vec::new();
+    let mut ok = 0;
+    for t in 0..trials.max(1) * 4 {
+        let mut q = start.clone();
+        for &d in &arm.dofs {
+            let j = scene.robot.model.joint(scene.robot.model.dofs[d]);
+            q[d] = if j.lower.is_finite() {
+                setup_rng.random_range(j.lower..=j.upper)
+            } else {
+                setup_rng.random_range(-3.0..3.0)
+            };
+        }
+        let target = solver.tool_pose(&q);
+        let mut rng = ChaCha8Rng::seed_from_u64(t as u64);
+        let mut sol = start.clone();
+        let (r, ms) = timed(|| solver.solve(&mut sol, &target, &opts, &mut rng, |_| Ok(())));
+        ok += usize::from(r.is_ok());
+        times.push(ms);
+    }
+    Ok(report(&mut times, ok))
+}
+
+/// One collision check (robot against the kitchen and itself) at random arm values.
+fn bench_check(
+    scene: &Scene,
+    state: &world::WorldState,
+    trials: usize,
+    setup_rng: &mut ChaCha8Rng,
+) -> Result<KindReport, MotionError> {
+    let mut env = Env::new(scene, state)?;
+    let start = env.canonical(&state.robot);
+    let space = crate::config::arm_space(scene, 0);
+    let dofs = scene.robot.arms[0].dofs.clone();
+    let mut x = vec![0.0; dofs.len()];
+    let mut times = Vec::new();
+    let mut ok = 0;
+    env.set_buffer(&start);
+    for _ in 0..trials.max(1) * 10 {
+        space.sample(setup_rng, &mut x);
+        let (free, ms) = timed(|| env.sub_valid(&dofs, &x));
+        ok += usize::from(free);
+        times.push(ms);
+    }
+    Ok(report(&mut times, ok))
+}
+
+/// Collision-free stances in front of the counters, arms canonical: `2 * trials` of them.
+fn room_stances(
+    scene: &Scene,
+    state: &world::WorldState,
+    trials: usize,
+    setup_rng: &mut ChaCha8Rng,
+) -> Result<Vec<BaseConf>, MotionError> {
+    let mut env = Env::new(scene, state)?;
+    let canonical = env.canonical(&state.robot);
+    let mut stances = Vec::new();
+    let mut draws = 0;
+    while stances.len() < 2 * trials.max(1) {
+        draws += 1;
+        if draws > 10_000 * trials.max(1) {
+            return Err(MotionError::Setup(
+                "no collision-free stance found in front of the counters".into(),
+            ));
+        }
+        let b = BaseConf {
+            x: setup_rng.random_range(1.1..2.2),
+            y: setup_rng.random_range(4.4..9.2),
+            yaw: setup_rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
+            torso: setup_rng.random_range(0.0..0.33),
+        };
+        let mut q = canonical.clone();
+        b.write(scene, &mut q);
+        if env.robot_valid(&q) {
+            stances.push(b);
+        }
+    }
+    Ok(stances)
+}
+
+/// Opens each of `joints` in turn from its value in `state` (trial t opens joint t mod n), with
+/// any usable arm and any handle grasp, the stance sampled inside the timed call.
+fn bench_pulls(
+    scene: &Scene,
+    state: &world::WorldState,
+    joints: &[&str],
+    trials: usize,
+) -> Result<KindReport, MotionError> {
+    let mut env = Env::new(scene, state)?;
+    let arms: Vec<usize> = (0..scene.robot.arms.len())
+        .filter(|&a| state.usable_arms.contains(&scene.robot.arms[a].name))
+        .collect();
+    let mut times = Vec::new();
+    let mut ok = 0;
+    for t in 0..trials {
+        let joint = joints[t % joints.len()];
+        let from = scene.joint_value(state, joint)?;
+        let mut rng = ChaCha8Rng::seed_from_u64(t as u64);
+        let grasps = handle_grasps(scene, joint).map_err(|e| MotionError::Setup(e.to_string()))?;
+        let (r, ms) = timed(|| {
+            let to = joint_open_target(scene, joint, from, &mut rng)?;
+            let mut last = None;
+            for &arm in &arms {
+                for g in &grasps {
+                    match plan_pull(&mut env, arm, joint, from, to, g, &mut rng) {
+                        Ok(p) => return Ok(p),
+                        Err(e) => last = Some(e),
+                    }
+                }
+            }
+            Err(last
+                .unwrap_or_else(|| crate::failure::SampleFailure::NotApplicable("no grasp".into())))
+        });
+        if let Err(e) = &r {
+            tracing::debug!("bench pull of {joint} (trial {t}): {e}");
+        }
+        ok += usize::from(r.is_ok());
+        times.push(ms);
+    }
+    Ok(report(&mut times, ok))
 }
 
 /// The suite's report as a table, one kind per line.

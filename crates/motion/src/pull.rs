@@ -1,6 +1,8 @@
 //! Articulated motions: target positions for opening and closing joints, and the pull that
 //! moves a door, knob or faucet handle with the hand on its handle (the domain's one
-//! grasp–pull–release action), the base following along when the arm alone cannot.
+//! grasp–pull–release action). The base follows a share of a door's rotation about its hinge
+//! (the arm alone cannot follow a wide door's arc and still let go of the handle at the end);
+//! knobs and the faucet handle are turned by the arm alone.
 //!
 //! The hand stays open around the handle while it pulls (a hook grasp): closing the fingers
 //! on a bar would only put them inside it in this geometric world.
@@ -182,6 +184,9 @@ pub fn plan_pull(
         result = sample_base(env, arm, &pre_pose, &grasp_pose, None, bias, rng).and_then(|reach| {
             pull_from(env, arm, joint, role.dof, from, to, grasp, &reach.base, rng)
         });
+        if let Err(e) = &result {
+            tracing::debug!("pull of {joint} by arm {arm}: {e}");
+        }
         match &result {
             Ok(_) => break,
             Err(e) => collided.merge(&e.collided()),
@@ -233,9 +238,13 @@ fn pull_from(
     set_gripper(env, &mut st.robot, arm, true);
     env.set_state(&st);
     let mut q = st.robot.clone();
-    ik_from(env, &solver, &mut q, &pre_pose, &opts.ik, rng)?;
+    ik_from(env, &solver, &mut q, &pre_pose, &opts.ik, rng).inspect_err(|e| {
+        tracing::debug!("pull: pre-grasp IK: {e}");
+    })?;
     let pre = arm_of(env, &q, arm);
-    let t = plan_arm(env, arm, &pre, &opts.rrt, rng)?;
+    let t = plan_arm(env, arm, &pre, &opts.rrt, rng).inspect_err(|e| {
+        tracing::debug!("pull: to the pre-grasp: {e}");
+    })?;
     steps.push(Step::Move(with_gripper(env, t, arm, &st.robot)));
     set_arm(env, &mut st.robot, arm, &pre);
     env.set_state(&st);
@@ -248,13 +257,131 @@ fn pull_from(
         &grasp_pose,
         opts.cartesian_step,
         rng,
-    )?;
+    )
+    .inspect_err(|e| tracing::debug!("pull: onto the handle: {e}"))?;
     let dofs = robot.arms[arm].dofs.clone();
     let t = Trajectory::new(scene, TrajectoryKind::Arm, &dofs, path, attachments(env));
     steps.push(Step::Move(with_gripper(env, t, arm, &st.robot)));
     st.robot = q;
 
-    // Along the arc: the arm alone while it can, arm and base when it cannot.
+    // Along the arc and off the handle. A base that stays put leaves the arm to follow the
+    // handle alone: near the end of a wide door's swing the arm is stretched to its limits,
+    // cannot back off the handle, and folds into the door or itself. So the base follows a
+    // share of the door's rotation about its hinge (all of it keeps the hand fixed in the
+    // base frame); shares are tried in turn, the arm alone last.
+    let grasped = st.clone();
+    let mut last = None;
+    for &share in follow_shares(scene, &st, joint, from, to)? {
+        env.set_state(&grasped);
+        let arc = Arc {
+            arm,
+            joint,
+            joint_dof,
+            from,
+            to,
+            grasp,
+            share,
+        };
+        match finish_pull(env, &arc, &solver, &whole, &grasped, rng) {
+            Ok((mut tail, end)) => {
+                steps.append(&mut tail);
+                env.set_state(&end);
+                return Ok(PullPlan {
+                    arm: robot.arms[arm].name.clone(),
+                    base_start: *base,
+                    base_end: BaseConf::of(scene, &end),
+                    start,
+                    sequence: Sequence { steps },
+                    end,
+                });
+            }
+            Err(e) => {
+                tracing::debug!("pull with the base following {share}: {e}");
+                last = Some(e);
+            }
+        }
+    }
+    Err(last.unwrap_or_else(|| SampleFailure::NotApplicable("no arc tried".into())))
+}
+
+/// Shares of the door's rotation the base follows, in the order tried: a door's arc is
+/// followed mostly by the base, a knob or the faucet (whose axis is not vertical, and whose
+/// arc is a few centimetres) by the arm alone.
+fn follow_shares(
+    scene: &Scene,
+    st: &world::WorldState,
+    joint: &str,
+    from: f64,
+    to: f64,
+) -> Result<&'static [f64], SampleFailure> {
+    let m = door_motion(scene, st, joint, from, to, 1.0)?;
+    let vertical = m
+        .rotation
+        .axis()
+        .is_some_and(|axis| axis.z.abs() > 1.0 - 1e-6);
+    Ok(if vertical {
+        &[0.75, 1.0, 0.5, 0.25, 0.0]
+    } else {
+        &[0.0]
+    })
+}
+
+/// The rigid motion of the door from `from` to `share` of the way to `to`: a rotation about
+/// its hinge (world frame, applied to world poses).
+fn door_motion(
+    scene: &Scene,
+    st: &world::WorldState,
+    joint: &str,
+    from: f64,
+    to: f64,
+    share: f64,
+) -> Result<Pose, SampleFailure> {
+    let h0 = world_from_handle(scene, st, joint, from)?;
+    let h = world_from_handle(scene, st, joint, from + share * (to - from))?;
+    Ok(h * h0.inverse())
+}
+
+/// One pull arc to follow.
+struct Arc<'a> {
+    arm: usize,
+    joint: &'a str,
+    joint_dof: usize,
+    from: f64,
+    to: f64,
+    grasp: &'a Grasp,
+    /// Share of the door's rotation the base follows.
+    share: f64,
+}
+
+/// The arc from the grasp in `grasped` (hand on the handle at `from`), then off the handle and
+/// back to carry: the steps and the world after them.
+fn finish_pull(
+    env: &mut Env,
+    arc: &Arc,
+    solver: &IkSolver,
+    whole: &IkSolver,
+    grasped: &world::WorldState,
+    rng: &mut ChaCha8Rng,
+) -> Result<(Vec<Step>, world::WorldState), SampleFailure> {
+    let scene = env.scene;
+    let robot = &scene.robot;
+    let Arc {
+        arm,
+        joint,
+        joint_dof,
+        from,
+        to,
+        grasp,
+        share,
+    } = *arc;
+    let bdofs = base_dofs(scene);
+    let dofs = robot.arms[arm].dofs.clone();
+    let opts = crate::manip::ManipOptions::default();
+    let tool_at = |st: &world::WorldState, v: f64| -> Result<Pose, SampleFailure> {
+        Ok(world_from_handle(scene, st, joint, v)? * grasp.hand_from_object.inverse())
+    };
+    let mut st = grasped.clone();
+    let base0 = BaseConf::of(scene, &st);
     let n = (((to - from).abs() / PULL_STEP).ceil() as usize).max(8);
     let mut arc_dofs: Vec<usize> = bdofs.to_vec();
     arc_dofs.extend(&dofs);
@@ -270,13 +397,27 @@ fn pull_from(
     };
     let limits = *env.base_limits();
     let arc_start = st.clone();
+    let yaw_sign = door_motion(scene, &st, joint, from, to, 1.0)?
+        .rotation
+        .axis()
+        .map_or(0.0, |a| a.z.signum());
     for k in 1..=n {
         // Exactly `to` at the end (the interpolation may miss it by a rounding step).
-        let v = if k == n {
-            to
-        } else {
-            from + (to - from) * k as f64 / n as f64
-        };
+        let f = k as f64 / n as f64;
+        let v = if k == n { to } else { from + (to - from) * f };
+        // The base where the share of the door's rotation so far takes it.
+        if share > 0.0 {
+            let m = door_motion(scene, &arc_start, joint, from, v, share)?;
+            let p = m * Pose::translation(base0.x, base0.y, 0.0);
+            let angle = m.rotation.angle();
+            let b = BaseConf {
+                x: p.translation.x,
+                y: p.translation.y,
+                yaw: base0.yaw + yaw_sign * angle,
+                torso: base0.torso,
+            };
+            b.write(scene, &mut st.robot);
+        }
         st.joints[joint_dof] = v;
         env.set_state(&st);
         let target = tool_at(&st, v)?;
@@ -306,6 +447,11 @@ fn pull_from(
                 },
             );
             if !limits.contains(b.x, b.y) || !env.robot_valid(&next) {
+                tracing::debug!(
+                    "pull arc step {k}/{n}: base {b:?} in limits {} hits {:?}",
+                    limits.contains(b.x, b.y),
+                    env.obstacles(&next)
+                );
                 return Err(PlanFailure::NoPath {
                     iterations: k,
                     restarts: 0,
@@ -336,6 +482,7 @@ fn pull_from(
     let t = with_gripper(env, t, arm, &arc_start.robot);
     // Between waypoints both the robot and the door move: check the arc as the executor will.
     if let Err(v) = crate::validate::check_trajectory(env, &arc_start, &t, 0, None) {
+        tracing::debug!("pull: dense check of the arc: {v}");
         let mut collided = Collided::new();
         if let crate::validate::Violation::Collision { names, .. } = &v {
             for n in names {
@@ -355,32 +502,26 @@ fn pull_from(
         }
         .into());
     }
-    steps.push(Step::Move(t));
-    let base_end = BaseConf::of(scene, &st);
+    let mut steps = vec![Step::Move(t)];
 
     // Release: back off along the approach, close the hand, back to carry.
     env.set_state(&st);
     let end_grasp = tool_at(&st, to)?;
     let back = end_grasp * Pose::translation(-grasp.pregrasp_offset, 0.0, 0.0);
     let mut q = st.robot.clone();
-    let path = crate::manip::cartesian(env, &solver, arm, &mut q, &back, opts.cartesian_step, rng)?;
+    let path = crate::manip::cartesian(env, solver, arm, &mut q, &back, opts.cartesian_step, rng)
+        .inspect_err(|e| tracing::debug!("pull: off the handle: {e}"))?;
     let t = Trajectory::new(scene, TrajectoryKind::Arm, &dofs, path, attachments(env));
     steps.push(Step::Move(with_gripper(env, t, arm, &st.robot)));
     st.robot = q;
     set_gripper(env, &mut st.robot, arm, false);
     env.set_state(&st);
     let carry = env.carry(arm).to_vec();
-    let t = plan_arm(env, arm, &carry, &opts.rrt, rng)?;
+    let t = plan_arm(env, arm, &carry, &opts.rrt, rng)
+        .inspect_err(|e| tracing::debug!("pull: back to carry: {e}"))?;
     steps.push(Step::Move(with_gripper(env, t, arm, &st.robot)));
     set_arm(env, &mut st.robot, arm, &carry);
-    Ok(PullPlan {
-        arm: robot.arms[arm].name.clone(),
-        base_start: *base,
-        base_end,
-        start,
-        sequence: Sequence { steps },
-        end: st,
-    })
+    Ok((steps, st))
 }
 
 #[cfg(test)]
