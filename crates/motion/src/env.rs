@@ -8,7 +8,7 @@
 //! building one (the carry configurations are solved once, in [`Env::new`]): a solver worker
 //! clones its env per subproblem and sets the subproblem's state.
 
-use world::collision::Scratch;
+use world::collision::{MovingParts, Scratch};
 use world::{CollisionWorld, Scene, WorldState};
 
 use crate::config::{BaseLimits, carry_configuration, holding_carry_configuration};
@@ -30,6 +30,8 @@ pub struct Env<'s> {
     limits: BaseLimits,
     /// The planner's reusable trees.
     pub(crate) rrt: Rrt,
+    /// The parts the last sub-space of [`Env::sub_moving_valid`] moves.
+    moving: Option<MovingParts>,
 }
 
 impl<'s> Env<'s> {
@@ -67,6 +69,7 @@ impl<'s> Env<'s> {
             carry_holding,
             limits: BaseLimits::of(scene, state),
             rrt: Rrt::new(),
+            moving: None,
         })
     }
 
@@ -126,8 +129,7 @@ impl<'s> Env<'s> {
     /// True when the robot at `q` (with what it holds) touches nothing and not itself.
     #[inline]
     pub fn robot_valid(&mut self, q: &[f64]) -> bool {
-        !self.world.robot_collides(q, &mut self.scratch)
-            && !self.world.self_collides(q, &mut self.scratch)
+        !self.world.robot_or_self_collides(q, &mut self.scratch)
     }
 
     /// True when the robot at `q` (with what it holds) touches nothing; self-contact not tested.
@@ -145,8 +147,9 @@ impl<'s> Env<'s> {
     /// [`Env::robot_valid`] at the buffer's configuration.
     #[inline]
     pub fn buffer_valid(&mut self) -> bool {
-        !self.world.robot_collides(&self.q, &mut self.scratch)
-            && !self.world.self_collides(&self.q, &mut self.scratch)
+        !self
+            .world
+            .robot_or_self_collides(&self.q, &mut self.scratch)
     }
 
     /// Validity of the configuration whose `dofs` entries are `values` (others from the buffer).
@@ -156,6 +159,25 @@ impl<'s> Env<'s> {
             self.q[d] = v;
         }
         self.buffer_valid()
+    }
+
+    /// [`Env::sub_valid`] testing only the parts that `dofs` move, against everything else:
+    /// the same answer when the buffer with `dofs` at some other values was valid (a planner's
+    /// start, checked in full), at a fraction of the cost for one arm of a large robot.
+    #[inline]
+    pub fn sub_moving_valid(&mut self, dofs: &[usize], values: &[f64]) -> bool {
+        for (&d, &v) in dofs.iter().zip(values) {
+            self.q[d] = v;
+        }
+        let moving = match &self.moving {
+            Some(m) if m.dofs() == dofs => m,
+            _ => self
+                .moving
+                .insert(self.world.moving_parts(self.scene, dofs)),
+        };
+        !self
+            .world
+            .moving_collides(&self.q, &mut self.scratch, moving)
     }
 
     /// Resets the buffer to `q`.
@@ -205,6 +227,45 @@ impl<'s> Env<'s> {
 mod tests {
     use super::*;
     use crate::testutil::kitchen;
+
+    #[test]
+    fn the_one_pass_validity_test_agrees_with_the_full_collision_lists() {
+        use rand::SeedableRng;
+        let scene = kitchen();
+        let st = scene.state("obstacles-dual", None).expect("state");
+        let mut env = Env::new(&scene, &st).expect("env");
+        let space = crate::config::arm_space(&scene, 0);
+        let dofs = scene.robot.arms[0].dofs.clone();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let mut x = vec![0.0; dofs.len()];
+        let (mut free, mut blocked) = (0, 0);
+        for _ in 0..400 {
+            space.sample(&mut rng, &mut x);
+            let q = crate::plan::with(&st.robot, &dofs, &x);
+            let valid = env.robot_valid(&q);
+            assert_eq!(valid, env.obstacles(&q).is_empty(), "{q:?}");
+            env.set_buffer(&st.robot);
+            assert_eq!(valid, env.sub_valid(&dofs, &x));
+            if valid {
+                free += 1;
+            } else {
+                blocked += 1;
+            }
+        }
+        // With the start valid, testing only the arm's parts gives the same answers.
+        let start = env.canonical(&st.robot);
+        env.set_buffer(&start);
+        assert!(env.buffer_valid());
+        for _ in 0..400 {
+            space.sample(&mut rng, &mut x);
+            env.set_buffer(&start);
+            let full = env.sub_valid(&dofs, &x);
+            env.set_buffer(&start);
+            assert_eq!(full, env.sub_moving_valid(&dofs, &x), "{x:?}");
+        }
+        // Both outcomes occur, so the agreement means something.
+        assert!(free > 20 && blocked > 20, "{free} free, {blocked} blocked");
+    }
 
     #[test]
     fn start_is_valid_and_the_closed_fridge_is_named() {

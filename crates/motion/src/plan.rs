@@ -76,50 +76,44 @@ pub fn plan_dofs(
     let mut rrt = std::mem::take(&mut env.rrt);
     let mut blocked = Collided::new();
     let mut result = None;
-    // The validator checks every edge at j / 2n (n = the edge's coarse intervals). Tree edges
-    // were checked at k / n, but shortcutting splits edges, and a piece of an old edge was
-    // checked on the old edge's lattice, not its own: so every returned edge is checked at
-    // k / n again (cheap: a shortcut path has few edges) and at the midpoints (2k + 1) / 2n.
-    // A path that fails is planned again.
+    // The executor's validator checks every edge at j / 2n (n = the edge's coarse intervals).
+    // Tree edges were checked at k / n, but shortcutting splits edges, and a piece of an old
+    // edge was checked on the old edge's lattice, not its own: so the returned path gets the
+    // validator's own check (its points include k / n), and a path that fails is planned
+    // again.
     for _ in 0..FINE_RETRIES {
+        // The start was checked in full: the tree tests only the parts that move.
         match rrt.plan(space, &start, goal, opts, rng, &mut |x| {
-            env.sub_valid(dofs, x)
+            env.sub_moving_valid(dofs, x)
         }) {
             Ok((path, stats)) => {
-                let mut buf = vec![0.0; dofs.len()];
-                let bad_vertex = path.iter().find(|x| !env.sub_valid(dofs, x)).cloned();
-                let bad = bad_vertex.or_else(|| {
-                    path.windows(2).find_map(|w| {
-                        let ok = space
-                            .edge_valid(&w[0], &w[1], &mut buf, &mut |x| env.sub_valid(dofs, x))
-                            && space.edge_midpoints_valid(&w[0], &w[1], &mut buf, &mut |x| {
-                                env.sub_valid(dofs, x)
-                            });
-                        (!ok).then(|| buf.clone())
-                    })
-                });
-                // And what the executor checks (its own interpolation of the timed path).
-                let dense = match bad {
-                    Some(x) => Err(x),
-                    None => {
-                        let t =
-                            Trajectory::new(env.scene, kind, dofs, path.clone(), attachments(env));
-                        let state = env.state().clone();
-                        let r = crate::validate::check_trajectory(env, &state, &t, 0, None);
-                        env.set_state(&state);
-                        env.set_buffer(&full);
-                        r.map_err(|_| path.last().cloned().unwrap_or_default())
-                    }
-                };
-                match dense {
+                let t = Trajectory::new(env.scene, kind, dofs, path.clone(), attachments(env));
+                let state = env.state().clone();
+                let r = crate::validate::check_trajectory(env, &state, &t, 0, None);
+                if env.state() != &state {
+                    env.set_state(&state);
+                }
+                env.set_buffer(&full);
+                match r {
                     Ok(()) => {
                         result = Some(Ok((path, stats)));
                         break;
                     }
-                    Err(x) if x.len() == dofs.len() => {
-                        blocked.merge(&env.collided(&with(&full, dofs, &x)))
+                    Err(crate::validate::Violation::Collision { names, .. }) => {
+                        for n in &names {
+                            if env
+                                .scene
+                                .objects
+                                .iter()
+                                .any(|o| &o.name == n && (o.roles.movable || o.joint.is_some()))
+                            {
+                                blocked.add(n);
+                            }
+                        }
                     }
-                    Err(_) => {}
+                    Err(v) => {
+                        tracing::debug!("planned path fails the dense check: {v}");
+                    }
                 }
             }
             Err(f) => {

@@ -47,6 +47,8 @@ pub struct RrtStats {
     pub restarts: usize,
     /// Validity tests called.
     pub checks: usize,
+    /// Of those, the ones made before shortcutting (the search).
+    pub search_checks: usize,
     /// Tree nodes at the end.
     pub nodes: usize,
 }
@@ -217,6 +219,7 @@ impl Rrt {
                         from_a.reverse();
                     }
                     stats.nodes = self.a.len() + self.b.len();
+                    stats.search_checks = checker.checks;
                     let path = self.shortcut(space, from_a, &mut checker, opts, rng);
                     stats.checks = checker.checks;
                     return Ok((path, stats));

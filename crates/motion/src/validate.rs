@@ -143,7 +143,10 @@ pub(crate) fn check_trajectory(
         )),
         None => None,
     };
-    env.set_state(&st);
+    // Refreshing the checker costs more than a short path's checks: only when needed.
+    if env.state() != &st {
+        env.set_state(&st);
+    }
     if let Some(b) = allowed {
         env.set_ignored(b, true);
     }

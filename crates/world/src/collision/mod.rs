@@ -20,6 +20,7 @@ mod narrow;
 mod parry_bridge;
 mod prims;
 mod self_check;
+mod subset;
 
 use nalgebra::Vector3;
 
@@ -32,6 +33,7 @@ use env::{EnvPrim, Grid, sphere_aabb};
 use fit::Part;
 use narrow::{elements_hit, link_moves, place_part};
 use prims::{Obb, Sphere};
+pub use subset::MovingParts;
 
 /// Default fitting tolerance for balls over capsules (metres).
 pub const DEFAULT_TOLERANCE: f64 = 0.01;
@@ -470,10 +472,29 @@ impl CollisionWorld {
     pub fn robot_collides(&self, q: &[f64], s: &mut Scratch) -> bool {
         self.prepare(q, s);
         let mut found = false;
-        self.visit_env(s, &mut |_, _| {
+        self.visit_env(s, None, &mut |_, _| {
             found = true;
             true
         });
+        found
+    }
+
+    /// True when the robot at `q` touches the environment or itself (allowed pairs aside):
+    /// [`CollisionWorld::robot_collides`] or [`CollisionWorld::self_collides`], with the
+    /// forward kinematics and part placement done once for both.
+    pub fn robot_or_self_collides(&self, q: &[f64], s: &mut Scratch) -> bool {
+        self.prepare(q, s);
+        let mut found = false;
+        self.visit_env(s, None, &mut |_, _| {
+            found = true;
+            true
+        });
+        if !found {
+            self.visit_self(s, &self.self_pairs, None, &mut |_, _| {
+                found = true;
+                true
+            });
+        }
         found
     }
 
@@ -481,7 +502,7 @@ impl CollisionWorld {
     pub fn robot_collisions(&self, q: &[f64], s: &mut Scratch) -> Vec<Hit> {
         self.prepare(q, s);
         let mut raw: Vec<(usize, usize)> = Vec::new();
-        self.visit_env(s, &mut |part, prim| {
+        self.visit_env(s, None, &mut |part, prim| {
             raw.push((part, prim));
             false
         });
@@ -512,7 +533,14 @@ impl CollisionWorld {
     }
 
     /// Calls `f(part, prim)` for each touching pair until it returns true.
-    fn visit_env(&self, s: &mut Scratch, f: &mut dyn FnMut(usize, usize) -> bool) {
+    /// `moving`: per robot link, whether it can have moved (parts of other links are skipped:
+    /// they were checked where they are); `None` visits every part.
+    fn visit_env(
+        &self,
+        s: &mut Scratch,
+        moving: Option<&[bool]>,
+        f: &mut dyn FnMut(usize, usize) -> bool,
+    ) {
         let Scratch {
             links,
             centers,
@@ -527,6 +555,9 @@ impl CollisionWorld {
             .chain(self.attached.iter().flatten())
             .enumerate()
         {
+            if moving.is_some_and(|m| !m[part.link]) {
+                continue;
+            }
             let c = centers[i];
             let r = part.bound.r;
             let statics: &[u32] = match self.grids.get(self.part_level[i] as usize) {

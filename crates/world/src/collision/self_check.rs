@@ -12,7 +12,7 @@ impl CollisionWorld {
     pub fn self_collides(&self, q: &[f64], s: &mut Scratch) -> bool {
         self.prepare(q, s);
         let mut found = false;
-        self.visit_self(s, &mut |_, _| {
+        self.visit_self(s, &self.self_pairs, None, &mut |_, _| {
             found = true;
             true
         });
@@ -23,15 +23,24 @@ impl CollisionWorld {
     pub fn self_collisions(&self, q: &[f64], s: &mut Scratch) -> Vec<(LinkId, LinkId)> {
         self.prepare(q, s);
         let mut out = Vec::new();
-        self.visit_self(s, &mut |a, b| {
+        self.visit_self(s, &self.self_pairs, None, &mut |a, b| {
             out.push((LinkId(a), LinkId(b)));
             false
         });
         out
     }
 
-    fn visit_self(&self, s: &mut Scratch, f: &mut dyn FnMut(usize, usize) -> bool) {
-        for &(a, b) in &self.self_pairs {
+    /// Tests `pairs` of robot parts, then held objects against the robot (when `moving` is
+    /// given, only pairs of which a part can have moved).
+    pub(super) fn visit_self(
+        &self,
+        s: &mut Scratch,
+        pairs: &[(u16, u16)],
+        moving: Option<&[bool]>,
+        f: &mut dyn FnMut(usize, usize) -> bool,
+    ) {
+        let still = |link: usize| moving.is_some_and(|m| !m[link]);
+        for &(a, b) in pairs {
             let (a, b) = (a as usize, b as usize);
             if self.parts_touch(s, a, &self.parts[a], b, &self.parts[b])
                 && f(self.parts[a].link, self.parts[b].link)
@@ -44,7 +53,7 @@ impl CollisionWorld {
         for (arm, held) in self.attached.iter().enumerate() {
             let Some(h) = held else { continue };
             for (pi, p) in self.parts.iter().enumerate() {
-                if self.hand_parts[arm][pi] {
+                if self.hand_parts[arm][pi] || (still(h.link) && still(p.link)) {
                     continue;
                 }
                 if self.parts_touch(s, k, h, pi, p) && f(h.link, p.link) {
@@ -54,7 +63,11 @@ impl CollisionWorld {
             let mut k2 = n;
             for (arm2, other) in self.attached.iter().enumerate() {
                 if let Some(o) = other {
-                    if arm2 > arm && self.parts_touch(s, k, h, k2, o) && f(h.link, o.link) {
+                    if arm2 > arm
+                        && !(still(h.link) && still(o.link))
+                        && self.parts_touch(s, k, h, k2, o)
+                        && f(h.link, o.link)
+                    {
                         return;
                     }
                     k2 += 1;
