@@ -337,8 +337,12 @@ impl Rrt {
         rng: &mut ChaCha8Rng,
     ) -> Vec<Vec<f64>> {
         let dim = space.dim();
-        // Short paths need few attempts: a handful per vertex, at most `opts.shortcuts`.
-        let attempts = opts.shortcuts.min(8 * path.len());
+        // The greedy pass first: it drops most of a tree path's vertices with a few long
+        // edges, so the random shortcuts after it work on a short path and need few attempts
+        // (every accepted shortcut costs a check per resolution step of its edge).
+        path = self.skip_vertices(space, path, checker, opts, rng);
+        let attempts = opts.shortcuts.min(3 * path.len());
+        let mut changed = false;
         for _ in 0..attempts {
             if path.len() < 3 {
                 break;
@@ -374,9 +378,24 @@ impl Rrt {
                 next.push(r);
                 next.extend_from_slice(&path[j + 1..]);
                 path = next;
+                changed = true;
             }
         }
-        // Greedy: from each kept vertex jump to the farthest one the straight line reaches.
+        if changed {
+            path = self.skip_vertices(space, path, checker, opts, rng);
+        }
+        path
+    }
+
+    /// Greedy: from each kept vertex jump to the farthest one the straight line reaches.
+    fn skip_vertices<V: FnMut(&[f64]) -> bool>(
+        &mut self,
+        space: &JointSpace,
+        path: Vec<Vec<f64>>,
+        checker: &mut Checker<'_, V>,
+        opts: &RrtOptions,
+        rng: &mut ChaCha8Rng,
+    ) -> Vec<Vec<f64>> {
         let mut out = vec![path[0].clone()];
         let mut at = 0;
         while at < path.len() - 1 {
