@@ -530,12 +530,12 @@ fn bench_pulls(
 /// The suite's report as a table, one kind per line.
 pub fn table(r: &BenchReport) -> String {
     let mut s = format!(
-        "motion bench on `{}` ({} trials per kind)\n{:<10} {:>7} {:>9} {:>10} {:>10} {:>10}\n",
+        "motion bench on `{}` ({} trials per kind)\n{:<12} {:>7} {:>9} {:>10} {:>10} {:>10}\n",
         r.scene, r.trials, "kind", "trials", "success", "p50 ms", "p90 ms", "p99 ms"
     );
     for (k, v) in &r.kinds {
         s.push_str(&format!(
-            "{:<10} {:>7} {:>9.3} {:>10.4} {:>10.4} {:>10.4}\n",
+            "{:<12} {:>7} {:>9.3} {:>10.4} {:>10.4} {:>10.4}\n",
             k, v.trials, v.success_rate, v.p50_ms, v.p90_ms, v.p99_ms
         ));
     }
