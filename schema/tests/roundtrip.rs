@@ -159,6 +159,17 @@ fn every_message_roundtrips() {
         max_reprompts: 2,
         max_tamp_attempts: 3,
         render: true,
+        tamp_time_limit_s: 0.0,
+    });
+    roundtrip(&Goal {
+        episode: "run-2".into(),
+        text: "make chicken soup".into(),
+        mode: Mode::Tamp,
+        seed: 7,
+        max_reprompts: 0,
+        max_tamp_attempts: 1,
+        render: false,
+        tamp_time_limit_s: 120.0,
     });
     roundtrip(&StateRequest {
         request_id: 9,

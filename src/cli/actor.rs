@@ -15,7 +15,7 @@ use clap::{Args, ValueEnum};
 use manager::bus::{BusEngine, BusOptions};
 use manager::{EpisodeConfig, Event, run_episode};
 
-use super::episode::{backend, load, manager_mode, prompter, setup};
+use super::episode::{RunMode, backend, load, manager_mode, prompter, setup, tamp_goal};
 use super::run::{RunArgs, progress};
 
 /// The kinds of actor.
@@ -186,8 +186,56 @@ pub fn run(args: ActorArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// The manager: waits for the workers, plays the episode, publishes the report, and stays
-/// until told to stop (so its last messages are read before its ports go).
+/// The episode settings a Goal message carries, as the manager's episode loop wants them.
+fn episode_config(goal: &schema::Goal) -> anyhow::Result<(RunMode, EpisodeConfig)> {
+    let mode = match goal.mode {
+        schema::Mode::Subgoals => RunMode::Subgoals,
+        schema::Mode::Actions => RunMode::Actions,
+        schema::Mode::Tamp => RunMode::Tamp,
+        other => anyhow::bail!(
+            "the Goal message has mode {}, which this build does not know (schema version {})",
+            other.0,
+            schema::SCHEMA_VERSION
+        ),
+    };
+    Ok((
+        mode,
+        EpisodeConfig {
+            goal: goal.text.clone(),
+            mode: manager_mode(mode),
+            max_reprompts: goal.max_reprompts,
+            n_tamp: goal.max_tamp_attempts,
+            seed: goal.seed,
+            render: goal.render,
+        },
+    ))
+}
+
+/// The Goal the supervisor publishes once every actor is up; the episode starts with it.
+fn wait_for_goal(
+    goals: &bus::local::LocalSubscriber<schema::Goal>,
+    timeout: Duration,
+) -> anyhow::Result<schema::Goal> {
+    let deadline = std::time::Instant::now() + timeout;
+    loop {
+        let left = deadline.saturating_duration_since(std::time::Instant::now());
+        if left.is_zero() {
+            anyhow::bail!(
+                "no Goal message on {} within {timeout:?}: the supervisor publishes it once \
+                 every actor is ready (`vlm-tamp run`)",
+                goals.topic()
+            );
+        }
+        if let Some(g) = goals.recv_timeout(left)? {
+            return Ok(g.decode()?);
+        }
+    }
+}
+
+/// The manager: waits for its Goal and the workers, plays the episode, publishes the report,
+/// and stays until told to stop (so its last messages are read before its ports go). Its goal,
+/// mode, seed and limits come from the Goal message (DESIGN §3), not from its flags; the flags
+/// name the scene and the VLM backend, which the other actors were started with too.
 fn manager(args: &ActorArgs, stop: &Arc<AtomicBool>) -> anyhow::Result<ExitCode> {
     let w = &args.wiring;
     let r = &args.run;
@@ -236,9 +284,14 @@ fn manager(args: &ActorArgs, stop: &Arc<AtomicBool>) -> anyhow::Result<ExitCode>
     }
     let report_pub = bus::local::LocalBus::new(&w.local(), "manager-report")?;
     let reports = report_pub.publisher::<schema::EpisodeReport>()?;
+    let goals = report_pub.subscriber::<schema::Goal>()?;
     ready();
+    let goal = wait_for_goal(&goals, Duration::from_secs(120))?;
+    let (mode, config) = episode_config(&goal)?;
     let n = w.wait_subscribers;
-    if !engine.wait_for_actors(n, &|| vlm.subscribers() >= n, Duration::from_secs(120)) {
+    // The pure-TAMP baseline asks no VLM: the supervisor starts no prompter for it.
+    let prompter_up = || mode == RunMode::Tamp || vlm.subscribers() >= n;
+    if !engine.wait_for_actors(n, &prompter_up, Duration::from_secs(120)) {
         anyhow::bail!("the scene, prompter or executor actor did not come up within 120 s");
     }
     let live = engine.wait_for_workers(w.slots.max(1) as usize, Duration::from_secs(60));
@@ -251,34 +304,47 @@ fn manager(args: &ActorArgs, stop: &Arc<AtomicBool>) -> anyhow::Result<ExitCode>
         .map_err(anyhow::Error::msg)
         .context("asking the scene actor for the initial state")?;
     let initial = scene_actor::wire::from_wire(scene, &initial)?;
-    let config = EpisodeConfig {
-        goal: r.goal.clone(),
-        mode: manager_mode(r.mode),
-        max_reprompts: r.reprompts,
-        n_tamp: r.n_tamp,
-        seed: r.seed,
-        render: !r.no_images,
-    };
     let objects = scene_actor::prompt_objects(scene)?;
     let arms = initial.usable_arms.clone();
     let surf = |n: &str| scene_actor::is_surface(scene, n);
     let space = |n: &str| scene_actor::is_space(scene, n);
-    let mut executed = 0usize;
-    let images = !r.no_images;
+    let images = config.render;
     let out = r.out.clone().unwrap_or_else(|| PathBuf::from("."));
-    let mut on_event = |e: Event<'_>| progress(&e, &mut executed, scene, images, &out);
-    let (report, end) = run_episode(
-        &config,
-        &objects,
-        &arms,
-        &surf,
-        &space,
-        scene,
-        initial,
-        &mut vlm,
-        &mut engine,
-        &mut on_event,
-    )?;
+    let (report, end) = if mode == RunMode::Tamp {
+        let literals = tamp_goal(&r.vlm, &config.goal)?;
+        eprintln!("pure TAMP: {} literals in one call", literals.len());
+        let all: Vec<String> = scene.objects.iter().map(|o| o.name.clone()).collect();
+        engine.budget = schema::Budget {
+            timeout_s: goal.tamp_time_limit_s,
+            max_samples: u32::MAX,
+            max_skeletons: 0,
+        };
+        let p = manager::pure::PureTamp {
+            goal: &config.goal,
+            literals: &literals,
+            objects: &all,
+            arms: &arms,
+            is_surface: &surf,
+            is_space: &space,
+            seed: config.seed,
+        };
+        manager::pure::tamp_episode(&mut engine, &p, initial)?
+    } else {
+        let mut executed = 0usize;
+        let mut on_event = |e: Event<'_>| progress(&e, &mut executed, scene, images, &out);
+        run_episode(
+            &config,
+            &objects,
+            &arms,
+            &surf,
+            &space,
+            scene,
+            initial,
+            &mut vlm,
+            &mut engine,
+            &mut on_event,
+        )?
+    };
     if images && let Some(png) = crate::engine::png(scene, &end) {
         std::fs::write(out.join("99-final.png"), png)?;
     }
@@ -303,7 +369,7 @@ fn manager(args: &ActorArgs, stop: &Arc<AtomicBool>) -> anyhow::Result<ExitCode>
         );
     }
     let msg = schema::EpisodeReport {
-        episode: w.run_id.clone(),
+        episode: goal.episode.clone(),
         success: report.success,
         completion: report.completion,
         subproblems: report.subproblems as u32,

@@ -1,14 +1,16 @@
-//! The pure-TAMP baseline (the paper's Fig. 1a): the whole goal in one TAMP call, all planning
-//! objects, no VLM decomposition.
+//! The pure-TAMP baseline (the paper's Fig. 1a) in process: the whole goal in one TAMP call,
+//! all planning objects, no VLM decomposition (`manager::pure`, here with the kitchen solver
+//! given the baseline's time limit).
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
-use manager::goal::{EpisodeFacts, achieved, target};
-use manager::{EpisodeReport, SubproblemRecord};
-use prompter::{Item, Mode};
+use manager::EpisodeReport;
+use manager::pure::PureTamp;
+use prompter::Item;
 use world::WorldState;
 
 use super::episode::Setup;
+use crate::engine::InProcess;
 
 /// Runs the baseline: completion is the fraction of the goal's literals that hold at the end.
 pub fn tamp_episode(
@@ -18,79 +20,41 @@ pub fn tamp_episode(
     seed: u64,
     time_limit: Duration,
 ) -> anyhow::Result<(EpisodeReport, WorldState)> {
-    let started = Instant::now();
     let scene = &setup.scene;
-    let arms = setup.state.usable_arms.clone();
-    let surf = |n: &str| scene_actor::is_surface(scene, n);
-    let space = |n: &str| scene_actor::is_space(scene, n);
-    let mut parts = Vec::new();
-    for l in literals {
-        parts.push(target(l, Mode::Subgoals, &arms, surf, space)?.goal);
-    }
-    let formula = format!("(and {})", parts.join(" "));
     let objects: Vec<String> = scene.objects.iter().map(|o| o.name.clone()).collect();
     let mut kitchen = setup.kitchen.clone();
-    kitchen.settings_mut().time_limit = Some(time_limit);
-    kitchen.settings_mut().max_samples = u64::MAX;
-    let facts = EpisodeFacts::default();
-    let mut report = EpisodeReport::without_vlm(goal);
-    let mut state = setup.state.clone();
-    let planning = Instant::now();
-    let r = kitchen.solve(
+    apply_budget(kitchen.settings_mut(), time_limit);
+    let mut engine = InProcess {
         scene,
-        &state,
-        &facts.sprinkled,
-        &objects,
-        &formula,
-        None,
-        seed,
-        None,
-    )?;
-    report.planning_s = planning.elapsed().as_secs_f64();
-    let whole = Item::new("And", &[]);
-    let mut facts_after = facts.clone();
-    match r {
-        Ok(plan) => match tamp::kitchen::execute(scene, &state, &plan) {
-            Ok(next) => {
-                state = next;
-                for s in &plan.steps {
-                    if s.action == "sprinkle"
-                        && let [_, shaker, region, ..] = s.args.as_slice()
-                    {
-                        facts_after
-                            .sprinkled
-                            .insert((shaker.clone(), region.clone()));
-                    }
-                }
-                let actions: Vec<String> = plan.steps.iter().map(|s| s.text()).collect();
-                report.actions = actions.len();
-                report.record(SubproblemRecord::solved(
-                    &whole,
-                    1,
-                    actions,
-                    0,
-                    plan.stats.skeletons,
-                    report.planning_s,
-                ));
-                report.solved = 0;
-            }
-            Err(e) => report.failure = Some(format!("the executor rejected the plan: {e}")),
-        },
-        Err(f) => report.failure = Some(f.reason),
-    }
-    let (relations, _) = scene_actor::observe(scene, &state);
-    let held = literals
-        .iter()
-        .filter(|l| achieved(l, Mode::Subgoals, &relations, &facts_after))
-        .count();
-    report.subproblems = literals.len();
-    report.solved = held;
-    report.success = held == literals.len() && report.failure.is_none();
-    report.wall_s = started.elapsed().as_secs_f64();
-    report.completion = if literals.is_empty() {
-        0.0
-    } else {
-        held as f64 / literals.len() as f64
+        kitchen: &kitchen,
     };
-    Ok((report, state))
+    let surf = |n: &str| scene_actor::is_surface(scene, n);
+    let space = |n: &str| scene_actor::is_space(scene, n);
+    let p = PureTamp {
+        goal,
+        literals,
+        objects: &objects,
+        arms: &setup.state.usable_arms,
+        is_surface: &surf,
+        is_space: &space,
+        seed,
+    };
+    Ok(manager::pure::tamp_episode(
+        &mut engine,
+        &p,
+        setup.state.clone(),
+    )?)
+}
+
+/// The baseline's budget: its own time limit and no cap on sampler calls (it has one call to
+/// solve the whole goal in); the solver workers apply the same from a Subproblem's budget.
+pub fn apply_budget(settings: &mut tamp::Settings, time_limit: Duration) {
+    solver::apply_budget(
+        settings,
+        &schema::Budget {
+            timeout_s: time_limit.as_secs_f64(),
+            max_samples: u32::MAX,
+            max_skeletons: 0,
+        },
+    );
 }

@@ -71,9 +71,10 @@ pub struct RunArgs {
 }
 
 impl RunArgs {
-    /// The episode flags as a command line, for the actors of a pipeline.
+    /// The flags the actors of a pipeline are started with: the scene, the seed (the scene's
+    /// jitter and the VLM stand-in's), the VLM backend and the output folder. The episode's
+    /// goal, mode and limits are not among them: the manager takes those from the Goal message.
     pub fn episode_argv(&self, out: &Path) -> Vec<String> {
-        use clap::ValueEnum;
         let mut v: Vec<String> = Vec::new();
         let mut kv = |k: &str, val: String| {
             v.push(format!("--{k}"));
@@ -83,18 +84,8 @@ impl RunArgs {
         if let Some(var) = &self.variant {
             kv("variant", var.clone());
         }
-        kv("goal", self.goal.clone());
-        let mode = self
-            .mode
-            .to_possible_value()
-            .map(|p| p.get_name().to_string())
-            .unwrap_or_else(|| "subgoals".into());
-        kv("mode", mode);
-        kv("reprompts", self.reprompts.to_string());
-        kv("n-tamp", self.n_tamp.to_string());
         kv("seed", self.seed.to_string());
         kv("out", out.display().to_string());
-        kv("tamp-time-limit", self.tamp_time_limit.to_string());
         kv("vlm", self.vlm.vlm.clone());
         kv("vlm-url", self.vlm.vlm_url.clone());
         kv("vlm-model", self.vlm.vlm_model.clone());
@@ -168,7 +159,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
     {
         std::fs::write(out.join("00-initial.png"), png)?;
     }
-    if !args.in_process && args.mode != RunMode::Tamp {
+    if !args.in_process {
         return pipeline_run(&args, &out);
     }
     let (report, end) = if args.mode == RunMode::Tamp {
@@ -235,24 +226,43 @@ fn pipeline_run(args: &RunArgs, out: &Path) -> anyhow::Result<ExitCode> {
             args.pipeline.display()
         );
     };
-    let mut episode_argv = args.episode_argv(out);
-    if let Some(mode) = &pipeline.episode.mode {
+    let episode_argv = args.episode_argv(out);
+    let mut mode = args.mode;
+    if let Some(m) = &pipeline.episode.mode {
         use clap::ValueEnum;
-        RunMode::from_str(mode, true).map_err(|_| {
+        mode = RunMode::from_str(m, true).map_err(|_| {
             anyhow::anyhow!(
-                "{}: [episode] mode must be `subgoals` or `actions`, not `{mode}`",
+                "{}: [episode] mode must be `subgoals`, `actions` or `tamp`, not `{m}`",
                 args.pipeline.display()
             )
         })?;
-        episode_argv.extend(["--mode".into(), mode.clone()]);
-        eprintln!("pipeline: mode {mode} (set by {})", args.pipeline.display());
+        eprintln!("pipeline: mode {m} (set by {})", args.pipeline.display());
     }
+    if mode == RunMode::Tamp {
+        // Fail here, before any actor starts, if the recipe has no whole goal.
+        tamp_goal(&args.vlm, &args.goal)?;
+    }
+    let goal = schema::Goal {
+        episode: String::new(),
+        text: args.goal.clone(),
+        mode: match mode {
+            RunMode::Subgoals => schema::Mode::Subgoals,
+            RunMode::Actions => schema::Mode::Actions,
+            RunMode::Tamp => schema::Mode::Tamp,
+        },
+        seed: args.seed,
+        max_reprompts: args.reprompts,
+        max_tamp_attempts: args.n_tamp,
+        render: !args.no_images,
+        tamp_time_limit_s: args.tamp_time_limit,
+    };
     let launch = crate::supervisor::Launch {
         exe: std::env::current_exe().context("finding the vlm-tamp binary")?,
         episode_argv,
         out: out.to_path_buf(),
         workers: args.workers,
         iox_prefix: args.iox_prefix.clone(),
+        goal,
     };
     let outcome = crate::supervisor::run(&pipeline, &launch)?;
     let Some(json) = outcome.report_json else {

@@ -4,6 +4,9 @@
 //! at most `max_restarts` within `restart_window_s`, exponential back-off), and shuts everything
 //! down at the end or on Ctrl-C (ROS 2 launch's SIGINT, then SIGTERM, then SIGKILL).
 //!
+//! Once every actor is ready it publishes the episode's Goal (DESIGN §3): the manager starts on
+//! that message, not on flags, and the recorder records it as the run's first episode message.
+//!
 //! Stale iceoryx2 nodes of earlier (killed) runs are removed at start; the run's own are
 //! removed at the end, also when a child was SIGKILLed.
 
@@ -142,6 +145,9 @@ pub struct Launch {
     pub workers: Option<u32>,
     /// iceoryx2 prefix (overrides the file when set).
     pub iox_prefix: Option<String>,
+    /// The episode's goal, published once every actor is ready (its `episode` field is
+    /// filled in with the run id). The manager starts the episode on it.
+    pub goal: schema::Goal,
 }
 
 fn free_port() -> anyhow::Result<u16> {
@@ -250,6 +256,11 @@ pub fn run(pipeline: &Pipeline, launch: &Launch) -> anyhow::Result<Outcome> {
     // The supervisor's own ear for the report, made before the manager can send it.
     let ear = LocalBus::new(&local, "supervisor")?;
     let reports = ear.subscriber::<schema::EpisodeReport>()?;
+    // Kept until the end: a sample in a segment the manager has not mapped yet would go with
+    // its port.
+    let goals = ear.publisher::<schema::Goal>()?;
+    // The pure-TAMP baseline asks no VLM.
+    let with_prompter = launch.goal.mode != schema::Mode::Tamp;
 
     let result = (|| -> anyhow::Result<(Option<String>, u32)> {
         // Subscribers first: the recorder hears everything, the scene, prompter and executor
@@ -267,6 +278,9 @@ pub fn run(pipeline: &Pipeline, launch: &Launch) -> anyhow::Result<Outcome> {
                 .transpose()?;
         }
         for kind in ["scene", "prompter", "executor"] {
+            if kind == "prompter" && !with_prompter {
+                continue;
+            }
             actors.push(spawn(&launch.exe, kind, "core", wiring(kind, kind))?);
         }
         for i in 0..workers {
@@ -290,6 +304,14 @@ pub fn run(pipeline: &Pipeline, launch: &Launch) -> anyhow::Result<Outcome> {
         for a in actors.iter_mut().filter(|a| a.kind != "recorder") {
             a.wait_ready(start_timeout)?;
         }
+        // Every subscriber of the goal (the manager, the recorder) exists now.
+        let goal = schema::Goal {
+            episode: run_id.clone(),
+            ..launch.goal.clone()
+        };
+        goals
+            .send(&goal)
+            .context("publishing the Goal to the manager")?;
         eprintln!(
             "pipeline: {} actors up ({workers} solver workers{}), run id {run_id}",
             actors.len(),
@@ -389,6 +411,7 @@ pub fn run(pipeline: &Pipeline, launch: &Launch) -> anyhow::Result<Outcome> {
     }
     shut_down(&mut actors, policy);
     drop(reports);
+    drop(goals);
     drop(ear);
     let cleaned = cleanup_dead_nodes(&local);
     // The prefix's last segment goes only if no other run uses it.

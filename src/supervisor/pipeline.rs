@@ -26,7 +26,7 @@ pub struct Pipeline {
 #[derive(Debug, Clone, Deserialize, Default)]
 #[serde(default, deny_unknown_fields)]
 pub struct EpisodeSection {
-    /// `subgoals` or `actions`: overrides `--mode` (the actions baseline pipeline sets it).
+    /// `subgoals`, `actions` or `tamp`: overrides `--mode` (the baseline pipeline files set it).
     pub mode: Option<String>,
 }
 
@@ -178,7 +178,10 @@ mod tests {
         assert!(p.workers() >= 1);
         let d = Pipeline::load(&dir.join("distributed.toml")).expect("distributed.toml");
         assert_eq!(d.solver.transport, JobTransport::Zenoh);
-        Pipeline::load(&dir.join("actions-baseline.toml")).expect("actions-baseline.toml");
+        let a = Pipeline::load(&dir.join("actions-baseline.toml")).expect("actions-baseline.toml");
+        assert_eq!(a.episode.mode.as_deref(), Some("actions"));
+        let t = Pipeline::load(&dir.join("tamp-baseline.toml")).expect("tamp-baseline.toml");
+        assert_eq!(t.episode.mode.as_deref(), Some("tamp"));
         let tmp = std::env::temp_dir().join(format!("vt-pipeline-{}.toml", std::process::id()));
         std::fs::write(&tmp, "[solver]\nworkerz = 2\n").expect("write");
         let e = Pipeline::load(&tmp).expect_err("unknown key");

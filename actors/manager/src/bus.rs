@@ -99,6 +99,9 @@ pub struct BusEngine<'s> {
     /// Seconds from a Cancel to the cancelled slot's report that it stopped (slots that were
     /// still solving when cancelled).
     pub cancel_s: Vec<f64>,
+    /// The budget every Subproblem carries (zero: the workers' own settings; the pure-TAMP
+    /// baseline sets its long time limit here).
+    pub budget: schema::Budget,
     /// When each job's cancel went out.
     cancelled_at: std::cell::RefCell<BTreeMap<u64, Instant>>,
     rt: tokio::runtime::Runtime,
@@ -223,6 +226,7 @@ impl<'s> BusEngine<'s> {
             image: Rc::new(Cell::new(None)),
             dispatch_s: Vec::new(),
             cancel_s: Vec::new(),
+            budget: schema::Budget::default(),
             cancelled_at: std::cell::RefCell::new(BTreeMap::new()),
             rt,
             session: Some(session),
@@ -525,7 +529,7 @@ impl Engine for BusEngine<'_> {
             objects: job.objects.to_vec(),
             goals: vec![job.target.goal.clone()],
             action: None,
-            budget: schema::Budget::default(),
+            budget: self.budget,
             slot: 0,
             assignee: String::new(),
             sprinkled: sprinkled_to_wire(&job.facts.sprinkled),

@@ -10,6 +10,7 @@
 pub mod bus;
 mod episode;
 pub mod goal;
+pub mod pure;
 pub mod reduce;
 mod report;
 

@@ -20,4 +20,4 @@ pub mod process;
 pub mod queue;
 mod solve;
 
-pub use solve::{goal_of, solve};
+pub use solve::{apply_budget, goal_of, solve};

@@ -204,7 +204,7 @@ fn solve_loop(
             job.slot,
             job.item
         );
-        fault_kill_once(name);
+        fault_kill_once(name, seq);
         let result = solve(scene, kitchen, name, &job, cancel);
         shared
             .queue
@@ -218,22 +218,31 @@ fn solve_loop(
     }
 }
 
-/// Fault injection for the end-to-end tests: with `VLM_TAMP_FAULT_KILL=<worker>:<marker file>`
-/// the named worker SIGKILLs itself as it starts its first slot, once (the marker file records
-/// that it happened, so its restarted self solves normally).
-fn fault_kill_once(name: &str) {
+/// Fault injection for the end-to-end tests: with
+/// `VLM_TAMP_FAULT_KILL=<worker>:<marker file>[:<n>]` the named worker SIGKILLs itself 20 ms
+/// into its `n`-th slot (default 1), i.e. while it solves, once: the marker file records that
+/// it happened, so its restarted self solves normally.
+fn fault_kill_once(name: &str, seq: u64) {
     let Ok(spec) = std::env::var("VLM_TAMP_FAULT_KILL") else {
         return;
     };
-    let Some((who, marker)) = spec.split_once(':') else {
+    let Some((who, rest)) = spec.split_once(':') else {
         return;
     };
-    if who != name || std::path::Path::new(marker).exists() {
+    let (marker, nth) = match rest.rsplit_once(':') {
+        Some((m, n)) if n.parse::<u64>().is_ok() => (m, n.parse::<u64>().unwrap_or(1)),
+        _ => (rest, 1),
+    };
+    if who != name || seq != nth || std::path::Path::new(marker).exists() {
         return;
     }
-    if std::fs::write(marker, name).is_ok() {
+    if std::fs::write(marker, format!("{name} slot {seq}")).is_ok() {
         tracing::warn!("{name}: VLM_TAMP_FAULT_KILL: killing myself mid-solve");
-        let _ = nix::sys::signal::kill(nix::unistd::Pid::this(), nix::sys::signal::Signal::SIGKILL);
+        std::thread::spawn(|| {
+            std::thread::sleep(Duration::from_millis(20));
+            let _ =
+                nix::sys::signal::kill(nix::unistd::Pid::this(), nix::sys::signal::Signal::SIGKILL);
+        });
     }
 }
 

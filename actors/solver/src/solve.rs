@@ -1,9 +1,11 @@
 //! The worker's step: one subproblem slot in, a Solution or a Failure out.
 
+use std::borrow::Cow;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
+use tamp::Settings;
 use tamp::kitchen::Kitchen;
 use world::Scene;
 
@@ -15,6 +17,25 @@ pub fn goal_of(job: &schema::Subproblem) -> String {
     match job.goals.as_slice() {
         [one] => one.clone(),
         many => format!("(and {})", many.join(" ")),
+    }
+}
+
+/// Applies a Subproblem's budget over the solver's settings; a zero field keeps the setting
+/// (the manager's subgoal jobs send none), `max_samples = u32::MAX` lifts the sampler cap
+/// (the pure-TAMP baseline's one call).
+pub fn apply_budget(settings: &mut Settings, budget: &schema::Budget) {
+    if let Ok(limit) = Duration::try_from_secs_f64(budget.timeout_s)
+        && !limit.is_zero()
+    {
+        settings.time_limit = Some(limit);
+    }
+    match budget.max_samples {
+        0 => {}
+        u32::MAX => settings.max_samples = u64::MAX,
+        n => settings.max_samples = u64::from(n),
+    }
+    if budget.max_skeletons > 0 {
+        settings.max_skeletons = budget.max_skeletons as usize;
     }
 }
 
@@ -42,6 +63,13 @@ pub fn solve(
     let state = scene_actor::wire::from_wire(scene, &job.world)
         .map_err(|e| fail(e.to_string(), Vec::new(), false))?;
     let sprinkled = scene_actor::wire::sprinkled_from_wire(&job.sprinkled);
+    let kitchen = if job.budget == schema::Budget::default() {
+        Cow::Borrowed(kitchen)
+    } else {
+        let mut k = kitchen.clone();
+        apply_budget(k.settings_mut(), &job.budget);
+        Cow::Owned(k)
+    };
     let r = kitchen.solve(
         scene,
         &state,

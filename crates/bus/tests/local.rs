@@ -383,3 +383,62 @@ fn a_smaller_message_in_a_recycled_chunk_arrives_exactly_as_built() {
         assert_eq!(got.decode().expect("decodes"), job);
     }
 }
+
+#[test]
+fn requests_and_responses_in_recycled_chunks_arrive_exactly_as_built() {
+    // The request–response twin of the test above: client and server recycle their chunks too.
+    let domain = Domain::new();
+    let config = domain.0.clone();
+    let sizes = [10usize, 30, 5, 40, 2, 25, 1];
+    let job = |i: usize, n: usize| schema::Subproblem {
+        job_id: i as u64,
+        objects: (0..n).map(|k| format!("object-{k}")).collect(),
+        item: "x".repeat(i * 7 + 1),
+        ..Default::default()
+    };
+    let (ready_tx, ready_rx) = std::sync::mpsc::channel();
+    let (done_tx, done_rx) = std::sync::mpsc::channel::<()>();
+    let server_config = config.clone();
+    let server = std::thread::spawn(move || -> Result<Vec<usize>, String> {
+        let bus = LocalBus::new(&server_config, "solver").map_err(|e| e.to_string())?;
+        let topic = bus.topic("jobs").map_err(|e| e.to_string())?;
+        let server = bus
+            .server::<schema::Subproblem, schema::Subproblem>(&topic)
+            .map_err(|e| e.to_string())?;
+        let _ = ready_tx.send(());
+        let mut corrupt = Vec::new();
+        for (i, n) in sizes.into_iter().enumerate() {
+            let request = server
+                .recv_timeout(WAIT)
+                .map_err(|e| e.to_string())?
+                .ok_or_else(|| format!("request {i} never came"))?;
+            if request.bytes() != job(i, n).encode().as_slice() {
+                corrupt.push(i);
+            }
+            // The answer shrinks where the request grows, so both sides recycle dirty chunks.
+            request
+                .respond(&job(i, 41 - n))
+                .map_err(|e| e.to_string())?;
+        }
+        let _ = done_rx.recv();
+        Ok(corrupt)
+    });
+    ready_rx.recv().expect("server up");
+    let bus = LocalBus::new(&config, "manager").expect("bus");
+    let topic = bus.topic("jobs").expect("topic");
+    let client = bus
+        .client::<schema::Subproblem, schema::Subproblem>(&topic)
+        .expect("client");
+    for (i, n) in sizes.into_iter().enumerate() {
+        let bytes = client
+            .request_with(&job(i, n), WAIT, |b| Ok(b.to_vec()))
+            .expect("an answer");
+        assert_eq!(bytes, job(i, 41 - n).encode(), "response {i} differs");
+    }
+    done_tx.send(()).expect("server waits");
+    let corrupt = server.join().expect("server thread").expect("server");
+    assert!(
+        corrupt.is_empty(),
+        "requests that arrived corrupt: {corrupt:?}"
+    );
+}

@@ -23,6 +23,8 @@ pub struct Goal {
     pub max_tamp_attempts: u32,
     /// Render the labelled image for each VLM query.
     pub render: bool,
+    /// Wall-clock limit of the one TAMP call in mode `Tamp`, seconds (0: the solver's default).
+    pub tamp_time_limit_s: f64,
 }
 
 impl Message for Goal {
@@ -45,6 +47,7 @@ impl Message for Goal {
                 max_reprompts: self.max_reprompts,
                 max_tamp_attempts: self.max_tamp_attempts,
                 render: self.render,
+                tamp_time_limit_s: self.tamp_time_limit_s,
             },
         )
     }
@@ -58,6 +61,7 @@ impl Message for Goal {
             max_reprompts: r.max_reprompts(),
             max_tamp_attempts: r.max_tamp_attempts(),
             render: r.render(),
+            tamp_time_limit_s: r.tamp_time_limit_s(),
         })
     }
 }

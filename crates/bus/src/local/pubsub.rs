@@ -113,24 +113,40 @@ pub struct LocalPublisher<M: Message> {
     service: PubSubService<M>,
     notifier: Notifier<ipc::Service>,
     topic: TopicName,
-    /// Bytes at the end of a chunk that an earlier message may have written (see
-    /// [`zero_tail`]), and a zeroed buffer of that length.
-    dirty: std::cell::RefCell<Vec<u8>>,
+    /// What earlier messages of this port may have left in its chunks.
+    dirty: DirtyTail,
     _message: PhantomData<M>,
 }
 
 /// The FlatBuffers builder assumes its buffer is zeroed: it writes only the vtable entries of
 /// present fields and leaves padding as it finds it. iceoryx2 hands out recycled chunks that
 /// still hold an earlier message, so a message built in one came out corrupt whenever it was
-/// smaller than a predecessor (a real bug seen with subproblems). A builder fills from the end
-/// of its buffer, so the dirty part is the last `zeros.len()` bytes: writing a zero vector over
-/// them and resetting the builder (which zeroes what it used) leaves them clean.
-fn zero_tail<A: flatbuffers::Allocator>(fbb: &mut FlatBufferBuilder<'_, A>, zeros: &[u8]) {
-    if zeros.is_empty() {
-        return;
+/// smaller than a predecessor (a real bug seen with subproblems). Every sending port
+/// (publisher, client, server) keeps one of these: a builder fills from the end of its buffer,
+/// so the dirty part is the last `len` bytes of the longest message sent so far, and writing a
+/// zero vector over them and resetting the builder (which zeroes what it used) leaves them clean.
+#[derive(Debug, Default)]
+pub(crate) struct DirtyTail(std::cell::RefCell<Vec<u8>>);
+
+impl DirtyTail {
+    /// Zeroes the part of the loaned chunk behind `fbb` that earlier messages may have written.
+    pub(crate) fn scrub<A: flatbuffers::Allocator>(&self, fbb: &mut FlatBufferBuilder<'_, A>) {
+        let zeros = self.0.borrow();
+        if zeros.is_empty() {
+            return;
+        }
+        fbb.create_vector(zeros.as_slice());
+        fbb.reset();
     }
-    fbb.create_vector(zeros);
-    fbb.reset();
+
+    /// Notes that a message of `written` bytes went out through this port.
+    pub(crate) fn wrote(&self, written: usize) {
+        let mut dirty = self.0.borrow_mut();
+        if written > dirty.len() {
+            // Rounded up: the builder's alignment padding may reach a little further.
+            dirty.resize(written.next_multiple_of(64), 0);
+        }
+    }
 }
 
 impl LocalBus {
@@ -168,7 +184,7 @@ impl LocalBus {
             service: pubsub,
             notifier,
             topic: topic.clone(),
-            dirty: std::cell::RefCell::new(Vec::new()),
+            dirty: DirtyTail::default(),
             _message: PhantomData,
         })
     }
@@ -229,17 +245,12 @@ impl<M: Message> LocalPublisher<M> {
                 .publisher
                 .loan_flatbuffer()
                 .map_err(local("loan a sample", name))?;
-            zero_tail(sample.flatbuffer_builder(), &self.dirty.borrow());
+            self.dirty.scrub(sample.flatbuffer_builder());
             let root = build(sample.flatbuffer_builder());
             let unfinished = sample.flatbuffer_builder().unfinished_data().len();
             let sample = sample.assume_init(root);
             if !grew(unfinished, sample.payload_bytes().len()) {
-                let written = sample.payload_bytes().len();
-                let mut dirty = self.dirty.borrow_mut();
-                if written > dirty.len() {
-                    // Rounded up: the builder's alignment padding may reach a little further.
-                    dirty.resize(written.next_multiple_of(64), 0);
-                }
+                self.dirty.wrote(sample.payload_bytes().len());
                 break sample;
             }
             attempt += 1;

@@ -17,7 +17,7 @@ use iceoryx2::port::server::Server;
 use iceoryx2::prelude::*;
 use schema::Message;
 
-use super::pubsub::{Payload, grew, sizing_error};
+use super::pubsub::{DirtyTail, Payload, grew, sizing_error};
 use super::{LocalBus, Qos, service_name};
 use crate::error::{BusError, local};
 use crate::topic::TopicName;
@@ -29,6 +29,8 @@ pub struct LocalServer<Req: Message, Resp: Message> {
     requests: Listener<ipc::Service>,
     responses: Notifier<ipc::Service>,
     topic: TopicName,
+    /// What earlier responses may have left in recycled chunks (the pub/sub fix, here too).
+    dirty: DirtyTail,
     _message: PhantomData<(Req, Resp)>,
 }
 
@@ -39,6 +41,8 @@ pub struct LocalClient<Req: Message, Resp: Message> {
     requests: Notifier<ipc::Service>,
     responses: Listener<ipc::Service>,
     topic: TopicName,
+    /// What earlier requests may have left in recycled chunks.
+    dirty: DirtyTail,
     _message: PhantomData<(Req, Resp)>,
 }
 
@@ -111,6 +115,7 @@ impl LocalBus {
                 .create()
                 .map_err(local("create notifier", name))?,
             topic: topic.clone(),
+            dirty: DirtyTail::default(),
             _message: PhantomData,
         })
     }
@@ -152,6 +157,7 @@ impl LocalBus {
                 .create()
                 .map_err(local("create listener", name))?,
             topic: topic.clone(),
+            dirty: DirtyTail::default(),
             _message: PhantomData,
         })
     }
@@ -234,16 +240,19 @@ impl<Req: Message, Resp: Message> LocalRequest<'_, Req, Resp> {
     /// Builds the response in shared memory, sends it and wakes the client.
     pub fn respond(&self, response: &Resp) -> Result<(), BusError> {
         let name = self.server.topic.as_str();
+        let dirty = &self.server.dirty;
         let mut attempt = 0;
         let sample = loop {
             let mut sample = self
                 .active
                 .loan_flatbuffer()
                 .map_err(local("loan a response", name))?;
+            self.server.dirty.scrub(sample.flatbuffer_builder());
             let root = response.build(sample.flatbuffer_builder());
             let unfinished = sample.flatbuffer_builder().unfinished_data().len();
             let sample = sample.assume_init(root);
             if !grew(unfinished, sample.payload_bytes().len()) {
+                dirty.wrote(sample.payload_bytes().len());
                 break sample;
             }
             attempt += 1;
@@ -275,16 +284,19 @@ impl<Req: Message, Resp: Message> LocalClient<Req, Resp> {
         read: impl FnOnce(&[u8]) -> Result<T, schema::DecodeError>,
     ) -> Result<T, BusError> {
         let name = self.topic.as_str();
+        let dirty = &self.dirty;
         let mut attempt = 0;
         let sample = loop {
             let mut sample = self
                 .client
                 .loan_flatbuffer()
                 .map_err(local("loan a request", name))?;
+            self.dirty.scrub(sample.flatbuffer_builder());
             let root = request.build(sample.flatbuffer_builder());
             let unfinished = sample.flatbuffer_builder().unfinished_data().len();
             let sample = sample.assume_init(root);
             if !grew(unfinished, sample.payload_bytes().len()) {
+                dirty.wrote(sample.payload_bytes().len());
                 break sample;
             }
             attempt += 1;

@@ -27,6 +27,7 @@ impl<'a> Goal<'a> {
   pub const VT_MAX_REPROMPTS: ::flatbuffers::VOffsetT = 14;
   pub const VT_MAX_TAMP_ATTEMPTS: ::flatbuffers::VOffsetT = 16;
   pub const VT_RENDER: ::flatbuffers::VOffsetT = 18;
+  pub const VT_TAMP_TIME_LIMIT_S: ::flatbuffers::VOffsetT = 20;
 
   #[inline]
   pub unsafe fn init_from_table(table: ::flatbuffers::Table<'a>) -> Self {
@@ -38,6 +39,7 @@ impl<'a> Goal<'a> {
     args: &'args GoalArgs<'args>
   ) -> ::flatbuffers::WIPOffset<Goal<'bldr>> {
     let mut builder = GoalBuilder::new(_fbb);
+    builder.add_tamp_time_limit_s(args.tamp_time_limit_s);
     builder.add_seed(args.seed);
     builder.add_max_tamp_attempts(args.max_tamp_attempts);
     builder.add_max_reprompts(args.max_reprompts);
@@ -107,6 +109,15 @@ impl<'a> Goal<'a> {
     // which contains a valid value in this slot
     unsafe { self._tab.get::<bool>(Goal::VT_RENDER, Some(false)).unwrap()}
   }
+  /// Wall-clock limit of the one TAMP call in mode Tamp, seconds (0: the solver's default).
+  /// Added in version 5.
+  #[inline]
+  pub fn tamp_time_limit_s(&self) -> f64 {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<f64>(Goal::VT_TAMP_TIME_LIMIT_S, Some(0.0)).unwrap()}
+  }
 }
 
 impl ::flatbuffers::Verifiable for Goal<'_> {
@@ -123,6 +134,7 @@ impl ::flatbuffers::Verifiable for Goal<'_> {
      .visit_field::<u32>("max_reprompts", Self::VT_MAX_REPROMPTS, false)?
      .visit_field::<u32>("max_tamp_attempts", Self::VT_MAX_TAMP_ATTEMPTS, false)?
      .visit_field::<bool>("render", Self::VT_RENDER, false)?
+     .visit_field::<f64>("tamp_time_limit_s", Self::VT_TAMP_TIME_LIMIT_S, false)?
      .finish();
     Ok(())
   }
@@ -136,6 +148,7 @@ pub struct GoalArgs<'a> {
     pub max_reprompts: u32,
     pub max_tamp_attempts: u32,
     pub render: bool,
+    pub tamp_time_limit_s: f64,
 }
 impl<'a> Default for GoalArgs<'a> {
   #[inline]
@@ -149,6 +162,7 @@ impl<'a> Default for GoalArgs<'a> {
       max_reprompts: 0,
       max_tamp_attempts: 0,
       render: false,
+      tamp_time_limit_s: 0.0,
     }
   }
 }
@@ -191,6 +205,10 @@ impl<'a: 'b, 'b, A: ::flatbuffers::Allocator + 'a> GoalBuilder<'a, 'b, A> {
     self.fbb_.push_slot::<bool>(Goal::VT_RENDER, render, false);
   }
   #[inline]
+  pub fn add_tamp_time_limit_s(&mut self, tamp_time_limit_s: f64) {
+    self.fbb_.push_slot::<f64>(Goal::VT_TAMP_TIME_LIMIT_S, tamp_time_limit_s, 0.0);
+  }
+  #[inline]
   pub fn new(_fbb: &'b mut ::flatbuffers::FlatBufferBuilder<'a, A>) -> GoalBuilder<'a, 'b, A> {
     let start = _fbb.start_table();
     GoalBuilder {
@@ -216,6 +234,7 @@ impl ::core::fmt::Debug for Goal<'_> {
       ds.field("max_reprompts", &self.max_reprompts());
       ds.field("max_tamp_attempts", &self.max_tamp_attempts());
       ds.field("render", &self.render());
+      ds.field("tamp_time_limit_s", &self.tamp_time_limit_s());
       ds.finish()
   }
 }

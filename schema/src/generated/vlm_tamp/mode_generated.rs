@@ -5,12 +5,13 @@ use super::*;
 #[deprecated(since = "2.0.0", note = "Use associated constants instead. This will no longer be generated in 2021.")]
 pub const ENUM_MIN_MODE: u8 = 0;
 #[deprecated(since = "2.0.0", note = "Use associated constants instead. This will no longer be generated in 2021.")]
-pub const ENUM_MAX_MODE: u8 = 1;
+pub const ENUM_MAX_MODE: u8 = 2;
 #[deprecated(since = "2.0.0", note = "Use associated constants instead. This will no longer be generated in 2021.")]
 #[allow(non_camel_case_types)]
-pub const ENUM_VALUES_MODE: [Mode; 2] = [
+pub const ENUM_VALUES_MODE: [Mode; 3] = [
   Mode::Subgoals,
   Mode::Actions,
+  Mode::Tamp,
 ];
 
 /// How the VLM is asked: for subgoals (the paper's method) or for actions (the baseline).
@@ -21,18 +22,22 @@ pub struct Mode(pub u8);
 impl Mode {
   pub const Subgoals: Self = Self(0);
   pub const Actions: Self = Self(1);
+  /// No VLM: the whole goal in one TAMP call (the pure-TAMP baseline). Added in version 5.
+  pub const Tamp: Self = Self(2);
 
   pub const ENUM_MIN: u8 = 0;
-  pub const ENUM_MAX: u8 = 1;
+  pub const ENUM_MAX: u8 = 2;
   pub const ENUM_VALUES: &'static [Self] = &[
     Self::Subgoals,
     Self::Actions,
+    Self::Tamp,
   ];
   /// Returns the variant's name or "" if unknown.
   pub fn variant_name(self) -> Option<&'static str> {
     match self {
       Self::Subgoals => Some("Subgoals"),
       Self::Actions => Some("Actions"),
+      Self::Tamp => Some("Tamp"),
       _ => None,
     }
   }
