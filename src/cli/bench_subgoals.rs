@@ -7,6 +7,10 @@
 //! way, then every joint of the furniture involved), so the numbers are those of an episode
 //! whose VLM makes no mistake. Per subgoal: median and 90th percentile of the solve time over
 //! the seeds, skeletons tried and samples drawn; per variant: the whole list's planning time.
+//!
+//! With `--kinds`, the subgoal kinds of issue 5 instead (`tamp::kitchen::scenarios`, the very
+//! problems the tests pose): each from a state where it needs steps nobody asked for, one solve
+//! call each with the scenario's planning objects, per kind and variant the same statistics.
 
 use std::collections::BTreeMap;
 use std::process::ExitCode;
@@ -51,12 +55,8 @@ pub struct SubgoalsArgs {
     /// Seeds per variant.
     #[arg(long, default_value_t = 20)]
     pub seeds: u64,
-    /// Variants (default: the two Obstacles variants).
-    #[arg(
-        long,
-        value_delimiter = ',',
-        default_value = "obstacles-dual,obstacles-single"
-    )]
+    /// Variants (default: the two Obstacles variants; all four with `--kinds`).
+    #[arg(long, value_delimiter = ',')]
     pub variants: Vec<String>,
     /// Time limit of one TAMP call, seconds (default: the kitchen's setting).
     #[arg(long)]
@@ -65,6 +65,9 @@ pub struct SubgoalsArgs {
     /// state).
     #[arg(long)]
     pub stop_on_failure: bool,
+    /// Solve the subgoal kinds of `tamp::kitchen::scenarios` instead of the recipe's list.
+    #[arg(long)]
+    pub kinds: bool,
     /// Print the results as JSON.
     #[arg(long)]
     pub json: bool,
@@ -216,8 +219,158 @@ fn solve_one(
     Ok((record, None))
 }
 
+/// One scenario of `--kinds` solved (or not) with one seed.
+#[derive(Debug, Clone, Serialize)]
+struct KindRecord {
+    variant: String,
+    seed: u64,
+    kind: String,
+    name: String,
+    solved: bool,
+    wall_s: f64,
+    skeletons: usize,
+    samples: u64,
+    actions: Vec<String>,
+    reason: Option<String>,
+}
+
+/// `vlm-tamp bench subgoals --kinds`.
+fn run_kinds(args: &SubgoalsArgs) -> anyhow::Result<ExitCode> {
+    let mut records: Vec<KindRecord> = Vec::new();
+    for variant in &args.variants {
+        for seed in 0..args.seeds {
+            let s = setup("chicken-soup", Some(variant), seed)?;
+            let mut kitchen = s.kitchen.clone();
+            if let Some(t) = args.time_limit {
+                kitchen.settings_mut().time_limit =
+                    Some(std::time::Duration::from_secs_f64(t.max(0.01)));
+            }
+            let scenarios = tamp::kitchen::scenarios::all(&kitchen, &s.scene, &s.state, seed)
+                .map_err(|e| anyhow::anyhow!("{variant} seed {seed}: posing the kinds: {e}"))?;
+            for sc in scenarios {
+                let started = Instant::now();
+                let result = sc
+                    .solve(&kitchen, &s.scene, seed)
+                    .with_context(|| format!("the solver rejected `{}`", sc.name))?;
+                let wall_s = started.elapsed().as_secs_f64();
+                let r = match result {
+                    Ok(plan) => {
+                        let checked = sc.check(&s.scene, &plan);
+                        KindRecord {
+                            variant: variant.clone(),
+                            seed,
+                            kind: sc.kind.to_string(),
+                            name: sc.name.clone(),
+                            solved: checked.is_ok(),
+                            wall_s,
+                            skeletons: plan.stats.skeletons,
+                            samples: plan.stats.refine.samples,
+                            actions: plan.steps.iter().map(|p| p.text()).collect(),
+                            reason: checked.err(),
+                        }
+                    }
+                    Err(f) => KindRecord {
+                        variant: variant.clone(),
+                        seed,
+                        kind: sc.kind.to_string(),
+                        name: sc.name.clone(),
+                        solved: false,
+                        wall_s,
+                        skeletons: f.stats.skeletons,
+                        samples: f.stats.refine.samples,
+                        actions: Vec::new(),
+                        reason: Some(f.reason),
+                    },
+                };
+                if !args.json {
+                    eprintln!(
+                        "{variant} seed {seed} {:<60} {} {:6.2} s {:>2} skel {:>4} samples{}",
+                        r.name,
+                        if r.solved { "ok  " } else { "FAIL" },
+                        r.wall_s,
+                        r.skeletons,
+                        r.samples,
+                        r.reason
+                            .as_deref()
+                            .map(|m| format!("  {}", m.chars().take(160).collect::<String>()))
+                            .unwrap_or_default()
+                    );
+                }
+                records.push(r);
+            }
+        }
+    }
+    let mut kinds: Vec<String> = records.iter().map(|r| r.kind.clone()).collect();
+    kinds.dedup();
+    kinds.sort();
+    kinds.dedup();
+    let mut rows = Vec::new();
+    for variant in &args.variants {
+        for kind in &kinds {
+            let mine: Vec<&KindRecord> = records
+                .iter()
+                .filter(|r| &r.variant == variant && &r.kind == kind)
+                .collect();
+            if mine.is_empty() {
+                continue;
+            }
+            let times: Vec<f64> = mine.iter().map(|r| r.wall_s).collect();
+            rows.push(serde_json::json!({
+                "variant": variant,
+                "kind": kind,
+                "solved": mine.iter().filter(|r| r.solved).count(),
+                "runs": mine.len(),
+                "median_s": percentile(times.clone(), 0.5),
+                "p90_s": percentile(times, 0.9),
+                "median_skeletons": percentile(mine.iter().map(|r| r.skeletons as f64).collect(), 0.5),
+                "median_samples": percentile(mine.iter().map(|r| r.samples as f64).collect(), 0.5),
+            }));
+        }
+    }
+    if args.json {
+        let v = serde_json::json!({ "rows": rows, "records": records });
+        println!("{}", serde_json::to_string(&v)?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!("| variant | kind | solved | median s | p90 s | skeletons | samples |");
+    println!("|---|---|---|---|---|---|---|");
+    for r in &rows {
+        println!(
+            "| {} | {} | {}/{} | {:.3} | {:.3} | {} | {} |",
+            r["variant"].as_str().unwrap_or_default(),
+            r["kind"].as_str().unwrap_or_default(),
+            r["solved"],
+            r["runs"],
+            r["median_s"].as_f64().unwrap_or(f64::NAN),
+            r["p90_s"].as_f64().unwrap_or(f64::NAN),
+            r["median_skeletons"],
+            r["median_samples"]
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
 /// Runs `vlm-tamp bench subgoals`.
 pub fn run(args: SubgoalsArgs) -> anyhow::Result<ExitCode> {
+    let mut args = args;
+    if args.variants.is_empty() {
+        args.variants = if args.kinds {
+            vec![
+                "easy-dual",
+                "easy-single",
+                "obstacles-dual",
+                "obstacles-single",
+            ]
+        } else {
+            vec!["obstacles-dual", "obstacles-single"]
+        }
+        .into_iter()
+        .map(String::from)
+        .collect();
+    }
+    if args.kinds {
+        return run_kinds(&args);
+    }
     let mut records: Vec<Record> = Vec::new();
     let mut totals: BTreeMap<String, Vec<(f64, bool)>> = BTreeMap::new();
     for variant in &args.variants {

@@ -35,9 +35,17 @@ pub struct SolveArgs {
     /// Seed of every sampler.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Time limit, seconds.
-    #[arg(long, default_value_t = 60.0)]
-    pub time_limit: f64,
+    /// Wall-clock safety net, seconds (default: the kitchen's). The budgets that decide the
+    /// result count work (skeletons, samples, expansions), so a seed gives the same plan on a
+    /// busy machine; a solve this limit stops is reported as aborted.
+    #[arg(long)]
+    pub time_limit: Option<f64>,
+    /// Sampler calls in all (default: the kitchen's).
+    #[arg(long)]
+    pub max_samples: Option<u64>,
+    /// Plan skeletons tried at most (default: the kitchen's, the paper's 12).
+    #[arg(long)]
+    pub max_skeletons: Option<usize>,
     /// Print the result as JSON.
     #[arg(long)]
     pub json: bool,
@@ -146,9 +154,21 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
         args.objects.clone()
     };
     let mut kitchen = s.kitchen.clone();
-    kitchen.settings_mut().time_limit = Some(std::time::Duration::from_secs_f64(
-        args.time_limit.max(0.01),
-    ));
+    if let Some(t) = args.time_limit {
+        if !t.is_finite() || t <= 0.0 {
+            bail!("--time-limit must be a positive number of seconds, not {t}");
+        }
+        kitchen.settings_mut().time_limit = Some(std::time::Duration::from_secs_f64(t));
+    }
+    if let Some(n) = args.max_samples {
+        kitchen.settings_mut().max_samples = n;
+    }
+    if let Some(n) = args.max_skeletons {
+        if n == 0 {
+            bail!("--max-skeletons must be at least 1");
+        }
+        kitchen.settings_mut().max_skeletons = n;
+    }
     let started = Instant::now();
     let result = kitchen
         .solve(
@@ -195,6 +215,7 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
                     "collided": plan.collided,
                     "skeletons": plan.stats.skeletons,
                     "samples": plan.stats.refine.samples,
+                    "expansions": plan.stats.expansions,
                     "wall_s": wall_s,
                 });
                 println!("{}", serde_json::to_string(&v)?);
@@ -219,12 +240,24 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
                     "collided": f.collided,
                     "skeletons": f.stats.skeletons,
                     "samples": f.stats.refine.samples,
+                    "expansions": f.stats.expansions,
                     "reason": f.reason,
+                    "aborted": f.aborted,
                     "wall_s": wall_s,
                 });
                 println!("{}", serde_json::to_string(&v)?);
             } else {
-                println!("not solved in {wall_s:.2} s: {}", f.reason);
+                println!(
+                    "not solved in {wall_s:.2} s ({} skeletons, {} samples{}): {}",
+                    f.stats.skeletons,
+                    f.stats.refine.samples,
+                    if f.aborted {
+                        "; stopped by its budget or time limit"
+                    } else {
+                        ""
+                    },
+                    f.reason
+                );
                 let mut c: Vec<_> = f.collided.iter().collect();
                 c.sort_by(|a, b| b.1.cmp(a.1));
                 let names: Vec<String> =

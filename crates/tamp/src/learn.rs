@@ -27,7 +27,9 @@ fn optimistic(name: &str) -> bool {
 /// When the samplers at the failing step collided with objects that are in the task, the
 /// failing operator and its siblings (same schema, same non-placeholder arguments) get a
 /// precondition that those objects are no longer where they are now (`not (AtPose o p)`, `not
-/// (AtPosition j x)`). Objects the operator itself acts on are not blockers of it. Otherwise,
+/// (AtPosition j x)`); siblings may differ in `wildcards` objects (the arms) too. Objects the
+/// operator itself acts on are not blockers of it, and only the
+/// objects `confirm` keeps are (it re-tests the step without each, see `blame.rs`). Otherwise,
 /// when a hand held something (`hand_preds` atoms true in that state), the failing operator
 /// requires it released first; else it is disabled.
 pub(crate) fn learn(
@@ -38,6 +40,8 @@ pub(crate) fn learn(
     blocker_preds: &[String],
     hand_preds: &[String],
     motion_actions: &[String],
+    wildcards: &HashSet<String>,
+    confirm: &mut dyn FnMut(&[String]) -> Vec<String>,
 ) -> Learned {
     let (Some(&op), Some(state)) = (plan.get(failure.step), states.get(failure.step)) else {
         return Learned::Nothing;
@@ -50,7 +54,7 @@ pub(crate) fn learn(
         .filter_map(|n| ground.objects.iter().position(|o| o == n).map(|i| i as u32))
         .filter(|o| !own.contains(o))
         .collect();
-    let blockers: Vec<u32> = (0..ground.num_fluents as u32)
+    let mut blockers: Vec<u32> = (0..ground.num_fluents as u32)
         .filter(|&a| pddl::state::test(state, a))
         .filter(|&a| {
             let atom = &ground.atoms[a as usize];
@@ -61,6 +65,22 @@ pub(crate) fn learn(
         })
         .filter(|a| !target.pre_pos.contains(a))
         .collect();
+    if !blockers.is_empty() {
+        let mut names: Vec<String> = blockers
+            .iter()
+            .filter_map(|&a| ground.atoms[a as usize].args.first())
+            .map(|&o| ground.objects[o as usize].clone())
+            .collect();
+        names.sort();
+        names.dedup();
+        let confirmed = confirm(&names);
+        blockers.retain(|&a| {
+            ground.atoms[a as usize]
+                .args
+                .first()
+                .is_some_and(|&o| confirmed.contains(&ground.objects[o as usize]))
+        });
+    }
     // A base motion's failure says little about other motions: constrain only the operator.
     let schema = &ground.schema_names[target.schema as usize];
     let generalise = !motion_actions
@@ -70,7 +90,10 @@ pub(crate) fn learn(
         let fixed: Vec<Option<u32>> = target
             .args
             .iter()
-            .map(|&g| (!optimistic(&ground.objects[g as usize])).then_some(g))
+            .map(|&g| {
+                let name = &ground.objects[g as usize];
+                (!optimistic(name) && !wildcards.contains(name)).then_some(g)
+            })
             .collect();
         let mut added = 0;
         for (i, o) in ground.ops.iter_mut().enumerate() {

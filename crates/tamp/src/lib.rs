@@ -13,6 +13,7 @@
 //! The solver is generic over [`Samplers`]: the kitchen's samplers live in crates/motion, wired up
 //! by the caller. Everything random flows from [`Settings::seed`].
 
+mod blame;
 mod error;
 pub mod kitchen;
 mod learn;
@@ -58,19 +59,28 @@ pub struct Settings {
     pub motion_actions: Vec<String>,
     /// Fluent predicates whose atoms may be learned as blockers, `(pred object ...)`.
     pub blocker_fluents: Vec<String>,
+    /// Static predicates whose objects are interchangeable as far as blockers go (the arms,
+    /// `(Controllable ?a)`): a door in the way of one arm's reach is in the way of the other's,
+    /// so a blocker learned for a step is learned for its siblings with any of these objects.
+    pub blocker_wildcards: Vec<String>,
     /// Fluent predicates saying a hand holds something: when a step fails with nothing named
     /// in the way while one holds, the step is made to wait for the release (not disabled).
     pub hand_fluents: Vec<String>,
     /// Optimistic stream instances at most.
     pub max_instances: usize,
-    /// Wall-clock budget of the whole solve.
+    /// Wall-clock safety net of the whole solve. The budgets that shape a solve count work
+    /// (skeletons, samples, expansions), so that a seed gives the same result on a loaded
+    /// machine; this limit only stops a solve whose work budgets are far too large, and a
+    /// solve it stops is reported as aborted.
     pub time_limit: Option<Duration>,
     /// Stops the solve when set (from another thread).
     pub cancel: Option<Arc<AtomicBool>>,
     /// Seed of every sampler call.
     pub seed: u64,
-    /// Time optimal top-k gets per round before a greedy search supplies the skeleton instead.
-    pub optimal_skeleton_time: Duration,
+    /// States exact top-k may expand per round before satisficing plans fill the round.
+    pub skeleton_expansions: u64,
+    /// States the greedy search may expand when top-k offers no fresh skeleton.
+    pub greedy_expansions: u64,
     /// Give up when this many skeletons fail at the same discrete action (0: never):
     /// a subgoal whose last step cannot be refined, whatever is moved out of its way first,
     /// fails in a few skeletons instead of its whole time budget.
@@ -89,12 +99,14 @@ impl Default for Settings {
             max_samples_per_skeleton: 400,
             motion_actions: vec!["move_base".into()],
             blocker_fluents: vec!["atpose".into(), "atposition".into()],
+            blocker_wildcards: vec!["controllable".into()],
             hand_fluents: vec!["atgrasp".into()],
             max_instances: 50_000,
-            time_limit: Some(Duration::from_secs(30)),
+            time_limit: Some(Duration::from_secs(120)),
             cancel: None,
             seed: 0,
-            optimal_skeleton_time: Duration::from_secs(2),
+            skeleton_expansions: 1_000,
+            greedy_expansions: 100_000,
             max_stuck: 4,
         }
     }
@@ -152,6 +164,8 @@ pub struct Stats {
     pub disabled: usize,
     /// Sampler and test calls.
     pub refine: RefineStats,
+    /// States the task planner expanded (top-k and greedy search).
+    pub expansions: u64,
     /// Seconds in task planning (grounding and top-k).
     pub planning_s: f64,
     /// Seconds in all.

@@ -23,7 +23,7 @@ type Conflict = BTreeSet<usize>;
 
 /// A value argument: a discrete object or an index into the value arena.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-enum Ref {
+pub(crate) enum Ref {
     Object(ObjId),
     Value(u32),
 }
@@ -45,7 +45,7 @@ enum Task {
 }
 
 #[derive(Debug)]
-struct Samples {
+pub(crate) struct Samples {
     rng: ChaCha8Rng,
     outputs: Vec<Vec<u32>>,
     calls: u32,
@@ -64,6 +64,8 @@ pub(crate) struct SkeletonFailure {
     pub reason: String,
     /// Named objects in the way at that step.
     pub collided: BTreeMap<String, u32>,
+    /// Those of them a failed collision test named (certain, unlike what samplers touched).
+    pub tested: BTreeSet<String>,
     /// Budget, deadline or cancel flag stopped the search.
     pub aborted: bool,
 }
@@ -75,7 +77,28 @@ pub struct RefineStats {
     pub samples: u64,
     /// Test calls made.
     pub tests: u64,
+    /// Of the sampler calls, those re-run with an object out of the way to confirm that it
+    /// blocked a failed step.
+    pub confirm_samples: u64,
 }
+
+/// A sampler call that ran dry with objects in the way, kept to confirm them as blockers.
+#[derive(Debug, Clone)]
+pub(crate) struct FailedCall<St> {
+    /// The skeleton step it was made for.
+    pub step: usize,
+    /// The stream.
+    pub stream: usize,
+    /// Its inputs.
+    pub args: Vec<Ref>,
+    /// The state it saw.
+    pub state: St,
+    /// Calls made before it ran dry.
+    pub calls: u32,
+}
+
+/// Failed calls kept per skeleton, at its deepest failing step.
+pub(crate) const FAILED_CALLS_KEPT: usize = 3;
 
 /// The refinement engine of one solve; its caches persist across skeletons.
 pub(crate) struct Refiner<'a, S: Samplers> {
@@ -94,7 +117,9 @@ pub(crate) struct Refiner<'a, S: Samplers> {
     pub stats: RefineStats,
     /// Every collision reported by any sampler or test, with counts.
     pub collided: BTreeMap<String, u32>,
-    cache: HashMap<(usize, Vec<Ref>, u64), Samples>,
+    /// Sampler calls that ran dry at the current skeleton's deepest failing step.
+    pub(crate) failed_calls: Vec<FailedCall<S::State>>,
+    pub(crate) cache: HashMap<(usize, Vec<Ref>, u64), Samples>,
     test_cache: HashMap<(usize, Vec<Ref>, u64), crate::samplers::TestOutcome>,
 }
 
@@ -165,12 +190,13 @@ impl<'a, S: Samplers> Refiner<'a, S> {
             deadline,
             stats: RefineStats::default(),
             collided: BTreeMap::new(),
+            failed_calls: Vec::new(),
             cache: HashMap::new(),
             test_cache: HashMap::new(),
         }
     }
 
-    fn out_of_budget(&self) -> bool {
+    pub(crate) fn out_of_budget(&self) -> bool {
         self.stats.samples >= self.settings.max_samples
             || self.deadline.is_some_and(|d| Instant::now() >= d)
             || self
@@ -354,6 +380,7 @@ impl<'a, S: Samplers> Refiner<'a, S> {
                 }
             }
         }
+        self.failed_calls.clear();
         let mut states = vec![None; plan.len() + 1];
         states[0] = Some(self.initial.clone());
         let binds = agenda
@@ -399,6 +426,7 @@ impl<'a, S: Samplers> Refiner<'a, S> {
         step: usize,
         stream: &str,
         f: &StreamFailure,
+        tested: bool,
     ) {
         let d = &mut search.deepest;
         if step > d.step || d.stream.is_empty() {
@@ -406,13 +434,15 @@ impl<'a, S: Samplers> Refiner<'a, S> {
                 step,
                 stream: stream.to_string(),
                 reason: f.reason.clone(),
-                collided: BTreeMap::new(),
-                aborted: false,
+                ..Default::default()
             };
         }
         if step == d.step {
             for (k, v) in &f.collided {
                 *d.collided.entry(k.clone()).or_insert(0) += v;
+                if tested {
+                    d.tested.insert(k.clone());
+                }
             }
         }
     }
@@ -461,7 +491,7 @@ impl<'a, S: Samplers> Refiner<'a, S> {
                 let objs = self.op_objects(ground, op);
                 let Some(args) = self.inputs(&objs, &search.binding) else {
                     let f = StreamFailure::new("a step uses a value no stream produced");
-                    self.note_failure(search, step, "apply", &f);
+                    self.note_failure(search, step, "apply", &f, false);
                     return Err(everything());
                 };
                 let name = ground.schema_names[ground.ops[op as usize].schema as usize].clone();
@@ -470,7 +500,7 @@ impl<'a, S: Samplers> Refiner<'a, S> {
                     self.samplers.apply(&name, &inputs, &mut state)
                 };
                 if let Err(e) = result {
-                    self.note_failure(search, step, "apply", &StreamFailure::new(e));
+                    self.note_failure(search, step, "apply", &StreamFailure::new(e), false);
                     return Err(everything());
                 }
                 search.states[step + 1] = Some(state);
@@ -522,7 +552,7 @@ impl<'a, S: Samplers> Refiner<'a, S> {
                     *f.collided.entry(c).or_insert(0) += 1;
                 }
                 let name = self.streams[stream].name.clone();
-                self.note_failure(search, at, &name, &f);
+                self.note_failure(search, at, &name, &f, true);
                 Err(self.deps(search, &inputs_objs, fluent, k))
             }
             Task::Bind {
@@ -596,7 +626,17 @@ impl<'a, S: Samplers> Refiner<'a, S> {
                     }
                 }
                 if c == 0 || !failures.is_empty() {
-                    self.note_failure(search, owner, &name, &merged);
+                    self.note_failure(search, owner, &name, &merged, false);
+                    if fluent && !merged.collided.is_empty() && owner == search.deepest.step {
+                        let calls = self.cache.get(&key).map_or(0, |s| s.calls);
+                        self.keep_failed_call(FailedCall {
+                            step: owner,
+                            stream: key.0,
+                            args: key.1.clone(),
+                            state: state.clone(),
+                            calls,
+                        });
+                    }
                 }
                 Err(conflict)
             }
@@ -723,7 +763,11 @@ impl<'a, S: Samplers> Refiner<'a, S> {
 }
 
 /// The sampler-facing view of value references.
-fn materialise<'v, V>(opt: &'v Optimistic, values: &'v [V], refs: &[Ref]) -> Vec<Input<'v, V>> {
+pub(crate) fn materialise<'v, V>(
+    opt: &'v Optimistic,
+    values: &'v [V],
+    refs: &[Ref],
+) -> Vec<Input<'v, V>> {
     refs.iter()
         .map(|r| match *r {
             Ref::Object(o) => Input::Object(opt.names[o as usize].as_str()),

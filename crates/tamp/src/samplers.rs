@@ -92,6 +92,15 @@ pub trait Samplers {
         state: &Self::State,
     ) -> TestOutcome;
 
+    /// `state` with `object` out of the way (a movable object taken out of the world, a joint
+    /// at the other end of its range), to confirm that `object` is what failed a sampler:
+    /// samplers report everything they touched, much of it not in the way of every candidate.
+    /// `None` (the default) when the samplers cannot say; every object named is then believed.
+    fn without(&self, state: &Self::State, object: &str) -> Option<Self::State> {
+        let _ = (state, object);
+        None
+    }
+
     /// Advances `state` by one action whose arguments are all bound.
     fn apply(
         &mut self,

@@ -123,10 +123,21 @@ impl Solver {
             &ground,
             deadline,
         );
+        let wildcards: HashSet<String> = problem
+            .init
+            .iter()
+            .filter(|f| f.args.len() == 1)
+            .filter(|f| {
+                self.settings
+                    .blocker_wildcards
+                    .iter()
+                    .any(|w| w.eq_ignore_ascii_case(&f.pred))
+            })
+            .map(|f| f.args[0].clone())
+            .collect();
         let mut tried: HashSet<Vec<String>> = HashSet::new();
         let mut best: Option<SkeletonFailure> = None;
         let mut no_skeleton_reason = String::new();
-        let mut optimal_timed_out = false;
         let mut progress = Progress::new(started);
         // How many skeletons failed at each discrete action: when clearing other things out
         // of its way (what the failures taught) does not help it, more skeletons will not.
@@ -145,12 +156,13 @@ impl Solver {
                 &RoundLimits {
                     k: self.settings.max_skeletons - stats.skeletons,
                     remaining,
-                    optimal_slice: self.settings.optimal_skeleton_time,
+                    exact_expansions: self.settings.skeleton_expansions,
+                    greedy_expansions: self.settings.greedy_expansions,
                     cancel: self.settings.cancel.clone(),
                 },
-                optimal_timed_out,
             );
-            optimal_timed_out |= round.satisficing;
+            let satisficing = round.satisficing;
+            stats.expansions += round.expanded;
             stats.planning_s += planning.elapsed().as_secs_f64();
             let fresh = round.plans;
             if fresh.is_empty() {
@@ -193,7 +205,7 @@ impl Solver {
                                 "skeleton {} ({} steps{}) failed at step {}; {} samples drawn",
                                 stats.skeletons,
                                 plan.ops.len(),
-                                if optimal_timed_out { ", greedy" } else { "" },
+                                if satisficing { ", satisficing" } else { "" },
                                 f.step + 1,
                                 refiner.stats.samples
                             )
@@ -207,6 +219,8 @@ impl Solver {
                                 &self.settings.blocker_fluents,
                                 &self.settings.hand_fluents,
                                 &self.settings.motion_actions,
+                                &wildcards,
+                                &mut |names| refiner.confirm(&f, names),
                             ) {
                                 Learned::Blockers(n) => stats.learned += n,
                                 Learned::Disabled => stats.disabled += 1,

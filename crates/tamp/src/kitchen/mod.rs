@@ -4,6 +4,7 @@
 
 mod facts;
 mod samplers;
+pub mod scenarios;
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
@@ -165,7 +166,9 @@ pub struct Kitchen {
     pub manip: ManipOptions,
 }
 
-/// The solver settings the kitchen domain wants (budgets of the paper's scale).
+/// The solver settings the kitchen domain wants (budgets of the paper's scale). Every budget
+/// that decides a result counts work; the 60 s time limit is a safety net that a solve within
+/// these budgets does not reach on this machine, even loaded.
 pub fn default_settings() -> Settings {
     let mut samples = BTreeMap::new();
     samples.insert("sample-grasp".to_string(), 6);
@@ -193,7 +196,7 @@ pub fn default_settings() -> Settings {
         .to_vec(),
         samples,
         max_level: 2,
-        time_limit: Some(Duration::from_secs(20)),
+        time_limit: Some(Duration::from_secs(60)),
         ..Settings::default()
     }
 }

@@ -405,6 +405,28 @@ impl Samplers for KitchenSamplers<'_> {
         }
     }
 
+    fn without(&self, state: &WorldState, object: &str) -> Option<WorldState> {
+        let o = self.scene.object(object).ok()?;
+        let mut st = state.clone();
+        if let Some(j) = &o.joint {
+            // The other end of its range: a closed door fully open, an open one closed.
+            let x = st.joints[j.dof];
+            st.joints[j.dof] = if (x - j.closed).abs() <= (x - j.open).abs() {
+                j.open
+            } else {
+                j.closed
+            };
+            return Some(st);
+        }
+        if !o.roles.movable || self.scene.carried_bodies(&st).contains(&o.body) {
+            // What the robot carries cannot be taken out of its hand here.
+            return None;
+        }
+        // Far below the floor, out of every check (what rests on it stays where it is).
+        st.poses[o.body].translation.vector.z -= 1_000.0;
+        Some(st)
+    }
+
     fn apply(
         &mut self,
         action: &str,
