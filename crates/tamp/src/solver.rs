@@ -260,8 +260,9 @@ impl Solver {
         stats.refine = refiner.stats;
         stats.wall_s = started.elapsed().as_secs_f64();
         let collided = refiner.collided.clone();
+        let timed_out = deadline.is_some_and(|d| Instant::now() >= d);
         let aborted = best.as_ref().is_some_and(|b| b.aborted)
-            || deadline.is_some_and(|d| Instant::now() >= d)
+            || timed_out
             || self
                 .settings
                 .cancel
@@ -284,6 +285,16 @@ impl Solver {
                 problem.goal
             ),
             None => no_skeleton_reason,
+        };
+        let reason = match self.settings.time_limit {
+            Some(t) if timed_out => format!(
+                "stopped by the {:.0} s time limit (a safety net: the work budgets were not \
+                 spent) after {} skeletons and {} samples; {reason}",
+                t.as_secs_f64(),
+                stats.skeletons,
+                stats.refine.samples
+            ),
+            _ => reason,
         };
         fail(reason, stats, collided, aborted)
     }

@@ -167,7 +167,7 @@ pub struct Kitchen {
 }
 
 /// The solver settings the kitchen domain wants (budgets of the paper's scale). Every budget
-/// that decides a result counts work; the 60 s time limit is a safety net that a solve within
+/// that decides a result counts work; the 120 s time limit is a safety net that a solve within
 /// these budgets does not reach on this machine, even loaded.
 pub fn default_settings() -> Settings {
     let mut samples = BTreeMap::new();
@@ -180,7 +180,9 @@ pub fn default_settings() -> Settings {
     samples.insert("inverse-kinematics".to_string(), 2);
     samples.insert("plan-sprinkle".to_string(), 2);
     samples.insert("plan-base-motion".to_string(), 2);
-    samples.insert("sample-joint-open".to_string(), 3);
+    // Opening wants several targets: a pull along a wide door's arc (the fridge's, one arm)
+    // fails for most of them, the target matters more than retrying one.
+    samples.insert("sample-joint-open".to_string(), 6);
     samples.insert("sample-joint-closed".to_string(), 1);
     samples.insert("inverse-kinematics-pull".to_string(), 6);
     Settings {
@@ -196,7 +198,7 @@ pub fn default_settings() -> Settings {
         .to_vec(),
         samples,
         max_level: 2,
-        time_limit: Some(Duration::from_secs(60)),
+        time_limit: Some(Duration::from_secs(120)),
         ..Settings::default()
     }
 }

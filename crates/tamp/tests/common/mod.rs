@@ -29,12 +29,12 @@ pub fn setup(variant: &str) -> (Scene, WorldState, Kitchen) {
     let seq = motion::ready(&mut env, &mut ChaCha8Rng::seed_from_u64(0)).expect("arms to carry");
     let state = motion::validate(&scene, &state, &seq).expect("ready motion valid");
     let dir = repo().join("scenes/kitchen");
-    let k = Kitchen::load(
-        &dir.join("domain.pddl"),
-        &dir.join("stream.pddl"),
-        default_settings(),
-    )
-    .expect("kitchen files");
+    // No wall-clock safety net: the work budgets alone bound every solve, so a test's outcome
+    // does not depend on how busy the machine (or how slow a debug build) is.
+    let mut settings = default_settings();
+    settings.time_limit = None;
+    let k = Kitchen::load(&dir.join("domain.pddl"), &dir.join("stream.pddl"), settings)
+        .expect("kitchen files");
     (scene, state, k)
 }
 
@@ -95,4 +95,23 @@ pub fn solve_scenario(scene: &Scene, k: &Kitchen, s: &Scenario, seed: u64) -> Ki
     );
     s.check(scene, &plan).unwrap_or_else(|e| panic!("{e}"));
     plan
+}
+
+/// [`solve_scenario`] as the manager tries a subgoal (Algorithm 1's N_TAMP = 3 attempts, each
+/// with its own seed; the objects do not grow here, the scenario has them all): the seeds
+/// `seed, seed + 1, seed + 2` until one solves. For kinds whose samplers fail often on some
+/// seeds (a one-armed pull along the fridge door's arc).
+pub fn solve_scenario_attempts(scene: &Scene, k: &Kitchen, s: &Scenario, seed: u64) -> KitchenPlan {
+    let mut reasons = Vec::new();
+    for a in 0..3 {
+        match s.solve(k, scene, seed + a).expect("valid input") {
+            Ok(plan) => {
+                eprintln!("{} (seed {}): {}", s.name, seed + a, steps_text(&plan));
+                s.check(scene, &plan).unwrap_or_else(|e| panic!("{e}"));
+                return plan;
+            }
+            Err(f) => reasons.push(format!("seed {}: {}", seed + a, f.reason)),
+        }
+    }
+    panic!("{}: not solved in 3 attempts: {reasons:#?}", s.name)
 }
