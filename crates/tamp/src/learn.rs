@@ -32,6 +32,7 @@ fn optimistic(name: &str) -> bool {
 /// objects `confirm` keeps are (it re-tests the step without each, see `blame.rs`). Otherwise,
 /// when a hand held something (`hand_preds` atoms true in that state), the failing operator
 /// requires it released first; else it is disabled.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn learn(
     ground: &mut GroundTask,
     plan: &[u32],

@@ -155,19 +155,31 @@ pub fn closed_fridge_covered_pot(
     seed: u64,
 ) -> Result<WorldState, String> {
     let mut st = closed(scene, state, "fridge-door")?;
-    if !relations(scene, &st).contains(&Relation::On("pot-lid".into(), "pot-body".into())) {
-        let p = motion::sample_placement(
-            scene,
-            &st,
-            "pot-lid",
-            "pot-body",
-            PlaceKind::On,
-            &mut ChaCha8Rng::seed_from_u64(seed),
-        )
-        .map_err(|e| format!("the lid onto the pot: {e}"))?;
-        scene
-            .set_pose(&mut st, "pot-lid", p.world_from_object)
-            .map_err(err)?;
+    let on_pot = |s: &WorldState| {
+        relations(scene, s).contains(&Relation::On("pot-lid".into(), "pot-body".into()))
+    };
+    if !on_pot(&st) {
+        // Where the Obstacles variants have it (the pot stands in the sink in every variant);
+        // a sampled placement on the rim would be a different, harder problem.
+        let lid = scene.object("pot-lid").map_err(err)?.body;
+        let pot = scene.object("pot-body").map_err(err)?.body;
+        let reference = scene.state("obstacles-dual", None).map_err(err)?;
+        if on_pot(&reference) && reference.poses[pot] == st.poses[pot] {
+            st.poses[lid] = reference.poses[lid];
+        } else {
+            let p = motion::sample_placement(
+                scene,
+                &st,
+                "pot-lid",
+                "pot-body",
+                PlaceKind::On,
+                &mut ChaCha8Rng::seed_from_u64(seed),
+            )
+            .map_err(|e| format!("the lid onto the pot: {e}"))?;
+            scene
+                .set_pose(&mut st, "pot-lid", p.world_from_object)
+                .map_err(err)?;
+        }
     }
     Ok(st)
 }
