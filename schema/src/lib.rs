@@ -51,7 +51,7 @@ use flatbuffers::{Allocator, FlatBufferBuilder, Follow, Verifiable, WIPOffset};
 /// The schema version every message written by this build carries in its `version` field.
 ///
 /// Bump it with every change to a `.fbs` file (see README: fields are only ever appended).
-pub const SCHEMA_VERSION: u32 = 5;
+pub const SCHEMA_VERSION: u32 = 6;
 
 /// The oldest schema version this build can still read; raise it only on a deliberate break.
 pub const MIN_READABLE_VERSION: u32 = 1;

@@ -541,6 +541,9 @@ pub struct Solution {
     pub skeletons: u32,
     /// Objects collided with while searching.
     pub collided: Vec<CollisionCount>,
+    /// Split mode: 1 + the first-round position of the refined skeleton when the slot's share
+    /// found it; 0 otherwise.
+    pub share_position: u32,
 }
 
 impl Message for Solution {
@@ -623,6 +626,7 @@ impl Message for Solution {
                 slot: self.slot,
                 skeletons: self.skeletons,
                 collided: Some(collided),
+                share_position: self.share_position,
             },
         )
     }
@@ -722,6 +726,7 @@ impl Message for Solution {
             slot: root.slot(),
             skeletons: root.skeletons(),
             collided: read_collided(root.collided()),
+            share_position: root.share_position(),
         })
     }
 }

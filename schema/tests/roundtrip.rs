@@ -129,6 +129,7 @@ fn solution() -> Solution {
             object: "pot".into(),
             count: 2,
         }],
+        share_position: 2,
         inserted: 2,
         timings: Timings {
             total_s: 1.5,
@@ -253,6 +254,7 @@ fn every_message_roundtrips() {
         }]),
         item: "pick(chicken-leg)".into(),
         sent_unix_ns: 1_700_000_000_123_456_789,
+        split_slots: 2,
     };
     roundtrip(&sub);
     roundtrip(&Subproblem {
@@ -324,6 +326,17 @@ fn every_message_roundtrips() {
         job_id: 42,
         slot: 1,
         unix_ns: 1_700_000_000_000_000_000,
+        position: 0,
+        first_round: 0,
+    });
+    roundtrip(&Heartbeat {
+        actor: "solver-1".into(),
+        state: "share-failed".into(),
+        job_id: 42,
+        slot: 1,
+        position: 3,
+        first_round: 12,
+        ..Heartbeat::default()
     });
 }
 

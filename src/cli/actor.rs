@@ -127,9 +127,22 @@ fn ready() {
 /// Runs one actor until it is told to stop.
 pub fn run(args: ActorArgs) -> anyhow::Result<ExitCode> {
     let stop = stop_flag()?;
-    let w = &args.wiring;
-    let r = &args.run;
-    let local = w.local();
+    let local = args.wiring.local();
+    let result = run_kind(&args, &stop, &local);
+    // Every bus object of the actor is gone by now; the last process of a prefix removes its
+    // management segment (a standalone actor has no supervisor to do it).
+    if let Err(e) = bus::local::leave_domain(&local) {
+        tracing::warn!("cleaning the bus's shared memory: {e}");
+    }
+    result
+}
+
+fn run_kind(
+    args: &ActorArgs,
+    stop: &Arc<AtomicBool>,
+    local: &LocalConfig,
+) -> anyhow::Result<ExitCode> {
+    let (w, r, local) = (&args.wiring, &args.run, local.clone());
     match args.kind {
         ActorKind::Recorder => {
             let path = w
@@ -181,7 +194,7 @@ pub fn run(args: ActorArgs) -> anyhow::Result<ExitCode> {
             ready();
             solver::process::run_worker(&scene, &kitchen, &opts, &stop)?;
         }
-        ActorKind::Manager => return manager(&args, &stop),
+        ActorKind::Manager => return manager(args, stop),
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -251,6 +264,8 @@ fn manager(args: &ActorArgs, stop: &Arc<AtomicBool>) -> anyhow::Result<ExitCode>
             local: w.local(),
             remote: w.remote(),
             slots: w.slots.max(1),
+            // `--split` is `vlm-tamp run`'s flag; the supervisor hands it to the manager.
+            split: r.split,
             timeout: Duration::from_secs(120),
             no_worker_timeout: Duration::from_secs(60),
             jobs_over_zenoh: w.jobs_over_zenoh,

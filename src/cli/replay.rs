@@ -133,5 +133,11 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
     );
     // Receivers map a grown segment on their next read; keep the ports a moment longer.
     std::thread::sleep(Duration::from_millis(200));
+    drop(pubs);
+    drop(bus);
+    // Without a supervisor around, the last process of the prefix removes its segment.
+    if let Err(e) = bus::local::leave_domain(&config) {
+        eprintln!("replay: cleaning the bus's shared memory: {e}");
+    }
     Ok(ExitCode::SUCCESS)
 }

@@ -65,6 +65,10 @@ pub struct RunArgs {
     /// Number of solver workers (overrides the pipeline file's `[solver] workers`).
     #[arg(long)]
     pub workers: Option<u32>,
+    /// The workers split each job's first round of skeletons among them, besides running
+    /// their own seeds (overrides the pipeline file's `[solver] split`).
+    #[arg(long)]
+    pub split: bool,
     /// iceoryx2 prefix (overrides the pipeline file's; tests give each run its own).
     #[arg(long)]
     pub iox_prefix: Option<String>,
@@ -261,6 +265,7 @@ fn pipeline_run(args: &RunArgs, out: &Path) -> anyhow::Result<ExitCode> {
         episode_argv,
         out: out.to_path_buf(),
         workers: args.workers,
+        split: args.split.then_some(true),
         iox_prefix: args.iox_prefix.clone(),
         goal,
     };

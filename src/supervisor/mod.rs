@@ -143,6 +143,8 @@ pub struct Launch {
     pub out: PathBuf,
     /// Number of workers (overrides the file when set).
     pub workers: Option<u32>,
+    /// Split the first round of skeletons among the workers (overrides the file when set).
+    pub split: Option<bool>,
     /// iceoryx2 prefix (overrides the file when set).
     pub iox_prefix: Option<String>,
     /// The episode's goal, published once every actor is ready (its `episode` field is
@@ -300,6 +302,9 @@ pub fn run(pipeline: &Pipeline, launch: &Launch) -> anyhow::Result<Outcome> {
             "--wait-subscribers".into(),
             (1 + usize::from(recording.is_some())).to_string(),
         ]);
+        if launch.split.unwrap_or(pipeline.solver.split) {
+            argv.push("--split".into());
+        }
         actors.push(spawn(&launch.exe, "manager", "manager", argv)?);
         for a in actors.iter_mut().filter(|a| a.kind != "recorder") {
             a.wait_ready(start_timeout)?;

@@ -62,6 +62,9 @@ pub struct SolverSection {
     pub transport: JobTransport,
     /// Remote workers (`vlm-tamp worker --connect`) the manager waits for besides its own.
     pub remote_workers: u32,
+    /// The workers also split each job's first round of skeletons among them
+    /// (`solver::portfolio` explains the rule); false: a plain seed portfolio.
+    pub split: bool,
 }
 
 /// How jobs reach the workers.

@@ -12,6 +12,7 @@
 use std::process::Stdio;
 
 use bus::record::Recording;
+use schema::Message;
 
 use crate::common::*;
 
@@ -127,6 +128,8 @@ fn a_whole_episode_through_the_local_pipeline_is_the_in_process_episode_and_repl
     );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(recorder.wait().expect("recorder ends").success());
+    // Replay and a standalone recorder, no supervisor: the last one out cleans up.
+    no_shared_memory_left(&p);
     let mut original = counts(&rec);
     // The copy's recorder writes no visualization channels.
     original.retain(|t, _| !t.starts_with("viz/"));
@@ -200,4 +203,45 @@ fn a_worker_killed_mid_solve_mid_episode_is_replaced_and_the_episode_ends_the_sa
         slowest_call(&out)
     );
     no_shared_memory_left(&prefix("kill"));
+}
+
+#[test]
+fn two_workers_splitting_the_first_skeletons_play_a_whole_episode_and_replay_it() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut flags = pipeline_flags("split", 2);
+    flags.push("--split".into());
+    let (out, o) = run_ok(dir.path(), "split", Episode::Whole, &flags);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    let first = report(&out);
+    is_whole(&first);
+    assert_eq!(first["success"], true, "{stderr}");
+    let rec = Recording::open(&out.join("run.mcap")).expect("the recording reads");
+    let jobs: Vec<schema::Subproblem> = rec
+        .messages
+        .iter()
+        .filter(|m| m.topic.ends_with("/subproblem"))
+        .map(|m| schema::Subproblem::decode(&m.data).expect("a subproblem"))
+        .collect();
+    assert!(!jobs.is_empty());
+    assert!(
+        jobs.iter().all(|j| j.split_slots == 2),
+        "every job is split"
+    );
+    no_shared_memory_left(&prefix("split"));
+    // The split decision depends on the seeds only: the recorded VLM answers give the same
+    // episode again.
+    let mut again = pipeline_flags("split2", 2);
+    again.extend([
+        "--split".into(),
+        "--vlm".into(),
+        format!("replay:{}", out.join("run.mcap").display()),
+    ]);
+    let (out2, o2) = run_ok(dir.path(), "split-again", Episode::Whole, &again);
+    assert_eq!(
+        without_vlm(report(&out2)),
+        without_vlm(first),
+        "{}",
+        String::from_utf8_lossy(&o2.stderr)
+    );
+    no_shared_memory_left(&prefix("split2"));
 }

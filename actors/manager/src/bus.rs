@@ -35,6 +35,8 @@ pub struct BusOptions {
     pub remote: RemoteConfig,
     /// Portfolio slots per subproblem attempt (the pipeline's number of workers).
     pub slots: u32,
+    /// Split mode: the slots also share the first round of skeletons (`tamp::Share`).
+    pub split: bool,
     /// How long to wait for the scene or the executor before giving up.
     pub timeout: Duration,
     /// How long a job may wait without any live worker before it fails.
@@ -371,7 +373,11 @@ impl<'s> BusEngine<'s> {
         while let Ok(p) = self.presence.try_recv() {
             apply_presence(&mut self.workers, p);
         }
-        let (mut p, actions) = Portfolio::start(self.opts.slots, &self.workers);
+        let (mut p, actions) = if base.split_slots > 1 {
+            Portfolio::start_split(self.opts.slots, &self.workers)
+        } else {
+            Portfolio::start(self.opts.slots, &self.workers)
+        };
         self.apply(base, actions).map_err(|e| e.to_string())?;
         let sent = Instant::now();
         let mut first_start = None;
@@ -404,15 +410,26 @@ impl<'s> BusEngine<'s> {
             self.status.drain_events().map_err(e)?;
             while let Some(b) = self.status.try_recv().map_err(e)? {
                 let b = b.view().map_err(e)?;
-                if b.job_id() == base.job_id && first_start.is_none() {
-                    first_start = Some(sent.elapsed().as_secs_f64());
+                if b.job_id() != base.job_id {
+                    continue;
+                }
+                match b.state().unwrap_or_default() {
+                    "share-failed" if b.position() > 0 => {
+                        actions.extend(p.share_failed(b.slot(), b.position() as usize - 1));
+                    }
+                    "share-done" => actions.extend(p.share_done(b.slot())),
+                    _ if first_start.is_none() => {
+                        first_start = Some(sent.elapsed().as_secs_f64());
+                    }
+                    _ => {}
                 }
             }
             self.solutions.drain_events().map_err(e)?;
             while let Some(s) = self.solutions.try_recv().map_err(e)? {
                 let s = s.decode().map_err(e)?;
                 if s.job_id == base.job_id {
-                    actions.extend(p.solved(s.slot, s));
+                    let at = s.share_position.checked_sub(1).map(|p| p as usize);
+                    actions.extend(p.solved_at(s.slot, at, s));
                 }
             }
             self.failures.drain_events().map_err(e)?;
@@ -424,7 +441,7 @@ impl<'s> BusEngine<'s> {
                     self.cancel_s.push(t.elapsed().as_secs_f64());
                 }
                 if f.job_id == base.job_id {
-                    p.failed(f.slot, f);
+                    actions.extend(p.failed(f.slot, f));
                 }
             }
             while let Ok(pr) = self.presence.try_recv() {
@@ -536,6 +553,7 @@ impl Engine for BusEngine<'_> {
             only: patterns_to_wire(&job.target.only),
             item: job.target.item.to_string(),
             sent_unix_ns: 0,
+            split_slots: if self.opts.split { self.opts.slots } else { 0 },
         };
         let decision = self.portfolio(&base);
         let planning_s = started.elapsed().as_secs_f64();

@@ -174,6 +174,7 @@ pub fn plan_to_wire(plan: &KitchenPlan, job_id: u64, worker: &str, slot: u32) ->
         slot,
         skeletons: plan.stats.skeletons as u32,
         collided: collided_to_wire(&plan.collided),
+        share_position: plan.stats.share_position.map_or(0, |p| p as u32 + 1),
     }
 }
 
@@ -227,6 +228,7 @@ pub fn plan_from_wire(s: &schema::Solution) -> Result<KitchenPlan, ConvertError>
             skeletons: s.skeletons as usize,
             planning_s: s.timings.search_s,
             wall_s: s.timings.total_s,
+            share_position: s.share_position.checked_sub(1).map(|p| p as usize),
             ..tamp::Stats::default()
         },
     })

@@ -7,12 +7,15 @@
 //! - [`portfolio`]: the manager's side of the portfolio, a plain state machine;
 //! - [`queue`]: a worker's queue of slots and its cancel flags;
 //! - [`solve()`]: the step, one slot in, a Solution or a Failure out;
-//! - [`process`]: the process wrapper (iceoryx2 or zenoh, liveliness token, two threads).
+//! - [`process`]: the process wrapper (iceoryx2 or zenoh, liveliness token; a receiving, a
+//!   solving and a status thread).
 //!
-//! Splitting one subproblem's skeletons across workers is not done: the solver refines
-//! skeletons lazily while it searches (the next skeleton depends on what refinement learned),
-//! so a split would change the result with the number of workers; seeds give the parallelism
-//! without that.
+//! Split mode (`[solver] split`, `vlm-tamp run --split`) also divides one subproblem's first
+//! round of skeletons among the slots (`tamp::Share`): every worker lists the same round, slot
+//! `i` of `n` refines positions `i, i + n, …` first and reports each that fails, and the manager
+//! takes the solution of the lowest first-round position once every lower one has failed
+//! ([`portfolio`] has the rule). After its share a slot goes on alone with what it learned, so
+//! no solution is lost when every share fails; the choice still depends on the seeds only.
 
 pub mod convert;
 pub mod portfolio;

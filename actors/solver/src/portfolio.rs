@@ -5,6 +5,14 @@
 //! which worker was faster: a replay is identical, and a slot whose worker died is re-sent to
 //! another worker with the same seed and gives the same answer.
 //!
+//! Split mode ([`Portfolio::start_split`]) also shares the first round of skeletons among the
+//! slots (`tamp::Share`): slot `i` of `n` refines the first-round positions `i, i + n, …` first.
+//! A solution found in a share ranks by its first-round position, ahead of every solution found
+//! after the first round (those rank by slot, as in the plain portfolio); the answer is the
+//! best-ranked solution once no running slot can still produce a better one — known from the
+//! slots' `share-failed` and `share-done` beats. Still a function of the seeds alone, and a
+//! subgoal whose first skeleton fails gets its second one refined at the same time.
+//!
 //! [`Portfolio`] is the manager's side as a plain state machine: events in (a result, a worker
 //! joining or leaving), actions out (send a slot to a worker, cancel slots, the decision).
 
@@ -30,12 +38,25 @@ enum Slot<S, F> {
     Waiting,
     /// Sent to a worker.
     Running(String),
-    /// Succeeded.
-    Solved(S),
+    /// Succeeded, with the solution's rank.
+    Solved(S, Rank),
     /// Failed.
     Failed(F),
     /// Cancelled because a lower slot succeeded.
     Cancelled,
+}
+
+/// How good a solution is, lower first: `(0, position)` when found in a share of the first
+/// round, `(1, slot)` otherwise.
+type Rank = (u8, usize);
+
+/// How far a slot got through its share of the first round (split mode).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct ShareProgress {
+    /// The last own first-round position known to have failed.
+    failed: Option<usize>,
+    /// The share is over (no own first-round skeleton was refined).
+    done: bool,
 }
 
 /// What the manager must do next.
@@ -70,6 +91,8 @@ pub struct Portfolio<S, F> {
     slots: Vec<Slot<S, F>>,
     workers: BTreeSet<String>,
     cancelled_from: Option<u32>,
+    /// Split mode: each slot's progress through its share.
+    shares: Option<Vec<ShareProgress>>,
 }
 
 impl<S: Clone, F: Clone> Portfolio<S, F> {
@@ -79,9 +102,82 @@ impl<S: Clone, F: Clone> Portfolio<S, F> {
             slots: vec![Slot::Waiting; slots.max(1) as usize],
             workers: workers.clone(),
             cancelled_from: None,
+            shares: None,
         };
         let actions = p.assign_waiting();
         (p, actions)
+    }
+
+    /// A split job: like [`Portfolio::start`], and the first round of skeletons is shared.
+    pub fn start_split(slots: u32, workers: &BTreeSet<String>) -> (Self, Vec<Action>) {
+        let (mut p, actions) = Self::start(slots, workers);
+        if p.slots.len() > 1 {
+            p.shares = Some(vec![ShareProgress::default(); p.slots.len()]);
+        }
+        (p, actions)
+    }
+
+    /// Whether the first round is shared.
+    pub fn is_split(&self) -> bool {
+        self.shares.is_some()
+    }
+
+    /// The best rank slot `i` may still produce, if it has not finished.
+    fn possible(&self, i: usize) -> Option<Rank> {
+        if !matches!(self.slots[i], Slot::Running(_) | Slot::Waiting) {
+            return None;
+        }
+        let n = self.slots.len();
+        match self.shares.as_ref().map(|s| s[i]) {
+            Some(ShareProgress {
+                done: false,
+                failed,
+            }) => Some((0, failed.map_or(i, |p| p + n))),
+            _ => Some((1, i)),
+        }
+    }
+
+    /// The best solution so far: its rank and slot.
+    fn best(&self) -> Option<(Rank, usize)> {
+        self.slots
+            .iter()
+            .enumerate()
+            .filter_map(|(i, s)| match s {
+                Slot::Solved(_, r) => Some((*r, i)),
+                _ => None,
+            })
+            .min()
+    }
+
+    /// Cancels the unfinished slots that can no longer beat the best solution: every slot from
+    /// the one above the highest that still can (Cancel messages cancel a slot and all above).
+    fn cancels(&mut self) -> Vec<Action> {
+        let Some((best, _)) = self.best() else {
+            return Vec::new();
+        };
+        let above_contenders = (0..self.slots.len())
+            .filter(|&i| self.possible(i).is_some_and(|r| r < best))
+            .max()
+            .map_or(0, |i| i + 1);
+        // Nothing to cancel below the lowest unfinished slot.
+        let Some(lowest) =
+            (above_contenders..self.slots.len()).find(|&i| self.possible(i).is_some())
+        else {
+            return Vec::new();
+        };
+        let from = lowest;
+        if self.cancelled_from.is_some_and(|c| c as usize <= from) {
+            return Vec::new();
+        }
+        for s in &mut self.slots[from..] {
+            if matches!(s, Slot::Running(_) | Slot::Waiting) {
+                *s = Slot::Cancelled;
+            }
+        }
+        self.cancelled_from = Some(from as u32);
+        vec![Action::Cancel {
+            from_slot: from as u32,
+        }]
     }
 
     /// Number of slots.
@@ -159,43 +255,74 @@ impl<S: Clone, F: Clone> Portfolio<S, F> {
 
     /// Slot `slot` succeeded. Returns the cancels to send.
     pub fn solved(&mut self, slot: u32, solution: S) -> Vec<Action> {
+        self.solved_at(slot, None, solution)
+    }
+
+    /// Slot `slot` succeeded; in split mode `share_position` is the first-round position of
+    /// the skeleton when its share found it. Returns the cancels to send.
+    pub fn solved_at(
+        &mut self,
+        slot: u32,
+        share_position: Option<usize>,
+        solution: S,
+    ) -> Vec<Action> {
         let i = slot as usize;
         if !matches!(self.slots.get(i), Some(Slot::Running(_) | Slot::Waiting)) {
             return Vec::new();
         }
-        self.slots[i] = Slot::Solved(solution);
-        let from = slot + 1;
-        let mut actions = Vec::new();
-        if (from as usize) < self.slots.len() && self.cancelled_from.is_none_or(|c| from < c) {
-            for s in &mut self.slots[from as usize..] {
-                if matches!(s, Slot::Running(_) | Slot::Waiting) {
-                    *s = Slot::Cancelled;
-                }
-            }
-            self.cancelled_from = Some(from);
-            actions.push(Action::Cancel { from_slot: from });
-        }
-        actions
+        let rank = match share_position {
+            Some(p) if self.shares.is_some() => (0, p),
+            _ => (1, i),
+        };
+        self.slots[i] = Slot::Solved(solution, rank);
+        self.cancels()
     }
 
-    /// Slot `slot` failed.
-    pub fn failed(&mut self, slot: u32, failure: F) {
+    /// Slot `slot` failed. Returns the cancels to send.
+    pub fn failed(&mut self, slot: u32, failure: F) -> Vec<Action> {
         let i = slot as usize;
         if matches!(self.slots.get(i), Some(Slot::Running(_) | Slot::Waiting)) {
             self.slots[i] = Slot::Failed(failure);
         }
+        self.cancels()
+    }
+
+    /// Split mode: slot `slot` could not refine its first-round skeleton at `position`.
+    pub fn share_failed(&mut self, slot: u32, position: usize) -> Vec<Action> {
+        if let Some(p) = self.shares.as_mut().and_then(|s| s.get_mut(slot as usize))
+            && p.failed.is_none_or(|f| position > f)
+        {
+            p.failed = Some(position);
+        }
+        self.cancels()
+    }
+
+    /// Split mode: slot `slot` is through its share without a solution.
+    pub fn share_done(&mut self, slot: u32) -> Vec<Action> {
+        if let Some(p) = self.shares.as_mut().and_then(|s| s.get_mut(slot as usize)) {
+            p.done = true;
+        }
+        self.cancels()
     }
 
     /// The outcome, once it no longer depends on a running slot.
     pub fn decision(&self) -> Option<Decision<S, F>> {
+        if let Some((best, i)) = self.best() {
+            if (0..self.slots.len()).any(|j| self.possible(j).is_some_and(|r| r < best)) {
+                return None;
+            }
+            let Slot::Solved(x, _) = &self.slots[i] else {
+                return None;
+            };
+            return Some(Decision::Solved(i as u32, x.clone()));
+        }
         let mut failures = Vec::new();
-        for (i, s) in self.slots.iter().enumerate() {
+        for s in &self.slots {
             match s {
-                Slot::Solved(x) => return Some(Decision::Solved(i as u32, x.clone())),
                 Slot::Failed(f) => failures.push(f.clone()),
                 Slot::Running(_) | Slot::Waiting => return None,
-                // Only slots above a success are cancelled, and that success comes first.
-                Slot::Cancelled => {}
+                // Only slots that cannot beat a success are cancelled.
+                Slot::Solved(..) | Slot::Cancelled => {}
             }
         }
         Some(Decision::Failed(failures))
@@ -247,7 +374,8 @@ mod tests {
         assert_eq!(p.decision(), None, "slots 0 and 1 still run");
         p.failed(0, "f0");
         assert_eq!(p.decision(), None);
-        assert_eq!(p.solved(1, "one"), vec![Action::Cancel { from_slot: 2 }]);
+        // Nothing above slot 1 runs any more: no cancel to send.
+        assert_eq!(p.solved(1, "one"), vec![]);
         assert_eq!(p.decision(), Some(Decision::Solved(1, "one")));
     }
 
@@ -279,6 +407,68 @@ mod tests {
         p.failed(1, "f1");
         p.solved(0, "zero");
         assert_eq!(p.decision(), Some(Decision::Solved(0, "zero")));
+    }
+
+    #[test]
+    fn split_a_share_success_waits_only_for_lower_first_round_positions() {
+        let (mut p, a) = Portfolio::<&str, &str>::start_split(2, &workers(&["a", "b"]));
+        assert_eq!(sends(&a), vec![(0, "a".into()), (1, "b".into())]);
+        assert!(p.is_split());
+        // Slot 1 refined position 1 while slot 0 still works on position 0.
+        assert_eq!(p.solved_at(1, Some(1), "one"), vec![]);
+        assert_eq!(p.decision(), None);
+        // Position 0 failed: slot 0 can only do worse now, so it is cancelled and 1 wins,
+        // without waiting for slot 0 to try position 2 and what comes after.
+        assert_eq!(p.share_failed(0, 0), vec![Action::Cancel { from_slot: 0 }]);
+        assert_eq!(p.decision(), Some(Decision::Solved(1, "one")));
+    }
+
+    #[test]
+    fn split_position_zero_decides_at_once() {
+        let (mut p, _) = Portfolio::<&str, &str>::start_split(3, &workers(&["a", "b", "c"]));
+        assert_eq!(
+            p.solved_at(0, Some(0), "zero"),
+            vec![Action::Cancel { from_slot: 1 }]
+        );
+        assert_eq!(p.decision(), Some(Decision::Solved(0, "zero")));
+    }
+
+    #[test]
+    fn split_a_later_solution_waits_for_lower_slots_as_in_the_portfolio() {
+        let (mut p, _) = Portfolio::<&str, &str>::start_split(2, &workers(&["a", "b"]));
+        p.share_done(1);
+        assert_eq!(p.solved_at(1, None, "late one"), vec![]);
+        assert_eq!(p.decision(), None, "slot 0 may still refine position 0");
+        p.share_done(0);
+        assert_eq!(
+            p.decision(),
+            None,
+            "slot 0 may still succeed after its share"
+        );
+        p.failed(0, "f0");
+        assert_eq!(p.decision(), Some(Decision::Solved(1, "late one")));
+    }
+
+    #[test]
+    fn split_a_share_solution_beats_a_lower_slots_later_one() {
+        let (mut p, _) = Portfolio::<&str, &str>::start_split(3, &workers(&["a", "b", "c"]));
+        p.share_done(1);
+        p.failed(1, "f1");
+        p.share_done(0);
+        p.solved_at(0, None, "zero, after its share");
+        assert_eq!(p.decision(), None, "slot 2 may still refine position 2");
+        p.solved_at(2, Some(2), "two, in its share");
+        assert_eq!(p.decision(), Some(Decision::Solved(2, "two, in its share")));
+    }
+
+    #[test]
+    fn split_all_failures_come_back_in_slot_order() {
+        let (mut p, _) = Portfolio::<&str, &str>::start_split(2, &workers(&["a", "b"]));
+        p.share_failed(1, 1);
+        p.failed(1, "f1");
+        assert_eq!(p.decision(), None);
+        p.failed(0, "f0");
+        assert_eq!(p.decision(), Some(Decision::Failed(vec!["f0", "f1"])));
     }
 
     #[test]

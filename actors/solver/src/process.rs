@@ -1,5 +1,6 @@
 //! The worker process: a receiving thread (subproblems, cancels) and a solving thread, with a
-//! zenoh liveliness token so the manager sees the worker join and die.
+//! zenoh liveliness token so the manager sees the worker join and die, and a status thread
+//! that publishes the beats (`started`, and in split mode `share-failed`, `share-done`).
 //!
 //! Two transports. `Local`: subproblems and results on iceoryx2 (zero copy; the pipeline's
 //! default), zenoh for the liveliness token only. `Remote`: everything over zenoh, for a worker
@@ -93,14 +94,12 @@ impl Shared {
 
 /// Where the solving thread sends results.
 trait Outbox {
-    fn started(&mut self, beat: &schema::Heartbeat) -> Result<(), BusError>;
     fn solved(&mut self, s: &schema::Solution) -> Result<(), BusError>;
     fn failed(&mut self, f: &schema::Failure) -> Result<(), BusError>;
 }
 
 struct LocalOutbox {
     _bus: LocalBus,
-    status: bus::local::LocalPublisher<schema::Heartbeat>,
     solutions: bus::local::LocalPublisher<schema::Solution>,
     failures: bus::local::LocalPublisher<schema::Failure>,
 }
@@ -108,14 +107,24 @@ struct LocalOutbox {
 impl LocalOutbox {
     fn new(config: &LocalConfig, name: &str) -> Result<Self, BusError> {
         let bus = LocalBus::new(config, &format!("{name}-out"))?;
-        let topic = bus.topic(STATUS_TOPIC)?;
         Ok(LocalOutbox {
-            status: bus.publisher_on(&topic, bus::local::Qos::of::<schema::Heartbeat>())?,
             solutions: bus.publisher()?,
             failures: bus.publisher()?,
             _bus: bus,
         })
     }
+}
+
+/// The status thread: publishes the beats the solving thread queues, also while it solves
+/// (a split solve reports its failed share skeletons mid-solve); ends when the queue closes.
+fn publish_beats(
+    rx: &mpsc::Receiver<schema::Heartbeat>,
+    mut send: impl FnMut(&schema::Heartbeat) -> Result<(), BusError>,
+) -> Result<(), BusError> {
+    while let Ok(beat) = rx.recv() {
+        send(&beat)?;
+    }
+    Ok(())
 }
 
 /// A dead subscriber (a killed actor not cleaned up yet) makes a send report fewer deliveries;
@@ -131,9 +140,6 @@ fn tolerate_dead(r: Result<(), BusError>) -> Result<(), BusError> {
 }
 
 impl Outbox for LocalOutbox {
-    fn started(&mut self, beat: &schema::Heartbeat) -> Result<(), BusError> {
-        tolerate_dead(self.status.send(beat))
-    }
     fn solved(&mut self, s: &schema::Solution) -> Result<(), BusError> {
         tolerate_dead(self.solutions.send(s))
     }
@@ -144,15 +150,11 @@ impl Outbox for LocalOutbox {
 
 struct RemoteOutbox {
     rt: tokio::runtime::Handle,
-    status: bus::remote::RemotePublisher<schema::Heartbeat>,
     solutions: bus::remote::RemotePublisher<schema::Solution>,
     failures: bus::remote::RemotePublisher<schema::Failure>,
 }
 
 impl Outbox for RemoteOutbox {
-    fn started(&mut self, beat: &schema::Heartbeat) -> Result<(), BusError> {
-        self.rt.block_on(self.status.send(beat))
-    }
     fn solved(&mut self, s: &schema::Solution) -> Result<(), BusError> {
         self.rt.block_on(self.solutions.send(s))
     }
@@ -169,6 +171,7 @@ fn solve_loop(
     shared: &Shared,
     stop: &AtomicBool,
     out: &mut dyn Outbox,
+    beats: mpsc::Sender<schema::Heartbeat>,
 ) -> Result<(), BusError> {
     let mut seq = 0u64;
     loop {
@@ -189,7 +192,7 @@ fn solve_loop(
             }
         };
         seq += 1;
-        out.started(&schema::Heartbeat {
+        let beat = schema::Heartbeat {
             actor: name.to_string(),
             pid: std::process::id(),
             seq,
@@ -197,7 +200,10 @@ fn solve_loop(
             job_id: job.job_id,
             slot: job.slot,
             unix_ns: unix_ns(),
-        })?;
+            ..Default::default()
+        };
+        // The status thread is gone only when its publisher failed: that error ends the worker.
+        let _ = beats.send(beat.clone());
         tracing::info!(
             "{name}: job {} slot {} ({}) started",
             job.job_id,
@@ -205,7 +211,8 @@ fn solve_loop(
             job.item
         );
         fault_kill_once(name, seq);
-        let result = solve(scene, kitchen, name, &job, cancel);
+        let share = (job.split_slots > 1).then(|| share_sink(&beat, beats.clone()));
+        let result = solve(scene, kitchen, name, &job, cancel, share);
         shared
             .queue
             .lock()
@@ -216,6 +223,31 @@ fn solve_loop(
             Err(f) => out.failed(&f)?,
         }
     }
+}
+
+/// Split mode: the solve's share events as status beats of its job and slot.
+fn share_sink(
+    started: &schema::Heartbeat,
+    beats: mpsc::Sender<schema::Heartbeat>,
+) -> tamp::ShareSink {
+    let template = started.clone();
+    // mpsc::Sender is Sync: the sink may be called from the solving thread only, but Settings
+    // (which carries it) must be Send + Sync.
+    tamp::ShareSink(std::sync::Arc::new(move |event| {
+        let mut beat = template.clone();
+        beat.unix_ns = unix_ns();
+        match event {
+            tamp::ShareEvent::Failed { position } => {
+                beat.state = "share-failed".into();
+                beat.position = position as u32 + 1;
+            }
+            tamp::ShareEvent::Done { first_round } => {
+                beat.state = "share-done".into();
+                beat.first_round = first_round as u32;
+            }
+        }
+        let _ = beats.send(beat);
+    }))
 }
 
 /// Fault injection for the end-to-end tests: with
@@ -273,29 +305,44 @@ pub fn run_worker(
     };
     let session = rt.block_on(RemoteBus::open(zenoh_config))?;
     let result = std::thread::scope(|scope| -> Result<(), WorkerError> {
-        let solver = match &opts.transport {
+        let (beats, beat_rx) = mpsc::channel::<schema::Heartbeat>();
+        let (solver, status) = match &opts.transport {
             Transport::Local { local, .. } => {
-                let local = local.clone();
                 let shared = &shared;
-                scope.spawn(move || -> Result<(), BusError> {
+                let status_config = local.clone();
+                let status = scope.spawn(move || -> Result<(), BusError> {
+                    let bus = LocalBus::new(&status_config, &format!("{name}-status"))?;
+                    let topic = bus.topic(STATUS_TOPIC)?;
+                    let p = bus.publisher_on(&topic, bus::local::Qos::of::<schema::Heartbeat>())?;
+                    publish_beats(&beat_rx, |b| tolerate_dead(p.send(b)))
+                });
+                let local = local.clone();
+                let solver = scope.spawn(move || -> Result<(), BusError> {
                     let mut out = LocalOutbox::new(&local, name)?;
-                    solve_loop(scene, kitchen, name, shared, stop, &mut out)
-                })
+                    solve_loop(scene, kitchen, name, shared, stop, &mut out, beats)
+                });
+                (solver, status)
             }
             Transport::Remote(_) => {
+                let p = rt.block_on(
+                    session.publisher_on::<schema::Heartbeat>(
+                        &TopicName::new(&zenoh_config.pipeline, STATUS_TOPIC)
+                            .map_err(BusError::from)?,
+                    ),
+                )?;
+                let handle = rt.handle().clone();
+                let status = scope.spawn(move || -> Result<(), BusError> {
+                    publish_beats(&beat_rx, |b| handle.block_on(p.send(b)))
+                });
                 let mut out = RemoteOutbox {
                     rt: rt.handle().clone(),
-                    status: rt.block_on(
-                        session.publisher_on(
-                            &TopicName::new(&zenoh_config.pipeline, STATUS_TOPIC)
-                                .map_err(BusError::from)?,
-                        ),
-                    )?,
                     solutions: rt.block_on(session.publisher())?,
                     failures: rt.block_on(session.publisher())?,
                 };
                 let shared = &shared;
-                scope.spawn(move || solve_loop(scene, kitchen, name, shared, stop, &mut out))
+                let solver = scope
+                    .spawn(move || solve_loop(scene, kitchen, name, shared, stop, &mut out, beats));
+                (solver, status)
             }
         };
         // Subscribers first, then the token: the manager sends as soon as it sees the token.
@@ -318,8 +365,13 @@ pub fn run_worker(
         let solved = solver
             .join()
             .map_err(|_| WorkerError::Panicked(name.to_string()))?;
+        // The solving thread's end closed the beat queue, so the status thread ends too.
+        let beaten = status
+            .join()
+            .map_err(|_| WorkerError::Panicked(name.to_string()))?;
         received?;
         solved?;
+        beaten?;
         Ok(())
     });
     let _ = rt.block_on(session.close());

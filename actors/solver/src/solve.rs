@@ -39,13 +39,16 @@ pub fn apply_budget(settings: &mut Settings, budget: &schema::Budget) {
     }
 }
 
-/// Solves slot `job.slot` of a job with the slot's seed; `cancel` stops it early.
+/// Solves slot `job.slot` of a job with the slot's seed; `cancel` stops it early. A split job
+/// (`split_slots` > 1) refines the slot's share of the first round first and reports its
+/// progress to `share`.
 pub fn solve(
     scene: &Scene,
     kitchen: &Kitchen,
     worker: &str,
     job: &schema::Subproblem,
     cancel: Arc<AtomicBool>,
+    share: Option<tamp::ShareSink>,
 ) -> Result<schema::Solution, schema::Failure> {
     let started = Instant::now();
     let fail = |reason: String, collided, cancelled| schema::Failure {
@@ -63,11 +66,19 @@ pub fn solve(
     let state = scene_actor::wire::from_wire(scene, &job.world)
         .map_err(|e| fail(e.to_string(), Vec::new(), false))?;
     let sprinkled = scene_actor::wire::sprinkled_from_wire(&job.sprinkled);
-    let kitchen = if job.budget == schema::Budget::default() {
+    let split = job.split_slots > 1;
+    let kitchen = if job.budget == schema::Budget::default() && !split {
         Cow::Borrowed(kitchen)
     } else {
         let mut k = kitchen.clone();
         apply_budget(k.settings_mut(), &job.budget);
+        if split {
+            k.settings_mut().share = Some(tamp::Share {
+                index: job.slot as usize,
+                of: job.split_slots as usize,
+                sink: share,
+            });
+        }
         Cow::Owned(k)
     };
     let r = kitchen.solve(

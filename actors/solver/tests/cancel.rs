@@ -45,7 +45,7 @@ fn a_cancelled_slot_stops_and_reports_the_cancel() {
         std::thread::sleep(Duration::from_millis(200));
         setter.store(true, Ordering::Relaxed);
     });
-    let r = solver::solve(&scene, &kitchen, "solver-0", &job, flag);
+    let r = solver::solve(&scene, &kitchen, "solver-0", &job, flag, None);
     t.join().expect("setter");
     let f = r.expect_err("a cancelled solve gives no solution");
     assert!(f.cancelled, "{f:?}");

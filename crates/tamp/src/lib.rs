@@ -22,6 +22,7 @@ mod problem;
 mod progress;
 mod refine;
 mod samplers;
+mod share;
 mod skeletons;
 mod solver;
 mod support;
@@ -35,6 +36,7 @@ pub use error::TampError;
 pub use problem::{ActionPattern, Fact, Problem};
 pub use refine::RefineStats;
 pub use samplers::{Input, Samplers, StreamFailure, TestOutcome};
+pub use share::{Share, ShareEvent, ShareSink};
 pub use solver::Solver;
 
 /// Budgets and knobs of one solve.
@@ -85,6 +87,8 @@ pub struct Settings {
     /// a subgoal whose last step cannot be refined, whatever is moved out of its way first,
     /// fails in a few skeletons instead of its whole time budget.
     pub max_stuck: usize,
+    /// Split mode: the part of the first round of skeletons this solve refines first.
+    pub share: Option<Share>,
 }
 
 impl Default for Settings {
@@ -108,6 +112,7 @@ impl Default for Settings {
             skeleton_expansions: 1_000,
             greedy_expansions: 100_000,
             max_stuck: 4,
+            share: None,
         }
     }
 }
@@ -170,6 +175,9 @@ pub struct Stats {
     pub planning_s: f64,
     /// Seconds in all.
     pub wall_s: f64,
+    /// Split mode: the first-round position of the skeleton that was refined, when the
+    /// solution came from this solve's share (None: found after the first round, or unshared).
+    pub share_position: Option<usize>,
 }
 
 /// A solved problem.

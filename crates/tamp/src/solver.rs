@@ -13,6 +13,7 @@ use crate::problem::{ActionPattern, Problem};
 use crate::progress::Progress;
 use crate::refine::{Refiner, SkeletonFailure};
 use crate::samplers::Samplers;
+use crate::share::ShareEvent;
 use crate::skeletons::{RoundLimits, next_round};
 use crate::{Failure, Settings, Solution, Stats};
 
@@ -165,22 +166,36 @@ impl Solver {
             stats.expansions += round.expanded;
             stats.planning_s += planning.elapsed().as_secs_f64();
             let fresh = round.plans;
+            // Split mode: the first round is shared with the other workers of the job.
+            let share = self.settings.share.as_ref().filter(|_| stats.rounds == 1);
+            let first_round = fresh.len();
             if fresh.is_empty() {
+                if let Some(sh) = share {
+                    sh.report(ShareEvent::Done { first_round });
+                }
                 no_skeleton_reason = round.why_none;
                 break;
             }
-            for plan in fresh {
+            for (position, plan) in fresh.into_iter().enumerate() {
                 if stats.skeletons >= self.settings.max_skeletons {
                     break 'rounds;
                 }
+                // Another share's: not tried here, so a later round may list it again.
+                if share.is_some_and(|sh| !sh.owns(position)) {
+                    continue;
+                }
                 // Learned constraints may have made a later skeleton of this batch invalid.
                 let Ok(states) = ground.replay(&plan.ops) else {
+                    if let Some(sh) = share {
+                        sh.report(ShareEvent::Failed { position });
+                    }
                     continue;
                 };
                 tried.insert(plan.steps(&ground));
                 stats.skeletons += 1;
                 match refiner.refine(&ground, &plan.ops) {
                     Ok(steps) => {
+                        stats.share_position = share.map(|_| position);
                         stats.refine = refiner.stats;
                         stats.wall_s = started.elapsed().as_secs_f64();
                         return Ok(Ok(Solution {
@@ -190,6 +205,9 @@ impl Solver {
                         }));
                     }
                     Err(f) => {
+                        if let Some(sh) = share {
+                            sh.report(ShareEvent::Failed { position });
+                        }
                         tracing::debug!(
                             skeleton = stats.skeletons,
                             steps = ?plan.steps(&ground),
@@ -255,6 +273,9 @@ impl Solver {
                         }
                     }
                 }
+            }
+            if let Some(sh) = share {
+                sh.report(ShareEvent::Done { first_round });
             }
         }
         stats.refine = refiner.stats;

@@ -501,6 +501,10 @@ pub struct Heartbeat {
     pub slot: u32,
     /// When (ns since the Unix epoch).
     pub unix_ns: u64,
+    /// `share-failed`: 1 + the first-round position that failed (split mode).
+    pub position: u32,
+    /// `share-done`: how many skeletons the first round listed (split mode).
+    pub first_round: u32,
 }
 
 impl Message for Heartbeat {
@@ -523,6 +527,8 @@ impl Message for Heartbeat {
                 job_id: self.job_id,
                 slot: self.slot,
                 unix_ns: self.unix_ns,
+                position: self.position,
+                first_round: self.first_round,
             },
         )
     }
@@ -536,6 +542,8 @@ impl Message for Heartbeat {
             job_id: r.job_id(),
             slot: r.slot(),
             unix_ns: r.unix_ns(),
+            position: r.position(),
+            first_round: r.first_round(),
         })
     }
 }

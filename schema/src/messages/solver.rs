@@ -61,6 +61,8 @@ pub struct Subproblem {
     pub item: String,
     /// When the manager published it (ns since the Unix epoch).
     pub sent_unix_ns: u64,
+    /// Split mode: the first round of skeletons is shared among this many slots (0, 1: not).
+    pub split_slots: u32,
 }
 
 impl Message for Subproblem {
@@ -124,6 +126,7 @@ impl Message for Subproblem {
                 only,
                 item: Some(item),
                 sent_unix_ns: self.sent_unix_ns,
+                split_slots: self.split_slots,
             },
         )
     }
@@ -170,6 +173,7 @@ impl Message for Subproblem {
             only,
             item: read_str(r.item()),
             sent_unix_ns: r.sent_unix_ns(),
+            split_slots: r.split_slots(),
             job_id: r.job_id(),
             attempt: r.attempt(),
             seed: r.seed(),

@@ -67,3 +67,19 @@ pub fn remove_domain(config: &LocalConfig) -> Result<bool, BusError> {
         .map_err(local("remove the management segment", &config.prefix))?;
     Ok(removed)
 }
+
+/// What a process that used a prefix calls as it exits: removes dead nodes and, if it was the
+/// last live process of the prefix, the prefix's management segment too, so a standalone
+/// actor or `vlm-tamp replay` leaves nothing in shared memory. Returns whether the segment went.
+/// Call it only after every bus object of the process is dropped.
+pub fn leave_domain(config: &LocalConfig) -> Result<bool, BusError> {
+    match remove_domain(config) {
+        Ok(removed) => Ok(removed),
+        // Another process of the prefix still runs: it (or its supervisor) removes the segment.
+        Err(BusError::Local {
+            action: "remove the domain",
+            ..
+        }) => Ok(false),
+        Err(e) => Err(e),
+    }
+}

@@ -23,7 +23,7 @@ use iceoryx2::prelude::*;
 use crate::error::{BusError, local};
 use crate::topic::TopicName;
 
-pub use cleanup::{CleanupReport, cleanup_dead_nodes, remove_domain};
+pub use cleanup::{CleanupReport, cleanup_dead_nodes, leave_domain, remove_domain};
 pub use pubsub::{LocalPublisher, LocalSample, LocalSubscriber};
 pub use qos::Qos;
 pub use reqres::{LocalClient, LocalRequest, LocalServer};

@@ -27,6 +27,8 @@ impl<'a> Heartbeat<'a> {
   pub const VT_JOB_ID: ::flatbuffers::VOffsetT = 14;
   pub const VT_SLOT: ::flatbuffers::VOffsetT = 16;
   pub const VT_UNIX_NS: ::flatbuffers::VOffsetT = 18;
+  pub const VT_POSITION: ::flatbuffers::VOffsetT = 20;
+  pub const VT_FIRST_ROUND: ::flatbuffers::VOffsetT = 22;
 
   #[inline]
   pub unsafe fn init_from_table(table: ::flatbuffers::Table<'a>) -> Self {
@@ -41,6 +43,8 @@ impl<'a> Heartbeat<'a> {
     builder.add_unix_ns(args.unix_ns);
     builder.add_job_id(args.job_id);
     builder.add_seq(args.seq);
+    builder.add_first_round(args.first_round);
+    builder.add_position(args.position);
     builder.add_slot(args.slot);
     if let Some(x) = args.state { builder.add_state(x); }
     builder.add_pid(args.pid);
@@ -110,6 +114,22 @@ impl<'a> Heartbeat<'a> {
     // which contains a valid value in this slot
     unsafe { self._tab.get::<u64>(Heartbeat::VT_UNIX_NS, Some(0)).unwrap()}
   }
+  /// Split mode (v6), with `state` = "share-failed": 1 + the first-round position that failed.
+  #[inline]
+  pub fn position(&self) -> u32 {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<u32>(Heartbeat::VT_POSITION, Some(0)).unwrap()}
+  }
+  /// With `state` = "share-done": how many skeletons the first round listed.
+  #[inline]
+  pub fn first_round(&self) -> u32 {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<u32>(Heartbeat::VT_FIRST_ROUND, Some(0)).unwrap()}
+  }
 }
 
 impl ::flatbuffers::Verifiable for Heartbeat<'_> {
@@ -126,6 +146,8 @@ impl ::flatbuffers::Verifiable for Heartbeat<'_> {
      .visit_field::<u64>("job_id", Self::VT_JOB_ID, false)?
      .visit_field::<u32>("slot", Self::VT_SLOT, false)?
      .visit_field::<u64>("unix_ns", Self::VT_UNIX_NS, false)?
+     .visit_field::<u32>("position", Self::VT_POSITION, false)?
+     .visit_field::<u32>("first_round", Self::VT_FIRST_ROUND, false)?
      .finish();
     Ok(())
   }
@@ -139,6 +161,8 @@ pub struct HeartbeatArgs<'a> {
     pub job_id: u64,
     pub slot: u32,
     pub unix_ns: u64,
+    pub position: u32,
+    pub first_round: u32,
 }
 impl<'a> Default for HeartbeatArgs<'a> {
   #[inline]
@@ -152,6 +176,8 @@ impl<'a> Default for HeartbeatArgs<'a> {
       job_id: 0,
       slot: 0,
       unix_ns: 0,
+      position: 0,
+      first_round: 0,
     }
   }
 }
@@ -194,6 +220,14 @@ impl<'a: 'b, 'b, A: ::flatbuffers::Allocator + 'a> HeartbeatBuilder<'a, 'b, A> {
     self.fbb_.push_slot::<u64>(Heartbeat::VT_UNIX_NS, unix_ns, 0);
   }
   #[inline]
+  pub fn add_position(&mut self, position: u32) {
+    self.fbb_.push_slot::<u32>(Heartbeat::VT_POSITION, position, 0);
+  }
+  #[inline]
+  pub fn add_first_round(&mut self, first_round: u32) {
+    self.fbb_.push_slot::<u32>(Heartbeat::VT_FIRST_ROUND, first_round, 0);
+  }
+  #[inline]
   pub fn new(_fbb: &'b mut ::flatbuffers::FlatBufferBuilder<'a, A>) -> HeartbeatBuilder<'a, 'b, A> {
     let start = _fbb.start_table();
     HeartbeatBuilder {
@@ -219,6 +253,8 @@ impl ::core::fmt::Debug for Heartbeat<'_> {
       ds.field("job_id", &self.job_id());
       ds.field("slot", &self.slot());
       ds.field("unix_ns", &self.unix_ns());
+      ds.field("position", &self.position());
+      ds.field("first_round", &self.first_round());
       ds.finish()
   }
 }

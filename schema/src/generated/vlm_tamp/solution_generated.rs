@@ -30,6 +30,7 @@ impl<'a> Solution<'a> {
   pub const VT_SLOT: ::flatbuffers::VOffsetT = 20;
   pub const VT_SKELETONS: ::flatbuffers::VOffsetT = 22;
   pub const VT_COLLIDED: ::flatbuffers::VOffsetT = 24;
+  pub const VT_SHARE_POSITION: ::flatbuffers::VOffsetT = 26;
 
   #[inline]
   pub unsafe fn init_from_table(table: ::flatbuffers::Table<'a>) -> Self {
@@ -42,6 +43,7 @@ impl<'a> Solution<'a> {
   ) -> ::flatbuffers::WIPOffset<Solution<'bldr>> {
     let mut builder = SolutionBuilder::new(_fbb);
     builder.add_job_id(args.job_id);
+    builder.add_share_position(args.share_position);
     if let Some(x) = args.collided { builder.add_collided(x); }
     builder.add_skeletons(args.skeletons);
     builder.add_slot(args.slot);
@@ -138,6 +140,15 @@ impl<'a> Solution<'a> {
     // which contains a valid value in this slot
     unsafe { self._tab.get::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<CollisionCount>>>>(Solution::VT_COLLIDED, None)}
   }
+  /// Split mode (v6): 1 + the first-round position of the refined skeleton when it was the
+  /// slot's share; 0 otherwise.
+  #[inline]
+  pub fn share_position(&self) -> u32 {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<u32>(Solution::VT_SHARE_POSITION, Some(0)).unwrap()}
+  }
 }
 
 impl ::flatbuffers::Verifiable for Solution<'_> {
@@ -157,6 +168,7 @@ impl ::flatbuffers::Verifiable for Solution<'_> {
      .visit_field::<u32>("slot", Self::VT_SLOT, false)?
      .visit_field::<u32>("skeletons", Self::VT_SKELETONS, false)?
      .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, ::flatbuffers::ForwardsUOffset<CollisionCount>>>>("collided", Self::VT_COLLIDED, false)?
+     .visit_field::<u32>("share_position", Self::VT_SHARE_POSITION, false)?
      .finish();
     Ok(())
   }
@@ -173,6 +185,7 @@ pub struct SolutionArgs<'a> {
     pub slot: u32,
     pub skeletons: u32,
     pub collided: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<CollisionCount<'a>>>>>,
+    pub share_position: u32,
 }
 impl<'a> Default for SolutionArgs<'a> {
   #[inline]
@@ -189,6 +202,7 @@ impl<'a> Default for SolutionArgs<'a> {
       slot: 0,
       skeletons: 0,
       collided: None,
+      share_position: 0,
     }
   }
 }
@@ -243,6 +257,10 @@ impl<'a: 'b, 'b, A: ::flatbuffers::Allocator + 'a> SolutionBuilder<'a, 'b, A> {
     self.fbb_.push_slot_always::<::flatbuffers::WIPOffset<_>>(Solution::VT_COLLIDED, collided);
   }
   #[inline]
+  pub fn add_share_position(&mut self, share_position: u32) {
+    self.fbb_.push_slot::<u32>(Solution::VT_SHARE_POSITION, share_position, 0);
+  }
+  #[inline]
   pub fn new(_fbb: &'b mut ::flatbuffers::FlatBufferBuilder<'a, A>) -> SolutionBuilder<'a, 'b, A> {
     let start = _fbb.start_table();
     SolutionBuilder {
@@ -271,6 +289,7 @@ impl ::core::fmt::Debug for Solution<'_> {
       ds.field("slot", &self.slot());
       ds.field("skeletons", &self.skeletons());
       ds.field("collided", &self.collided());
+      ds.field("share_position", &self.share_position());
       ds.finish()
   }
 }

@@ -34,6 +34,7 @@ impl<'a> Subproblem<'a> {
   pub const VT_ONLY: ::flatbuffers::VOffsetT = 28;
   pub const VT_ITEM: ::flatbuffers::VOffsetT = 30;
   pub const VT_SENT_UNIX_NS: ::flatbuffers::VOffsetT = 32;
+  pub const VT_SPLIT_SLOTS: ::flatbuffers::VOffsetT = 34;
 
   #[inline]
   pub unsafe fn init_from_table(table: ::flatbuffers::Table<'a>) -> Self {
@@ -48,6 +49,7 @@ impl<'a> Subproblem<'a> {
     builder.add_sent_unix_ns(args.sent_unix_ns);
     builder.add_seed(args.seed);
     builder.add_job_id(args.job_id);
+    builder.add_split_slots(args.split_slots);
     if let Some(x) = args.item { builder.add_item(x); }
     if let Some(x) = args.only { builder.add_only(x); }
     if let Some(x) = args.sprinkled { builder.add_sprinkled(x); }
@@ -177,6 +179,15 @@ impl<'a> Subproblem<'a> {
     // which contains a valid value in this slot
     unsafe { self._tab.get::<u64>(Subproblem::VT_SENT_UNIX_NS, Some(0)).unwrap()}
   }
+  /// Split mode (v6): the first round of skeletons is shared among this many slots, slot i
+  /// refining positions i, i + n, ... first; 0 or 1: not split (a plain portfolio slot).
+  #[inline]
+  pub fn split_slots(&self) -> u32 {
+    // Safety:
+    // Created from valid Table for this object
+    // which contains a valid value in this slot
+    unsafe { self._tab.get::<u32>(Subproblem::VT_SPLIT_SLOTS, Some(0)).unwrap()}
+  }
 }
 
 impl ::flatbuffers::Verifiable for Subproblem<'_> {
@@ -200,6 +211,7 @@ impl ::flatbuffers::Verifiable for Subproblem<'_> {
      .visit_field::<::flatbuffers::ForwardsUOffset<::flatbuffers::Vector<'_, ::flatbuffers::ForwardsUOffset<ActionPattern>>>>("only", Self::VT_ONLY, false)?
      .visit_field::<::flatbuffers::ForwardsUOffset<&str>>("item", Self::VT_ITEM, false)?
      .visit_field::<u64>("sent_unix_ns", Self::VT_SENT_UNIX_NS, false)?
+     .visit_field::<u32>("split_slots", Self::VT_SPLIT_SLOTS, false)?
      .finish();
     Ok(())
   }
@@ -220,6 +232,7 @@ pub struct SubproblemArgs<'a> {
     pub only: Option<::flatbuffers::WIPOffset<::flatbuffers::Vector<'a, ::flatbuffers::ForwardsUOffset<ActionPattern<'a>>>>>,
     pub item: Option<::flatbuffers::WIPOffset<&'a str>>,
     pub sent_unix_ns: u64,
+    pub split_slots: u32,
 }
 impl<'a> Default for SubproblemArgs<'a> {
   #[inline]
@@ -240,6 +253,7 @@ impl<'a> Default for SubproblemArgs<'a> {
       only: None,
       item: None,
       sent_unix_ns: 0,
+      split_slots: 0,
     }
   }
 }
@@ -310,6 +324,10 @@ impl<'a: 'b, 'b, A: ::flatbuffers::Allocator + 'a> SubproblemBuilder<'a, 'b, A> 
     self.fbb_.push_slot::<u64>(Subproblem::VT_SENT_UNIX_NS, sent_unix_ns, 0);
   }
   #[inline]
+  pub fn add_split_slots(&mut self, split_slots: u32) {
+    self.fbb_.push_slot::<u32>(Subproblem::VT_SPLIT_SLOTS, split_slots, 0);
+  }
+  #[inline]
   pub fn new(_fbb: &'b mut ::flatbuffers::FlatBufferBuilder<'a, A>) -> SubproblemBuilder<'a, 'b, A> {
     let start = _fbb.start_table();
     SubproblemBuilder {
@@ -342,6 +360,7 @@ impl ::core::fmt::Debug for Subproblem<'_> {
       ds.field("only", &self.only());
       ds.field("item", &self.item());
       ds.field("sent_unix_ns", &self.sent_unix_ns());
+      ds.field("split_slots", &self.split_slots());
       ds.finish()
   }
 }

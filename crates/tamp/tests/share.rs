@@ -1,0 +1,99 @@
+//! Split mode: a solve that refines its share of the first round of skeletons first reports
+//! only its own positions, in order, says when its share is over, is deterministic, and still
+//! solves (each share is complete on its own).
+
+mod common;
+
+use std::sync::{Arc, Mutex};
+
+use common::setup;
+use tamp::kitchen::scenarios::{Scenario, holding_the_lid, shaker_with_full_hand, steps_text};
+use tamp::kitchen::{Kitchen, KitchenPlan};
+use tamp::{Share, ShareEvent, ShareSink};
+use world::Scene;
+
+type Outcome = (Result<KitchenPlan, tamp::Failure>, Vec<ShareEvent>);
+
+fn shared_solve(k: &Kitchen, scene: &Scene, s: &Scenario, index: usize, of: usize) -> Outcome {
+    let events = Arc::new(Mutex::new(Vec::new()));
+    let sink = events.clone();
+    let mut k = k.clone();
+    k.settings_mut().share = Some(Share {
+        index,
+        of,
+        sink: Some(ShareSink(Arc::new(move |e| {
+            sink.lock().expect("events").push(e)
+        }))),
+    });
+    let r = s.solve(&k, scene, 5).expect("valid input");
+    let events = events.lock().expect("events").clone();
+    (r, events)
+}
+
+fn text(r: &Outcome) -> String {
+    match &r.0 {
+        Ok(plan) => steps_text(plan),
+        Err(f) => format!("failed: {}", f.reason),
+    }
+}
+
+#[test]
+fn each_share_reports_its_own_positions_in_order_and_solves() {
+    let (scene, start, k) = setup("obstacles-dual");
+    let lid = holding_the_lid(&k, &scene, &start, 1).expect("the lid in the left hand");
+    let s = shaker_with_full_hand(&lid);
+    let whole = s.solve(&k, &scene, 5).expect("valid input");
+    let whole = whole.unwrap_or_else(|f| panic!("unshared: {}", f.reason));
+    assert_eq!(
+        whole.stats.share_position, None,
+        "an unshared solve has no share"
+    );
+    let mut solved = 0;
+    for index in 0..2 {
+        let first = shared_solve(&k, &scene, &s, index, 2);
+        let again = shared_solve(&k, &scene, &s, index, 2);
+        assert_eq!(text(&first), text(&again), "share {index} is deterministic");
+        assert_eq!(first.1, again.1, "share {index} reports the same events");
+        let (r, events) = first;
+        let failed: Vec<usize> = events
+            .iter()
+            .filter_map(|e| match e {
+                ShareEvent::Failed { position } => Some(*position),
+                ShareEvent::Done { .. } => None,
+            })
+            .collect();
+        assert!(failed.iter().all(|p| p % 2 == index), "{events:?}");
+        assert!(failed.windows(2).all(|w| w[0] < w[1]), "{events:?}");
+        let done: Vec<usize> = events
+            .iter()
+            .filter_map(|e| match e {
+                ShareEvent::Done { first_round } => Some(*first_round),
+                ShareEvent::Failed { .. } => None,
+            })
+            .collect();
+        assert!(done.len() <= 1, "{events:?}");
+        if let Some(n) = done.first() {
+            assert_eq!(events.last(), Some(&ShareEvent::Done { first_round: *n }));
+            assert!(failed.iter().all(|p| p < n), "{events:?}");
+        }
+        match r {
+            Ok(plan) => {
+                solved += 1;
+                match plan.stats.share_position {
+                    Some(p) => {
+                        assert_eq!(p % 2, index, "found by its own share");
+                        assert!(!failed.contains(&p) && done.is_empty(), "{events:?}");
+                    }
+                    None => assert_eq!(done.len(), 1, "found after its share: {events:?}"),
+                }
+                s.check(&scene, &plan)
+                    .unwrap_or_else(|e| panic!("share {index}: {e}"));
+            }
+            Err(f) => eprintln!("share {index} failed: {}", f.reason),
+        }
+    }
+    assert!(
+        solved >= 1,
+        "at least one share solves what the whole solve solves"
+    );
+}
