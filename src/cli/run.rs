@@ -66,9 +66,12 @@ pub struct RunArgs {
     #[arg(long)]
     pub workers: Option<u32>,
     /// The workers split each job's first round of skeletons among them, besides running
-    /// their own seeds (overrides the pipeline file's `[solver] split`).
-    #[arg(long)]
+    /// their own seeds (overrides the pipeline file's `[solver] split`, true by default).
+    #[arg(long, overrides_with = "no_split")]
     pub split: bool,
+    /// A plain seed portfolio: no splitting of skeletons (overrides `[solver] split`).
+    #[arg(long)]
+    pub no_split: bool,
     /// iceoryx2 prefix (overrides the pipeline file's; tests give each run its own).
     #[arg(long)]
     pub iox_prefix: Option<String>,
@@ -265,7 +268,11 @@ fn pipeline_run(args: &RunArgs, out: &Path) -> anyhow::Result<ExitCode> {
         episode_argv,
         out: out.to_path_buf(),
         workers: args.workers,
-        split: args.split.then_some(true),
+        split: match (args.split, args.no_split) {
+            (true, _) => Some(true),
+            (_, true) => Some(false),
+            _ => None,
+        },
         iox_prefix: args.iox_prefix.clone(),
         goal,
     };

@@ -53,7 +53,7 @@ impl Default for Transport {
 }
 
 /// `[solver]`.
-#[derive(Debug, Clone, Deserialize, Default)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SolverSection {
     /// Number of workers the supervisor starts; 0 = one per core.
@@ -65,6 +65,18 @@ pub struct SolverSection {
     /// The workers also split each job's first round of skeletons among them
     /// (`solver::portfolio` explains the rule); false: a plain seed portfolio.
     pub split: bool,
+}
+
+impl Default for SolverSection {
+    fn default() -> Self {
+        SolverSection {
+            workers: 0,
+            transport: JobTransport::default(),
+            remote_workers: 0,
+            // 29 % less episode wall time than the plain portfolio over 10 episodes (BENCHMARKS.md).
+            split: true,
+        }
+    }
 }
 
 /// How jobs reach the workers.

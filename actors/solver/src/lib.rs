@@ -7,8 +7,7 @@
 //! - [`portfolio`]: the manager's side of the portfolio, a plain state machine;
 //! - [`queue`]: a worker's queue of slots and its cancel flags;
 //! - [`solve()`]: the step, one slot in, a Solution or a Failure out;
-//! - [`process`]: the process wrapper (iceoryx2 or zenoh, liveliness token; a receiving, a
-//!   solving and a status thread).
+//! - [`process`]: the process wrapper (iceoryx2 or zenoh, liveliness token, two threads).
 //!
 //! Split mode (`[solver] split`, `vlm-tamp run --split`) also divides one subproblem's first
 //! round of skeletons among the slots (`tamp::Share`): every worker lists the same round, slot

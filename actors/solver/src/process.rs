@@ -1,6 +1,5 @@
 //! The worker process: a receiving thread (subproblems, cancels) and a solving thread, with a
-//! zenoh liveliness token so the manager sees the worker join and die, and a status thread
-//! that publishes the beats (`started`, and in split mode `share-failed`, `share-done`).
+//! zenoh liveliness token so the manager sees the worker join and die.
 //!
 //! Two transports. `Local`: subproblems and results on iceoryx2 (zero copy; the pipeline's
 //! default), zenoh for the liveliness token only. `Remote`: everything over zenoh, for a worker
@@ -8,6 +7,7 @@
 //! its own results (iceoryx2 ports are not `Send`, so it makes its own node), which keeps the
 //! receiving thread free to take a Cancel while a solve runs.
 
+use std::cell::RefCell;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::sync::{Condvar, Mutex};
@@ -92,14 +92,16 @@ impl Shared {
     }
 }
 
-/// Where the solving thread sends results.
+/// Where the solving thread sends results and status beats.
 trait Outbox {
+    fn beat(&mut self, beat: &schema::Heartbeat) -> Result<(), BusError>;
     fn solved(&mut self, s: &schema::Solution) -> Result<(), BusError>;
     fn failed(&mut self, f: &schema::Failure) -> Result<(), BusError>;
 }
 
 struct LocalOutbox {
     _bus: LocalBus,
+    status: bus::local::LocalPublisher<schema::Heartbeat>,
     solutions: bus::local::LocalPublisher<schema::Solution>,
     failures: bus::local::LocalPublisher<schema::Failure>,
 }
@@ -107,7 +109,9 @@ struct LocalOutbox {
 impl LocalOutbox {
     fn new(config: &LocalConfig, name: &str) -> Result<Self, BusError> {
         let bus = LocalBus::new(config, &format!("{name}-out"))?;
+        let topic = bus.topic(STATUS_TOPIC)?;
         Ok(LocalOutbox {
+            status: bus.publisher_on(&topic, bus::local::Qos::of::<schema::Heartbeat>())?,
             solutions: bus.publisher()?,
             failures: bus.publisher()?,
             _bus: bus,
@@ -115,16 +119,19 @@ impl LocalOutbox {
     }
 }
 
-/// The status thread: publishes the beats the solving thread queues, also while it solves
-/// (a split solve reports its failed share skeletons mid-solve); ends when the queue closes.
-fn publish_beats(
-    rx: &mpsc::Receiver<schema::Heartbeat>,
-    mut send: impl FnMut(&schema::Heartbeat) -> Result<(), BusError>,
-) -> Result<(), BusError> {
-    while let Ok(beat) = rx.recv() {
-        send(&beat)?;
-    }
-    Ok(())
+thread_local! {
+    /// The solving thread's outbox. A split solve reports its share's progress from deep inside
+    /// the solve through a `Send + Sync` sink, while iceoryx2 ports are not `Send`; the sink
+    /// finds the outbox here (it runs on the solving thread) and publishes at once. A beat
+    /// handed to another thread would wait for a free core: milliseconds when both are busy.
+    static OUTBOX: RefCell<Option<Box<dyn Outbox>>> = const { RefCell::new(None) };
+}
+
+/// Runs `f` on this thread's outbox; `None` when the thread has none.
+fn with_outbox<R>(
+    f: impl FnOnce(&mut dyn Outbox) -> Result<R, BusError>,
+) -> Option<Result<R, BusError>> {
+    OUTBOX.with(|o| o.borrow_mut().as_mut().map(|out| f(out.as_mut())))
 }
 
 /// A dead subscriber (a killed actor not cleaned up yet) makes a send report fewer deliveries;
@@ -140,6 +147,9 @@ fn tolerate_dead(r: Result<(), BusError>) -> Result<(), BusError> {
 }
 
 impl Outbox for LocalOutbox {
+    fn beat(&mut self, beat: &schema::Heartbeat) -> Result<(), BusError> {
+        tolerate_dead(self.status.send(beat))
+    }
     fn solved(&mut self, s: &schema::Solution) -> Result<(), BusError> {
         tolerate_dead(self.solutions.send(s))
     }
@@ -150,11 +160,15 @@ impl Outbox for LocalOutbox {
 
 struct RemoteOutbox {
     rt: tokio::runtime::Handle,
+    status: bus::remote::RemotePublisher<schema::Heartbeat>,
     solutions: bus::remote::RemotePublisher<schema::Solution>,
     failures: bus::remote::RemotePublisher<schema::Failure>,
 }
 
 impl Outbox for RemoteOutbox {
+    fn beat(&mut self, beat: &schema::Heartbeat) -> Result<(), BusError> {
+        self.rt.block_on(self.status.send(beat))
+    }
     fn solved(&mut self, s: &schema::Solution) -> Result<(), BusError> {
         self.rt.block_on(self.solutions.send(s))
     }
@@ -170,8 +184,20 @@ fn solve_loop(
     name: &str,
     shared: &Shared,
     stop: &AtomicBool,
-    out: &mut dyn Outbox,
-    beats: mpsc::Sender<schema::Heartbeat>,
+    out: Box<dyn Outbox>,
+) -> Result<(), BusError> {
+    OUTBOX.with(|o| *o.borrow_mut() = Some(out));
+    let result = solve_jobs(scene, kitchen, name, shared, stop);
+    OUTBOX.with(|o| o.borrow_mut().take());
+    result
+}
+
+fn solve_jobs(
+    scene: &Scene,
+    kitchen: &Kitchen,
+    name: &str,
+    shared: &Shared,
+    stop: &AtomicBool,
 ) -> Result<(), BusError> {
     let mut seq = 0u64;
     loop {
@@ -202,8 +228,7 @@ fn solve_loop(
             unix_ns: unix_ns(),
             ..Default::default()
         };
-        // The status thread is gone only when its publisher failed: that error ends the worker.
-        let _ = beats.send(beat.clone());
+        with_outbox(|o| o.beat(&beat)).unwrap_or(Ok(()))?;
         tracing::info!(
             "{name}: job {} slot {} ({}) started",
             job.job_id,
@@ -211,7 +236,7 @@ fn solve_loop(
             job.item
         );
         fault_kill_once(name, seq);
-        let share = (job.split_slots > 1).then(|| share_sink(&beat, beats.clone()));
+        let share = (job.split_slots > 1).then(|| share_sink(&beat));
         let result = solve(scene, kitchen, name, &job, cancel, share);
         shared
             .queue
@@ -219,20 +244,16 @@ fn solve_loop(
             .unwrap_or_else(|p| p.into_inner())
             .finish();
         match result {
-            Ok(s) => out.solved(&s)?,
-            Err(f) => out.failed(&f)?,
+            Ok(s) => with_outbox(|o| o.solved(&s)),
+            Err(f) => with_outbox(|o| o.failed(&f)),
         }
+        .unwrap_or(Ok(()))?;
     }
 }
 
 /// Split mode: the solve's share events as status beats of its job and slot.
-fn share_sink(
-    started: &schema::Heartbeat,
-    beats: mpsc::Sender<schema::Heartbeat>,
-) -> tamp::ShareSink {
+fn share_sink(started: &schema::Heartbeat) -> tamp::ShareSink {
     let template = started.clone();
-    // mpsc::Sender is Sync: the sink may be called from the solving thread only, but Settings
-    // (which carries it) must be Send + Sync.
     tamp::ShareSink(std::sync::Arc::new(move |event| {
         let mut beat = template.clone();
         beat.unix_ns = unix_ns();
@@ -246,7 +267,10 @@ fn share_sink(
                 beat.first_round = first_round as u32;
             }
         }
-        let _ = beats.send(beat);
+        // A beat that cannot be sent only makes the manager wait for the slot's result.
+        if let Some(Err(e)) = with_outbox(|o| o.beat(&beat)) {
+            tracing::warn!("share beat of job {}: {e}", beat.job_id);
+        }
     }))
 }
 
@@ -305,44 +329,29 @@ pub fn run_worker(
     };
     let session = rt.block_on(RemoteBus::open(zenoh_config))?;
     let result = std::thread::scope(|scope| -> Result<(), WorkerError> {
-        let (beats, beat_rx) = mpsc::channel::<schema::Heartbeat>();
-        let (solver, status) = match &opts.transport {
+        let solver = match &opts.transport {
             Transport::Local { local, .. } => {
-                let shared = &shared;
-                let status_config = local.clone();
-                let status = scope.spawn(move || -> Result<(), BusError> {
-                    let bus = LocalBus::new(&status_config, &format!("{name}-status"))?;
-                    let topic = bus.topic(STATUS_TOPIC)?;
-                    let p = bus.publisher_on(&topic, bus::local::Qos::of::<schema::Heartbeat>())?;
-                    publish_beats(&beat_rx, |b| tolerate_dead(p.send(b)))
-                });
                 let local = local.clone();
-                let solver = scope.spawn(move || -> Result<(), BusError> {
-                    let mut out = LocalOutbox::new(&local, name)?;
-                    solve_loop(scene, kitchen, name, shared, stop, &mut out, beats)
-                });
-                (solver, status)
+                let shared = &shared;
+                scope.spawn(move || -> Result<(), BusError> {
+                    let out = LocalOutbox::new(&local, name)?;
+                    solve_loop(scene, kitchen, name, shared, stop, Box::new(out))
+                })
             }
             Transport::Remote(_) => {
-                let p = rt.block_on(
-                    session.publisher_on::<schema::Heartbeat>(
-                        &TopicName::new(&zenoh_config.pipeline, STATUS_TOPIC)
-                            .map_err(BusError::from)?,
-                    ),
-                )?;
-                let handle = rt.handle().clone();
-                let status = scope.spawn(move || -> Result<(), BusError> {
-                    publish_beats(&beat_rx, |b| handle.block_on(p.send(b)))
-                });
-                let mut out = RemoteOutbox {
+                let out = RemoteOutbox {
                     rt: rt.handle().clone(),
+                    status: rt.block_on(
+                        session.publisher_on(
+                            &TopicName::new(&zenoh_config.pipeline, STATUS_TOPIC)
+                                .map_err(BusError::from)?,
+                        ),
+                    )?,
                     solutions: rt.block_on(session.publisher())?,
                     failures: rt.block_on(session.publisher())?,
                 };
                 let shared = &shared;
-                let solver = scope
-                    .spawn(move || solve_loop(scene, kitchen, name, shared, stop, &mut out, beats));
-                (solver, status)
+                scope.spawn(move || solve_loop(scene, kitchen, name, shared, stop, Box::new(out)))
             }
         };
         // Subscribers first, then the token: the manager sends as soon as it sees the token.
@@ -365,13 +374,8 @@ pub fn run_worker(
         let solved = solver
             .join()
             .map_err(|_| WorkerError::Panicked(name.to_string()))?;
-        // The solving thread's end closed the beat queue, so the status thread ends too.
-        let beaten = status
-            .join()
-            .map_err(|_| WorkerError::Panicked(name.to_string()))?;
         received?;
         solved?;
-        beaten?;
         Ok(())
     });
     let _ = rt.block_on(session.close());
