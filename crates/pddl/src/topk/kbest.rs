@@ -24,6 +24,7 @@ use std::collections::BinaryHeap;
 
 use rustc_hash::FxHashSet;
 
+use super::lmcache::LmCache;
 use super::{TopKOptions, TopKResult};
 use crate::axioms::AxiomLayers;
 use crate::ground::GroundTask;
@@ -82,6 +83,7 @@ pub(super) struct Explorer<'t> {
     /// estimate.
     lm_state: u32,
     lm_h: u32,
+    lm_cache: LmCache,
 }
 
 impl<'t> Explorer<'t> {
@@ -111,6 +113,7 @@ impl<'t> Explorer<'t> {
             names: FxHashSet::default(),
             lm_state: u32::MAX,
             lm_h: 0,
+            lm_cache: LmCache::default(),
         }
     }
 
@@ -209,6 +212,14 @@ impl<'t> Explorer<'t> {
                 self.hv[i] = self.hv[i].max(h);
                 let nf = g + u64::from(self.hv[i]);
                 if nf > f {
+                    if self.h.kind() == HeuristicKind::LmCut {
+                        // Its landmarks will be overwritten before it is expanded, if ever.
+                        let state = self.reg.get(id);
+                        self.succ.applicable(task, state, &mut self.apps);
+                        let h_ref = &self.h;
+                        self.lm_cache
+                            .insert(id, h, &self.apps, |o| h_ref.lmcut_discount(o).unwrap_or(0));
+                    }
                     self.open.push(Reverse((nf, neg_g, id)));
                     continue;
                 }
@@ -222,13 +233,19 @@ impl<'t> Explorer<'t> {
                 self.generate(id);
             }
             let lmcut = self.h.kind() == HeuristicKind::LmCut;
-            if lmcut && self.lm_state != id {
+            let cached = if lmcut && self.lm_state != id {
+                self.lm_cache.get(id)
+            } else {
+                None
+            };
+            if lmcut && self.lm_state != id && cached.is_none() {
                 // The LM-cut landmarks of this state were overwritten since it was evaluated;
                 // recomputing them costs one evaluation and spares many of its children.
                 self.lm_h = self.h.eval(task, self.reg.get(id), None);
                 self.lm_state = id;
                 self.stats.evaluated += 1;
             }
+            let lm_h = cached.map_or(self.lm_h, |(h, _)| h);
             let start = self.edge_start[i] as usize;
             let hp = self.hv[i];
             for e in start..start + self.edge_len[i] as usize {
@@ -239,8 +256,12 @@ impl<'t> Explorer<'t> {
                     // Pathmax, or better: the landmarks that do not hold `o` (their cost
                     // partition stays admissible for the child).
                     let mut lb = hp.saturating_sub(cost);
-                    if let Some(d) = self.h.lmcut_discount(o).filter(|_| lmcut) {
-                        lb = lb.max(self.lm_h.saturating_sub(d));
+                    let d = match cached {
+                        Some((_, ds)) => ds.iter().find(|x| x.0 == o).map(|x| x.1).or(Some(0)),
+                        None => self.h.lmcut_discount(o),
+                    };
+                    if let Some(d) = d.filter(|_| lmcut) {
+                        lb = lb.max(lm_h.saturating_sub(d));
                     }
                     self.hv[c] = self.hv[c].max(lb);
                 }

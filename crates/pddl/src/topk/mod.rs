@@ -28,6 +28,7 @@
 
 mod forbid;
 mod kbest;
+mod lmcache;
 mod satisficing;
 
 use std::sync::Arc;

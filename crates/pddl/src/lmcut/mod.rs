@@ -5,10 +5,16 @@
 //! Defined for tasks without conditional effects and axioms (as in Fast Downward); callers
 //! fall back to h_max otherwise. Negative conditions use "not p" propositions as in
 //! [`crate::heuristic`].
+//!
+//! Speed without changing a value: the h_max exploration after a cut resumes where it first
+//! differs from the last one, when that keeps most of it (`hmax`), and the cut search walks
+//! per-supporter lists of operators instead of every operator of every reached proposition.
 
 use crate::ground::GroundTask;
 use crate::heuristic::{BucketQueue, INF};
 use crate::state::test;
+
+mod hmax;
 
 /// Compressed rows: `data[start[i]..start[i + 1]]` is row `i`.
 #[derive(Debug, Clone, Default)]
@@ -56,7 +62,6 @@ pub struct LmCut {
     top: u32,
     /// The artificial goal proposition.
     goal: u32,
-    pre: Rows,
     eff: Rows,
     base: Vec<u32>,
     pre_of: Rows,
@@ -79,6 +84,26 @@ pub struct LmCut {
     /// Ground operators with a nonzero `discount`.
     discounted: Vec<u32>,
     queue: BucketQueue,
+    /// Per LM-cut operator: its number of conditions (`unsat` before an exploration).
+    pre_len: Vec<u32>,
+    /// The largest operator cost (bounds how far back a resumed exploration looks).
+    max_cost: u32,
+    /// Propositions in the order the last exploration settled them (non-decreasing h_max).
+    pop_log: Vec<u32>,
+    /// Operators in the order their last condition settled (non-decreasing `op_h`).
+    sat_log: Vec<u32>,
+    /// Per proposition: the last operator settled with it as supporter (`NONE`: none); per
+    /// operator: the one settled before it with the same supporter. Lists are in reverse
+    /// settling order, so undoing the latest settlings pops their heads.
+    sup_head: Vec<u32>,
+    sup_next: Vec<u32>,
+    /// Resume h_max after a cut instead of recomputing it (off only to test the two agree).
+    resume: bool,
+    /// Settled propositions before resumed explorations, and how many of them were kept.
+    #[cfg(test)]
+    settled_total: u64,
+    #[cfg(test)]
+    settled_kept: u64,
     stack: Vec<u32>,
     cut: Vec<u32>,
     init: Vec<u32>,
@@ -155,6 +180,8 @@ impl LmCut {
         let nops = pre.len();
         let pre = Rows::from_lists(&pre);
         let eff = Rows::from_lists(&eff);
+        let pre_len = (0..nops).map(|i| pre.start[i + 1] - pre.start[i]).collect();
+        let max_cost = base.iter().copied().max().unwrap_or(0);
         let pre_of = pre.transpose(num_props);
         let eff_of = eff.transpose(num_props);
         Some(LmCut {
@@ -163,7 +190,6 @@ impl LmCut {
             neg_prop,
             top,
             goal,
-            pre,
             eff,
             base,
             pre_of,
@@ -179,6 +205,17 @@ impl LmCut {
             discount: vec![0; task.ops.len()],
             discounted: Vec::new(),
             queue: BucketQueue::default(),
+            pre_len,
+            max_cost,
+            pop_log: Vec::new(),
+            sat_log: Vec::new(),
+            sup_head: vec![NONE; num_props],
+            sup_next: vec![NONE; nops],
+            resume: true,
+            #[cfg(test)]
+            settled_total: 0,
+            #[cfg(test)]
+            settled_kept: 0,
             stack: Vec::new(),
             cut: Vec::new(),
             init: Vec::new(),
@@ -193,52 +230,6 @@ impl LmCut {
         for &a in &self.neg_atoms {
             if !test(state, a) {
                 self.init.push(self.neg_prop[a as usize]);
-            }
-        }
-    }
-
-    /// Lowers the h_max value of `e` to `v` if that is an improvement.
-    #[inline]
-    fn lower(&mut self, e: usize, v: u32) {
-        if v < self.hmax[e] {
-            self.hmax[e] = v;
-            self.queue.push(v, e as u32);
-        }
-    }
-
-    /// h_max under the current costs, with each operator's h_max supporter.
-    fn compute_hmax(&mut self) {
-        self.hmax.fill(INF);
-        self.queue.clear();
-        for i in 0..self.init.len() {
-            let p = self.init[i];
-            self.hmax[p as usize] = 0;
-            self.queue.push(0, p);
-        }
-        for i in 0..self.unsat.len() {
-            self.unsat[i] = self.pre.start[i + 1] - self.pre.start[i];
-        }
-        while let Some((c, p)) = self.queue.pop() {
-            if c > self.hmax[p as usize] {
-                continue;
-            }
-            let (a, b) = (
-                self.pre_of.start[p as usize] as usize,
-                self.pre_of.start[p as usize + 1] as usize,
-            );
-            for k in a..b {
-                let o = self.pre_of.data[k] as usize;
-                self.unsat[o] -= 1;
-                if self.unsat[o] == 0 {
-                    // The last condition settled is one with maximal h_max: the supporter.
-                    self.op_h[o] = c;
-                    self.supporter[o] = p;
-                    let v = c.saturating_add(self.cost[o]);
-                    for j in self.eff.start[o] as usize..self.eff.start[o + 1] as usize {
-                        let e = self.eff.data[j] as usize;
-                        self.lower(e, v);
-                    }
-                }
             }
         }
     }
@@ -279,8 +270,11 @@ impl LmCut {
                 return h;
             }
             h = h.saturating_add(m);
+            // Every h_max event below the cheapest new push of a cut operator repeats.
+            let mut from = INF;
             for &o in &self.cut {
                 self.cost[o as usize] -= m;
+                from = from.min(self.op_h[o as usize].saturating_add(self.cost[o as usize]));
                 // The artificial goal operator costs 0, so it is never in a cut.
                 let g = self.op_of[o as usize] as usize;
                 if self.discount[g] == 0 {
@@ -288,10 +282,14 @@ impl LmCut {
                 }
                 self.discount[g] += m;
             }
-            // h_max is recomputed rather than updated incrementally (as Fast Downward does):
-            // the incremental update keeps other supporters on ties, which made LM-cut much
-            // weaker here (rovers p05: 1.7M instead of 219k states evaluated for top-12).
-            self.compute_hmax();
+            // Not Fast Downward's incremental update: it keeps other supporters on ties,
+            // which made LM-cut much weaker here (rovers p05: 1.7M instead of 219k states
+            // evaluated for top-12). Resuming gives exactly what recomputing would.
+            if self.resume {
+                self.resume_hmax(from);
+            } else {
+                self.compute_hmax();
+            }
         }
     }
 
@@ -306,22 +304,33 @@ impl LmCut {
 
     /// Goal zone: backwards from the goal over zero-cost operators' supporters.
     fn mark_goal_zone(&mut self) {
-        self.status[self.goal as usize] = GOAL_ZONE;
-        self.touched.push(self.goal);
-        self.stack.clear();
-        self.stack.push(self.goal);
-        while let Some(p) = self.stack.pop() {
+        let LmCut {
+            goal,
+            status,
+            touched,
+            stack,
+            eff_of,
+            unsat,
+            cost,
+            supporter,
+            ..
+        } = self;
+        status[*goal as usize] = GOAL_ZONE;
+        touched.push(*goal);
+        stack.clear();
+        stack.push(*goal);
+        while let Some(p) = stack.pop() {
             let p = p as usize;
-            for k in self.eff_of.start[p] as usize..self.eff_of.start[p + 1] as usize {
-                let o = self.eff_of.data[k] as usize;
-                if self.unsat[o] != 0 || self.cost[o] != 0 {
+            for &o in &eff_of.data[eff_of.start[p] as usize..eff_of.start[p + 1] as usize] {
+                let o = o as usize;
+                if unsat[o] != 0 || cost[o] != 0 {
                     continue;
                 }
-                let s = self.supporter[o];
-                if self.status[s as usize] != GOAL_ZONE {
-                    self.status[s as usize] = GOAL_ZONE;
-                    self.touched.push(s);
-                    self.stack.push(s);
+                let s = supporter[o];
+                if status[s as usize] != GOAL_ZONE {
+                    status[s as usize] = GOAL_ZONE;
+                    touched.push(s);
+                    stack.push(s);
                 }
             }
         }
@@ -329,141 +338,56 @@ impl LmCut {
 
     /// Forward from the state along supporters, not entering the zone; the operators that
     /// would enter it form the cut (their other effects are not followed, as in Fast
-    /// Downward: a smaller reached set gives a smaller cut).
+    /// Downward: a smaller reached set gives a smaller cut). The reached set and the cut do
+    /// not depend on the order operators are visited in.
     fn find_cut(&mut self) {
-        self.stack.clear();
-        self.cut.clear();
-        for i in 0..self.init.len() {
-            let p = self.init[i];
-            if self.status[p as usize] == UNREACHED {
-                self.status[p as usize] = BEFORE_ZONE;
-                self.touched.push(p);
-                self.stack.push(p);
+        let LmCut {
+            stack,
+            cut,
+            init,
+            status,
+            touched,
+            sup_head,
+            sup_next,
+            eff,
+            ..
+        } = self;
+        stack.clear();
+        cut.clear();
+        for &p in init.iter() {
+            if status[p as usize] == UNREACHED {
+                status[p as usize] = BEFORE_ZONE;
+                touched.push(p);
+                stack.push(p);
             }
         }
-        while let Some(p) = self.stack.pop() {
-            let pu = p as usize;
-            for k in self.pre_of.start[pu] as usize..self.pre_of.start[pu + 1] as usize {
-                let o = self.pre_of.data[k] as usize;
-                if self.unsat[o] != 0 || self.supporter[o] != p {
-                    continue;
-                }
-                let effs = self.eff.start[o] as usize..self.eff.start[o + 1] as usize;
-                if effs
-                    .clone()
-                    .any(|j| self.status[self.eff.data[j] as usize] == GOAL_ZONE)
-                {
-                    self.cut.push(o as u32);
-                    continue;
-                }
-                for j in effs {
-                    let e = self.eff.data[j];
-                    if self.status[e as usize] == UNREACHED {
-                        self.status[e as usize] = BEFORE_ZONE;
-                    } else {
-                        continue;
-                    }
-                    {
-                        self.touched.push(e);
-                        self.stack.push(e);
+        while let Some(p) = stack.pop() {
+            let mut o = sup_head[p as usize];
+            while o != NONE {
+                let ou = o as usize;
+                let effs = &eff.data[eff.start[ou] as usize..eff.start[ou + 1] as usize];
+                if effs.iter().any(|&e| status[e as usize] == GOAL_ZONE) {
+                    cut.push(o);
+                } else {
+                    for &e in effs {
+                        if status[e as usize] == UNREACHED {
+                            status[e as usize] = BEFORE_ZONE;
+                            touched.push(e);
+                            stack.push(e);
+                        }
                     }
                 }
+                o = sup_next[ou];
             }
         }
     }
 }
 
+/// End of a supporter list.
+const NONE: u32 = u32::MAX;
 const UNREACHED: u8 = 0;
 const BEFORE_ZONE: u8 = 1;
 const GOAL_ZONE: u8 = 2;
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::Task;
-    use crate::successor::{Successors, apply};
-
-    fn ground(domain: &str, problem: &str) -> GroundTask {
-        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/domains");
-        let t = Task::from_files(
-            &dir.join(domain).join("domain.pddl"),
-            &dir.join(domain).join(problem),
-        );
-        t.and_then(|t| t.ground())
-            .unwrap_or_else(|e| panic!("{domain}: {e}"))
-    }
-
-    /// On states of a random walk, h_max <= LM-cut <= the optimal cost to a goal, and the
-    /// parent's landmarks that do not hold the step taken still bound the child's cost.
-    #[test]
-    fn lmcut_lies_between_hmax_and_the_optimum() {
-        use crate::heuristic::{CostType, HeuristicKind, Relaxed};
-        use crate::search::{Outcome, SearchOptions, Strategy, search};
-        let mut discounted = 0;
-        for (domain, problem) in [
-            ("gripper", "p01.pddl"),
-            ("logistics", "p01.pddl"),
-            ("blocksworld", "p02.pddl"),
-            ("roads-costs", "p01.pddl"),
-        ] {
-            let task = ground(domain, problem);
-            let mut lm = LmCut::new(&task, |o| task.ops[o as usize].cost).expect("STRIPS task");
-            let mut hmax = Relaxed::new(&task, HeuristicKind::Max, CostType::Normal);
-            let succ = Successors::new(&task);
-            let mut axioms = task.axiom_eval.clone();
-            let (mut state, mut next, mut apps) = (task.init.clone(), Vec::new(), Vec::new());
-            // A fixed linear congruential walk: deterministic without a rand dependency.
-            let mut x: u64 = 12345;
-            let mut positive = 0;
-            // The previous state's estimate minus the discount of the step taken: a lower
-            // bound on this state's cost to a goal.
-            let mut child_bound = 0u32;
-            for _ in 0..30 {
-                let h = lm.eval(&state);
-                assert!(
-                    h >= hmax.eval(&task, &state, None),
-                    "{domain}: LM-cut below h_max"
-                );
-                let mut from_here = task.clone();
-                from_here.init = state.clone();
-                let opts = SearchOptions {
-                    strategy: Strategy::AStar,
-                    heuristic: HeuristicKind::Blind,
-                    ..SearchOptions::optimal()
-                };
-                // Relaxations need not see every dead end, so only plans are compared.
-                if let Outcome::Plan(p) = search(&from_here, &opts).outcome {
-                    assert!(
-                        u64::from(h) <= p.cost,
-                        "{domain}: LM-cut {h} > h* {}",
-                        p.cost
-                    );
-                    assert!(
-                        u64::from(child_bound) <= p.cost,
-                        "{domain}: parent's landmarks bound {child_bound} > h* {}",
-                        p.cost
-                    );
-                }
-                positive += usize::from(h > 0 && h != INF);
-                succ.applicable(&task, &state, &mut apps);
-                if apps.is_empty() {
-                    break;
-                }
-                x = x
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                let o = apps[(x >> 33) as usize % apps.len()];
-                child_bound = if h == INF { 0 } else { h - lm.discount(o) };
-                let cost = task.ops[o as usize].cost;
-                discounted += usize::from(h != INF && lm.discount(o) < cost);
-                apply(&task, o, &state, &mut next, &mut axioms);
-                std::mem::swap(&mut state, &mut next);
-            }
-            assert!(positive > 0, "{domain}: the walk met no informative state");
-        }
-        assert!(
-            discounted > 0,
-            "no step kept more than pathmax of its parent's estimate"
-        );
-    }
-}
+mod tests;

@@ -1,0 +1,168 @@
+//! LM-cut bounds and the exact h_max resumption against full recomputation.
+use super::*;
+use crate::Task;
+use crate::successor::{Successors, apply};
+
+fn ground(domain: &str, problem: &str) -> GroundTask {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/domains");
+    let t = Task::from_files(
+        &dir.join(domain).join("domain.pddl"),
+        &dir.join(domain).join(problem),
+    );
+    t.and_then(|t| t.ground())
+        .unwrap_or_else(|e| panic!("{domain}: {e}"))
+}
+
+/// On states of a random walk, h_max <= LM-cut <= the optimal cost to a goal, and the
+/// parent's landmarks that do not hold the step taken still bound the child's cost.
+#[test]
+fn lmcut_lies_between_hmax_and_the_optimum() {
+    use crate::heuristic::{CostType, HeuristicKind, Relaxed};
+    use crate::search::{Outcome, SearchOptions, Strategy, search};
+    let mut discounted = 0;
+    for (domain, problem) in [
+        ("gripper", "p01.pddl"),
+        ("logistics", "p01.pddl"),
+        ("blocksworld", "p02.pddl"),
+        ("roads-costs", "p01.pddl"),
+    ] {
+        let task = ground(domain, problem);
+        let mut lm = LmCut::new(&task, |o| task.ops[o as usize].cost).expect("STRIPS task");
+        let mut hmax = Relaxed::new(&task, HeuristicKind::Max, CostType::Normal);
+        let succ = Successors::new(&task);
+        let mut axioms = task.axiom_eval.clone();
+        let (mut state, mut next, mut apps) = (task.init.clone(), Vec::new(), Vec::new());
+        // A fixed linear congruential walk: deterministic without a rand dependency.
+        let mut x: u64 = 12345;
+        let mut positive = 0;
+        // The previous state's estimate minus the discount of the step taken: a lower
+        // bound on this state's cost to a goal.
+        let mut child_bound = 0u32;
+        for _ in 0..30 {
+            let h = lm.eval(&state);
+            assert!(
+                h >= hmax.eval(&task, &state, None),
+                "{domain}: LM-cut below h_max"
+            );
+            let mut from_here = task.clone();
+            from_here.init = state.clone();
+            let opts = SearchOptions {
+                strategy: Strategy::AStar,
+                heuristic: HeuristicKind::Blind,
+                ..SearchOptions::optimal()
+            };
+            // Relaxations need not see every dead end, so only plans are compared.
+            if let Outcome::Plan(p) = search(&from_here, &opts).outcome {
+                assert!(
+                    u64::from(h) <= p.cost,
+                    "{domain}: LM-cut {h} > h* {}",
+                    p.cost
+                );
+                assert!(
+                    u64::from(child_bound) <= p.cost,
+                    "{domain}: parent's landmarks bound {child_bound} > h* {}",
+                    p.cost
+                );
+            }
+            positive += usize::from(h > 0 && h != INF);
+            succ.applicable(&task, &state, &mut apps);
+            if apps.is_empty() {
+                break;
+            }
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let o = apps[(x >> 33) as usize % apps.len()];
+            child_bound = if h == INF { 0 } else { h - lm.discount(o) };
+            let cost = task.ops[o as usize].cost;
+            discounted += usize::from(h != INF && lm.discount(o) < cost);
+            apply(&task, o, &state, &mut next, &mut axioms);
+            std::mem::swap(&mut state, &mut next);
+        }
+        assert!(positive > 0, "{domain}: the walk met no informative state");
+    }
+    assert!(
+        discounted > 0,
+        "no step kept more than pathmax of its parent's estimate"
+    );
+}
+
+/// Evaluates LM-cut with and without resumed h_max on the states of a few seeded random
+/// walks from the initial state; returns how many evaluations needed more than one cut.
+fn resume_agrees_on_walks(task: &GroundTask, name: &str, walks: u64, steps: usize) -> usize {
+    let mut fast = LmCut::new(task, |o| task.ops[o as usize].cost).expect("STRIPS task");
+    let mut full = fast.clone();
+    full.resume = false;
+    let succ = Successors::new(task);
+    let mut axioms = task.axiom_eval.clone();
+    let mut multi = 0;
+    for walk in 0..walks {
+        let (mut state, mut next, mut apps) = (task.init.clone(), Vec::new(), Vec::new());
+        let mut x: u64 = 0x9e37_79b9_7f4a_7c15 ^ walk;
+        for step in 0..steps {
+            let (a, b) = (fast.eval(&state), full.eval(&state));
+            assert_eq!(
+                a, b,
+                "{name}: walk {walk} step {step}: resumed {a}, full {b}"
+            );
+            for o in 0..task.ops.len() as u32 {
+                assert_eq!(
+                    fast.discount(o),
+                    full.discount(o),
+                    "{name}: walk {walk} step {step}: discount of op {o}"
+                );
+            }
+            multi += usize::from(a != INF && a > 1);
+            succ.applicable(task, &state, &mut apps);
+            if apps.is_empty() {
+                break;
+            }
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let o = apps[(x >> 33) as usize % apps.len()];
+            apply(task, o, &state, &mut next, &mut axioms);
+            std::mem::swap(&mut state, &mut next);
+        }
+    }
+    eprintln!(
+        "{name}: resumed explorations kept {} of {} settled propositions",
+        fast.settled_kept, fast.settled_total
+    );
+    multi
+}
+
+/// Resuming h_max after each cut gives the estimates and discounts of recomputing it.
+#[test]
+fn resumed_hmax_matches_full_recomputation() {
+    for (domain, problem) in [
+        ("gripper", "p01.pddl"),
+        ("logistics", "p01.pddl"),
+        ("blocksworld", "p02.pddl"),
+        ("roads-costs", "p01.pddl"),
+        ("keys-rooms", "p01.pddl"),
+    ] {
+        let task = ground(domain, problem);
+        if LmCut::new(&task, |_| 1).is_none() {
+            continue;
+        }
+        let multi = resume_agrees_on_walks(&task, domain, 8, 40);
+        assert!(multi > 0, "{domain}: no evaluation took two cuts");
+    }
+}
+
+/// The same on outside tasks: `PDDL_LMCUT_TASKS="dom.pddl:prob.pddl,..."` (run with
+/// `--ignored`, e.g. on IPC instances).
+#[test]
+#[ignore]
+fn resumed_hmax_matches_full_recomputation_on_given_tasks() {
+    let list = std::env::var("PDDL_LMCUT_TASKS").expect("set PDDL_LMCUT_TASKS");
+    for pair in list.split(',') {
+        let (d, p) = pair.split_once(':').expect("DOMAIN:PROBLEM");
+        let task = Task::from_files(std::path::Path::new(d), std::path::Path::new(p))
+            .and_then(|t| t.ground())
+            .unwrap_or_else(|e| panic!("{pair}: {e}"));
+        let multi = resume_agrees_on_walks(&task, pair, 20, 60);
+        assert!(multi > 0, "{pair}: no evaluation took two cuts");
+    }
+}
