@@ -154,7 +154,7 @@ fn run_kind(
             // nothing is missed meanwhile (messages wait in the queues).
             ready();
             let scene = if w.viz { Some(load(&r.scene)?.0) } else { None };
-            let seen = recorder::run(subs, &path, &stop, true, scene.as_ref())
+            let seen = recorder::run(subs, &path, stop, true, scene.as_ref())
                 .with_context(|| format!("recording into {}", path.display()))?;
             tracing::info!("recorded {} messages ({} bytes)", seen.messages, seen.bytes);
         }
@@ -166,16 +166,16 @@ fn run_kind(
                 let img = image::load_from_memory(&png).ok()?;
                 Some((png, img.width(), img.height()))
             };
-            scene_actor::process::run(scene, s.state.clone(), &local, &render, &stop, &mut ready)?;
+            scene_actor::process::run(scene, s.state.clone(), &local, &render, stop, &mut ready)?;
         }
         ActorKind::Prompter => {
             let mut p = prompter(&r.vlm, r.seed)?;
             let out = r.out.as_ref().map(|o| o.join("vlm.jsonl"));
-            prompter::process::serve(&mut p, &local, out.as_deref(), &stop, &mut ready)?;
+            prompter::process::serve(&mut p, &local, out.as_deref(), stop, &mut ready)?;
         }
         ActorKind::Executor => {
             let (scene, _) = load(&r.scene)?;
-            executor::run(&scene, &local, &stop, &mut ready)?;
+            executor::run(&scene, &local, stop, &mut ready)?;
         }
         ActorKind::Solver => {
             let (scene, kitchen) = load(&r.scene)?;
@@ -192,7 +192,7 @@ fn run_kind(
                 transport,
             };
             ready();
-            solver::process::run_worker(&scene, &kitchen, &opts, &stop)?;
+            solver::process::run_worker(&scene, &kitchen, &opts, stop)?;
         }
         ActorKind::Manager => return manager(args, stop),
     }
