@@ -349,10 +349,12 @@ pub fn run_kinds(scene: &Scene, trials: usize, only: &[&str]) -> Result<BenchRep
             let mut ok = 0;
             if let Some((cabinet, goals)) = cabinet.as_ref().filter(|c| !c.1.is_empty()) {
                 let canonical = env.canonical(&easy.robot);
+                // Free in this variant (its fridge door stands open into the room).
+                let starts = room_stances(scene, &easy, trials, &mut setup("base-arm"))?;
                 for t in 0..trials {
                     let mut s = easy.clone();
                     s.robot.clone_from(&canonical);
-                    stances[2 * t].write(scene, &mut s.robot);
+                    starts[2 * t].write(scene, &mut s.robot);
                     env.set_state(&s);
                     let (arm, goal) = &goals[t % goals.len()];
                     let mut rng = ChaCha8Rng::seed_from_u64(t as u64);

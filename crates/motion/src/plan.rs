@@ -81,39 +81,24 @@ pub fn plan_dofs(
     // edge was checked on the old edge's lattice, not its own: so the returned path gets the
     // validator's own check (its points include k / n), and a path that fails is planned
     // again.
-    for _ in 0..FINE_RETRIES {
+    // A path that grazed something between its tree-resolution points is planned again at
+    // the dense check's resolution, where the same graze cannot hide.
+    let fine = space.refined(crate::space::FINAL_REFINEMENT);
+    for attempt in 0..FINE_RETRIES {
+        let plan_space = if attempt == 0 { space } else { &fine };
         // The start was checked in full: the tree tests only the parts that move.
-        match rrt.plan(space, &start, goal, opts, rng, &mut |x| {
+        match rrt.plan(plan_space, &start, goal, opts, rng, &mut |x| {
             env.sub_moving_valid(dofs, x)
         }) {
             Ok((path, stats)) => {
                 let t = Trajectory::new(env.scene, kind, dofs, path.clone(), attachments(env));
-                let state = env.state().clone();
-                let r = crate::validate::check_trajectory(env, &state, &t, 0, None);
-                if env.state() != &state {
-                    env.set_state(&state);
-                }
-                env.set_buffer(&full);
-                match r {
+                match dense_check(env, &full, dofs, &t, plan_space, rrt.own_lattice()) {
                     Ok(()) => {
                         result = Some(Ok((path, stats)));
                         break;
                     }
-                    Err(crate::validate::Violation::Collision { names, .. }) => {
-                        for n in &names {
-                            if env
-                                .scene
-                                .objects
-                                .iter()
-                                .any(|o| &o.name == n && (o.roles.movable || o.joint.is_some()))
-                            {
-                                blocked.add(n);
-                            }
-                        }
-                    }
-                    Err(v) => {
-                        tracing::debug!("planned path fails the dense check: {v}");
-                    }
+                    Err(Some(q)) => blocked.merge(&env.collided(&q)),
+                    Err(None) => tracing::debug!("planned path leaves the joint limits"),
                 }
             }
             Err(f) => {
@@ -149,6 +134,53 @@ pub fn plan_dofs(
             collided: blocked,
         }),
     }
+}
+
+/// The executor's dense check ([`crate::validate`]) of a path planned from `full` (valid in
+/// full), at the validator's own points, testing only the parts that `dofs` move: the other
+/// parts have not moved and nothing in the world moves, so the answer is the validator's.
+/// The points of an edge tested on its own lattice in the space it was `planned` in (`own`,
+/// see [`crate::rrt::Rrt::own_lattice`]) that are points of that lattice are skipped: s / n and
+/// m / n_t are the same fraction, so they round to the same value, bit for bit.
+/// `Err` holds the whole configuration found in collision (`None`: a limit is broken).
+fn dense_check(
+    env: &mut Env,
+    full: &[f64],
+    dofs: &[usize],
+    t: &Trajectory,
+    planned: &JointSpace,
+    own: &[bool],
+) -> Result<(), Option<Vec<f64>>> {
+    let scene = env.scene;
+    if let Err(v) = crate::validate::check_limits(scene, env.state(), t, 0) {
+        tracing::debug!("planned path fails the dense check: {v}");
+        return Err(None);
+    }
+    let space = crate::config::space_of(scene, dofs);
+    let mut buf = vec![0.0; dofs.len()];
+    let mut bad = None;
+    env.set_buffer(full);
+    // Edge k of the trajectory is edge k - 1 of the path (k = 0 is the start).
+    let lattice: Vec<usize> = t
+        .waypoints
+        .windows(2)
+        .map(|w| planned.intervals(&w[0], &w[1]))
+        .collect();
+    let tested = |k: usize, s: usize, n: usize| {
+        k > 0
+            && s < n
+            && own.get(k - 1).copied().unwrap_or(false)
+            && (s * lattice[k - 1]).is_multiple_of(n)
+    };
+    crate::validate::dense_points(&space, &t.waypoints, &mut buf, tested, |_, _, _, x| {
+        let free = env.sub_moving_valid(dofs, x);
+        if !free {
+            bad = Some(with(full, dofs, x));
+        }
+        free
+    });
+    env.set_buffer(full);
+    bad.map_or(Ok(()), |q| Err(Some(q)))
 }
 
 /// Plans tried when returned paths keep failing the fine check.
@@ -219,7 +251,10 @@ pub fn plan_base_arm(
     let mut goal = goal_base.values().to_vec();
     goal[2] = crate::ik::nearest_angle(goal[2], env.state().robot[dofs[2]]);
     goal.extend_from_slice(goal_arm);
-    plan_dofs(
+    if let Some(t) = base_then_arm(env, arm, &dofs, &goal, opts, rng) {
+        return Ok(t);
+    }
+    let r = plan_dofs(
         env,
         TrajectoryKind::BaseArm,
         &dofs,
@@ -228,7 +263,69 @@ pub fn plan_base_arm(
         opts,
         rng,
     )
-    .map(|r| r.0)
+    .map(|r| r.0);
+    if let Err(e) = &r {
+        tracing::debug!("base and arm together: {e}");
+    }
+    r
+}
+
+/// Base and arm in turn: the base to the goal stance with the arm as it is, then the arm
+/// there. Far cheaper than a search of the joint space when it works (two low-dimensional
+/// searches, each mostly a straight line or the arm's reach); `None` when either fails (the
+/// caller then searches base and arm together). Both parts pass the dense check, and the
+/// joined path tests the same points: along each part the other joints stay bit for bit
+/// where they are.
+fn base_then_arm(
+    env: &mut Env,
+    arm: usize,
+    dofs: &[usize],
+    goal: &[f64],
+    opts: &RrtOptions,
+    rng: &mut ChaCha8Rng,
+) -> Option<Trajectory> {
+    let scene = env.scene;
+    let saved = env.state().clone();
+    let nb = base_dofs(scene).len();
+    let (bdofs, adofs) = dofs.split_at(nb);
+    let (bgoal, agoal) = goal.split_at(nb);
+    let arm0: Vec<f64> = adofs.iter().map(|&d| saved.robot[d]).collect();
+    let bspace = base_space(scene, env.base_limits());
+    let (tb, _) = plan_dofs(env, TrajectoryKind::Base, bdofs, &bspace, bgoal, opts, rng)
+        .inspect_err(|e| tracing::debug!("base then arm: the base: {e}"))
+        .ok()?;
+    let mut mid = saved.clone();
+    for (&d, &v) in bdofs.iter().zip(bgoal) {
+        mid.robot[d] = v;
+    }
+    env.set_state(&mid);
+    let aspace = arm_space(scene, arm);
+    let ta = plan_dofs(env, TrajectoryKind::Arm, adofs, &aspace, agoal, opts, rng);
+    env.set_state(&saved);
+    let (ta, _) = ta
+        .inspect_err(|e| tracing::debug!("base then arm: the arm: {e}"))
+        .ok()?;
+    let mut waypoints: Vec<Vec<f64>> = tb
+        .waypoints
+        .into_iter()
+        .map(|mut w| {
+            w.extend_from_slice(&arm0);
+            w
+        })
+        .collect();
+    waypoints.extend(ta.waypoints.into_iter().skip(1).map(|w| {
+        let mut q = bgoal.to_vec();
+        q.extend(w);
+        q
+    }));
+    let attached = attachments(env);
+    Some(Trajectory::new(
+        scene,
+        TrajectoryKind::BaseArm,
+        dofs,
+        waypoints,
+        attached,
+    ))
 }
 
 #[cfg(test)]
@@ -273,6 +370,39 @@ mod tests {
         match plan_base(&mut env, &goal, &RrtOptions::default(), &mut rng) {
             Err(PlanFailure::InvalidGoal { collided }) => assert!(collided.is_empty()),
             other => panic!("expected InvalidGoal, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn cabinet_reaches_and_base_arm_motions_pass_the_full_dense_check() {
+        // The planner's own dense check tests only the moving parts and skips points it
+        // tested already: the executor's validator (every part, every point) must agree.
+        let scene = kitchen();
+        let (mut env, goals) = crate::bench::reach_problem(&scene, "cabinet", 4).expect("problem");
+        assert!(!goals.is_empty());
+        let start = env.state().clone();
+        let stance = BaseConf::of(&scene, &start);
+        let mut back = start.clone();
+        BaseConf {
+            x: stance.x + 1.0,
+            y: stance.y - 0.8,
+            ..stance
+        }
+        .write(&scene, &mut back.robot);
+        let opts = RrtOptions::default();
+        for seed in 0..6 {
+            let (arm, goal) = &goals[seed as usize % goals.len()];
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            env.set_state(&start);
+            let t = plan_arm(&mut env, *arm, goal, &opts, &mut rng).expect("reach");
+            assert_eq!(t.end(), goal.as_slice());
+            crate::validate::validate_trajectory(&scene, &start, &t).expect("dense check");
+            env.set_state(&back);
+            let t =
+                plan_base_arm(&mut env, *arm, &stance, goal, &opts, &mut rng).expect("base+arm");
+            assert_eq!(&t.end()[4..], goal.as_slice());
+            assert_eq!(env.state(), &back, "the env is left in its state");
+            crate::validate::validate_trajectory(&scene, &back, &t).expect("dense check");
         }
     }
 

@@ -11,6 +11,8 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::space::JointSpace;
 
+mod shortcut;
+
 /// Settings of one planning call.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RrtOptions {
@@ -24,6 +26,11 @@ pub struct RrtOptions {
     pub shortcuts: usize,
     /// How many invalid configurations to keep for naming the blockers on failure.
     pub keep_invalid: usize,
+    /// Bisection levels of a new tree edge tested when it is added (see
+    /// [`JointSpace::edge_levels_valid`]); the rest are tested only when the edge lies on a
+    /// path the trees found (lazy checking: most tree edges never lie on one). `u32::MAX`
+    /// tests every edge in full at once.
+    pub eager_levels: u32,
 }
 
 impl Default for RrtOptions {
@@ -34,6 +41,7 @@ impl Default for RrtOptions {
             range: 25.0,
             shortcuts: 60,
             keep_invalid: 24,
+            eager_levels: 2,
         }
     }
 }
@@ -51,6 +59,8 @@ pub struct RrtStats {
     pub search_checks: usize,
     /// Tree nodes at the end.
     pub nodes: usize,
+    /// Tree edges found blocked by the lazy test of a found path (each cut its subtree off).
+    pub pruned: usize,
 }
 
 /// What a failed call leaves for the caller to explain.
@@ -62,19 +72,27 @@ pub struct RrtFailure {
     pub invalid: Vec<Vec<f64>>,
 }
 
-/// One tree: nodes stored flat (`dim` values each) with parent indices.
+/// One tree: nodes stored flat (`dim` values each) with parent indices, how many bisection
+/// levels of each node's edge to its parent were tested, and the nodes cut off because an edge
+/// above them was found blocked.
 #[derive(Debug, Clone, Default)]
 struct Tree {
     q: Vec<f64>,
     parent: Vec<u32>,
+    levels: Vec<u32>,
+    dead: Vec<bool>,
 }
 
 impl Tree {
     fn reset(&mut self, root: &[f64]) {
         self.q.clear();
         self.parent.clear();
+        self.levels.clear();
+        self.dead.clear();
         self.q.extend_from_slice(root);
         self.parent.push(u32::MAX);
+        self.levels.push(u32::MAX);
+        self.dead.push(false);
     }
 
     fn len(&self) -> usize {
@@ -85,16 +103,31 @@ impl Tree {
         &self.q[i * dim..(i + 1) * dim]
     }
 
-    fn push(&mut self, q: &[f64], parent: usize) -> usize {
+    fn push(&mut self, q: &[f64], parent: usize, levels: u32) -> usize {
         self.q.extend_from_slice(q);
         self.parent.push(parent as u32);
+        self.levels.push(levels);
+        self.dead.push(false);
         self.parent.len() - 1
+    }
+
+    /// Cuts node `i` and everything below it off (children come after their parents).
+    fn prune(&mut self, i: usize) {
+        self.dead[i] = true;
+        for k in i + 1..self.len() {
+            if !self.dead[k] && self.dead[self.parent[k] as usize] {
+                self.dead[k] = true;
+            }
+        }
     }
 
     fn nearest(&self, space: &JointSpace, q: &[f64]) -> usize {
         let dim = q.len();
         let mut best = (f64::INFINITY, 0);
         for i in 0..self.len() {
+            if self.dead[i] {
+                continue;
+            }
             let n = self.node(i, dim);
             let mut s = 0.0;
             for k in 0..dim {
@@ -137,6 +170,10 @@ pub struct Rrt {
     buf: Vec<f64>,
     invalid: Vec<Vec<f64>>,
     seen_invalid: usize,
+    /// Edges of a found path still to be tested: (in tree `a`, node).
+    pending: Vec<(bool, usize)>,
+    /// Per edge of the last returned path: tested on its own lattice.
+    own: Vec<bool>,
 }
 
 /// The validity test with its counters and the keeper of invalid samples.
@@ -186,6 +223,7 @@ impl Rrt {
 
         // The straight line first: many kitchen motions need nothing more.
         if self.edge(space, start, goal, &mut checker, opts, rng) {
+            self.own = vec![true];
             stats.checks = checker.checks;
             stats.nodes = 2;
             return Ok((vec![start.to_vec(), goal.to_vec()], stats));
@@ -208,19 +246,31 @@ impl Rrt {
                     }
                 };
                 self.target = target;
+                // Lazy edges: the path is returned only once its edges are tested in full.
+                let found = found.filter(|&(i, j)| {
+                    let ok = self.finish_path(space, i, j, &mut checker, opts, rng);
+                    stats.pruned += usize::from(!ok);
+                    ok
+                });
                 if let Some((i, j)) = found {
                     let mut from_a = self.a.path_to(i, dim);
                     let mut from_b = self.b.path_to(j, dim);
                     from_b.reverse();
                     // The two ends hold the same configuration: drop one.
                     from_b.remove(0);
+                    // Tree edges were tested parent to child: tree `a`'s run along the path,
+                    // tree `b`'s against it.
+                    let mut own = vec![true; from_a.len() - 1];
+                    own.resize(from_a.len() - 1 + from_b.len(), false);
                     from_a.extend(from_b);
                     if !a_is_start {
                         from_a.reverse();
+                        own.reverse();
+                        own.iter_mut().for_each(|o| *o = !*o);
                     }
                     stats.nodes = self.a.len() + self.b.len();
                     stats.search_checks = checker.checks;
-                    let path = self.shortcut(space, from_a, &mut checker, opts, rng);
+                    let path = self.shortcut(space, from_a, own, &mut checker, opts, rng);
                     stats.checks = checker.checks;
                     return Ok((path, stats));
                 }
@@ -234,6 +284,13 @@ impl Rrt {
             stats,
             invalid: std::mem::take(&mut self.invalid),
         })
+    }
+
+    /// Per edge of the path the last successful [`Rrt::plan`] returned: true when the edge
+    /// was tested from its first vertex to its second at the space's resolution, every point
+    /// of [`JointSpace::edge_valid`] (a dense check may skip those points).
+    pub fn own_lattice(&self) -> &[bool] {
+        &self.own
     }
 
     /// Remembers an invalid configuration (reservoir sampling keeps a uniform few).
@@ -258,8 +315,23 @@ impl Rrt {
         opts: &RrtOptions,
         rng: &mut ChaCha8Rng,
     ) -> bool {
+        self.edge_levels(space, a, b, 0..u32::MAX, checker, opts, rng)
+    }
+
+    /// Tests bisection levels `levels` of the edge `a → b`, keeping a failing point.
+    #[allow(clippy::too_many_arguments)] // the planner's state, threaded through
+    fn edge_levels<V: FnMut(&[f64]) -> bool>(
+        &mut self,
+        space: &JointSpace,
+        a: &[f64],
+        b: &[f64],
+        levels: std::ops::Range<u32>,
+        checker: &mut Checker<'_, V>,
+        opts: &RrtOptions,
+        rng: &mut ChaCha8Rng,
+    ) -> bool {
         let mut buf = std::mem::take(&mut self.buf);
-        let ok = space.edge_valid(a, b, &mut buf, &mut |q| checker.check(q));
+        let ok = space.edge_levels_valid(a, b, levels, &mut buf, &mut |q| checker.check(q));
         if !ok {
             self.keep_invalid(&buf, opts, rng);
         }
@@ -293,9 +365,10 @@ impl Rrt {
         if !ok {
             self.keep_invalid(&new, opts, rng);
         }
-        let result = if ok && self.edge(space, &from, &new, checker, opts, rng) {
+        let eager = opts.eager_levels;
+        let result = if ok && self.edge_levels(space, &from, &new, 0..eager, checker, opts, rng) {
             let tree = if use_a { &mut self.a } else { &mut self.b };
-            let i = tree.push(&new, near);
+            let i = tree.push(&new, near, eager);
             if reached {
                 Extend::Reached(i)
             } else {
@@ -306,6 +379,65 @@ impl Rrt {
         };
         self.new = new;
         result
+    }
+
+    /// Tests the untested levels of every edge on the path through node `i` of tree `a` and
+    /// node `j` of tree `b`, one level of every edge at a time (coarse points of all edges
+    /// before fine ones: a blocked edge shows up early). A blocked edge cuts its subtree off;
+    /// true when every edge is valid.
+    fn finish_path<V: FnMut(&[f64]) -> bool>(
+        &mut self,
+        space: &JointSpace,
+        i: usize,
+        j: usize,
+        checker: &mut Checker<'_, V>,
+        opts: &RrtOptions,
+        rng: &mut ChaCha8Rng,
+    ) -> bool {
+        let dim = space.dim();
+        let mut pending = std::mem::take(&mut self.pending);
+        pending.clear();
+        for (in_a, leaf) in [(true, i), (false, j)] {
+            let tree = if in_a { &self.a } else { &self.b };
+            let mut k = leaf;
+            while tree.parent[k] != u32::MAX {
+                if tree.levels[k] != u32::MAX {
+                    pending.push((in_a, k));
+                }
+                k = tree.parent[k] as usize;
+            }
+        }
+        let mut ok = true;
+        let (mut from, mut to) = (vec![0.0; dim], vec![0.0; dim]);
+        while ok && !pending.is_empty() {
+            let mut kept = 0;
+            for e in 0..pending.len() {
+                let (in_a, k) = pending[e];
+                let tree = if in_a { &self.a } else { &self.b };
+                from.copy_from_slice(tree.node(tree.parent[k] as usize, dim));
+                to.copy_from_slice(tree.node(k, dim));
+                let level = tree.levels[k];
+                let all = space.edge_levels(&from, &to);
+                let passed = level >= all
+                    || self.edge_levels(space, &from, &to, level..level + 1, checker, opts, rng);
+                let tree = if in_a { &mut self.a } else { &mut self.b };
+                if !passed {
+                    tree.prune(k);
+                    ok = false;
+                    break;
+                }
+                if level + 1 >= all {
+                    tree.levels[k] = u32::MAX;
+                } else {
+                    tree.levels[k] = level + 1;
+                    pending[kept] = (in_a, k);
+                    kept += 1;
+                }
+            }
+            pending.truncate(kept);
+        }
+        self.pending = pending;
+        ok
     }
 
     /// Grows tree `b` toward `q` until it gets there (returns the node) or is blocked.
@@ -324,92 +456,6 @@ impl Rrt {
                 Extend::Trapped => return None,
             }
         }
-    }
-
-    /// Random shortcuts between points on the path (not only its vertices), then a greedy pass
-    /// that drops every vertex the straight line can skip.
-    fn shortcut<V: FnMut(&[f64]) -> bool>(
-        &mut self,
-        space: &JointSpace,
-        mut path: Vec<Vec<f64>>,
-        checker: &mut Checker<'_, V>,
-        opts: &RrtOptions,
-        rng: &mut ChaCha8Rng,
-    ) -> Vec<Vec<f64>> {
-        let dim = space.dim();
-        // The greedy pass first: it drops most of a tree path's vertices with a few long
-        // edges, so the random shortcuts after it work on a short path and need few attempts
-        // (every accepted shortcut costs a check per resolution step of its edge).
-        path = self.skip_vertices(space, path, checker, opts, rng);
-        let attempts = opts.shortcuts.min(3 * path.len());
-        let mut changed = false;
-        for _ in 0..attempts {
-            if path.len() < 3 {
-                break;
-            }
-            let n = path.len() - 1;
-            let i = rng.random_range(0..n);
-            let j = rng.random_range(0..n);
-            let (i, j) = (i.min(j), i.max(j));
-            if j <= i {
-                continue;
-            }
-            let (ti, tj) = (rng.random_range(0.0..1.0), rng.random_range(0.0..1.0));
-            let mut p = vec![0.0; dim];
-            let mut r = vec![0.0; dim];
-            space.interpolate(&path[i], &path[i + 1], ti, &mut p);
-            space.interpolate(&path[j], &path[j + 1], tj, &mut r);
-            let old = space.distance(&p, &path[i + 1])
-                + (i + 1..j)
-                    .map(|k| space.distance(&path[k], &path[k + 1]))
-                    .sum::<f64>()
-                + space.distance(&path[j], &r);
-            if space.distance(&p, &r) >= old - 1e-9 {
-                continue;
-            }
-            // `p` and `r` are new vertices: an edge check covers only its interior.
-            if checker.check(&p)
-                && checker.check(&r)
-                && self.edge(space, &p, &r, checker, opts, rng)
-            {
-                let mut next = Vec::with_capacity(path.len());
-                next.extend_from_slice(&path[..=i]);
-                next.push(p);
-                next.push(r);
-                next.extend_from_slice(&path[j + 1..]);
-                path = next;
-                changed = true;
-            }
-        }
-        if changed {
-            path = self.skip_vertices(space, path, checker, opts, rng);
-        }
-        path
-    }
-
-    /// Greedy: from each kept vertex jump to the farthest one the straight line reaches.
-    fn skip_vertices<V: FnMut(&[f64]) -> bool>(
-        &mut self,
-        space: &JointSpace,
-        path: Vec<Vec<f64>>,
-        checker: &mut Checker<'_, V>,
-        opts: &RrtOptions,
-        rng: &mut ChaCha8Rng,
-    ) -> Vec<Vec<f64>> {
-        let mut out = vec![path[0].clone()];
-        let mut at = 0;
-        while at < path.len() - 1 {
-            let mut next = at + 1;
-            for k in (at + 2..path.len()).rev() {
-                if self.edge(space, &path[at], &path[k], checker, opts, rng) {
-                    next = k;
-                    break;
-                }
-            }
-            out.push(path[next].clone());
-            at = next;
-        }
-        out
     }
 }
 
@@ -510,6 +556,46 @@ mod tests {
             .expect_err("no path through a closed wall");
         assert!(!err.invalid.is_empty());
         assert!(err.invalid.iter().all(|q| (q[0] - 0.5).abs() < 0.05));
+    }
+
+    #[test]
+    fn lazy_edges_through_a_thin_wall_are_cut_and_the_path_is_valid() {
+        // Thinner than the coarse levels' spacing: only the full test of an edge sees it.
+        let thin = |q: &[f64]| !((q[0] - 0.5).abs() < 0.008 && q[1] < 0.85);
+        let space = square();
+        for eager in [0, 1, 2] {
+            let opts = RrtOptions {
+                eager_levels: eager,
+                ..RrtOptions::default()
+            };
+            let mut pruned = 0;
+            for seed in 0..8 {
+                let mut rrt = Rrt::new();
+                let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                let (path, stats) = rrt
+                    .plan(&space, &[0.1, 0.1], &[0.9, 0.1], &opts, &mut rng, &mut {
+                        thin
+                    })
+                    .expect("path");
+                pruned += stats.pruned;
+                let mut buf = vec![0.0; 2];
+                assert_eq!(rrt.own_lattice().len(), path.len() - 1);
+                for (w, &own) in path.windows(2).zip(rrt.own_lattice()) {
+                    assert!(thin(&w[0]) && thin(&w[1]));
+                    // Pieces of cut edges were tested on their old edges' lattices only.
+                    if own {
+                        assert!(space.edge_valid(&w[0], &w[1], &mut buf, &mut { thin }));
+                    }
+                    // Whatever the lattice, the path crosses the wall through the gap.
+                    let (a, b) = (&w[0], &w[1]);
+                    if (a[0] - 0.5) * (b[0] - 0.5) < 0.0 {
+                        let y = a[1] + (0.5 - a[0]) / (b[0] - a[0]) * (b[1] - a[1]);
+                        assert!(y > 0.84, "seed {seed}: crosses the wall at y = {y}");
+                    }
+                }
+            }
+            assert!(pruned > 0, "eager levels {eager}: no edge was ever cut");
+        }
     }
 
     #[test]

@@ -121,10 +121,29 @@ impl JointSpace {
         buf: &mut [f64],
         valid: &mut impl FnMut(&[f64]) -> bool,
     ) -> bool {
+        self.edge_levels_valid(a, b, 0..u32::MAX, buf, valid)
+    }
+
+    /// The bisection levels `levels` of [`JointSpace::edge_valid`]: level 0 is the point
+    /// nearest the middle, level `l` the odd multiples of `2^-(l+1)` of the edge (rounded to
+    /// the resolution lattice). Checking levels `0..k` and later `k..` checks every point
+    /// exactly once, so a planner can test an edge coarsely and finish the test only for the
+    /// edges of a path it is about to return.
+    pub fn edge_levels_valid(
+        &self,
+        a: &[f64],
+        b: &[f64],
+        levels: std::ops::Range<u32>,
+        buf: &mut [f64],
+        valid: &mut impl FnMut(&[f64]) -> bool,
+    ) -> bool {
         let n = self.intervals(a, b);
-        let mut stride = n.next_power_of_two();
-        // Odd multiples of each stride, coarse to fine: every index 1..n-1 exactly once.
-        while stride > 1 {
+        let m = n.next_power_of_two();
+        for level in levels {
+            let stride = m.checked_shr(level).unwrap_or(0);
+            if stride < 2 {
+                break;
+            }
             let half = stride / 2;
             let mut k = half;
             while k < n {
@@ -134,9 +153,13 @@ impl JointSpace {
                 }
                 k += stride;
             }
-            stride = half;
         }
         true
+    }
+
+    /// Number of bisection levels of the edge `a → b` (see [`JointSpace::edge_levels_valid`]).
+    pub fn edge_levels(&self, a: &[f64], b: &[f64]) -> u32 {
+        self.intervals(a, b).next_power_of_two().trailing_zeros()
     }
 }
 
@@ -224,6 +247,29 @@ mod tests {
         assert!(r);
         seen.sort();
         assert_eq!(seen, vec![5, 15, 25, 35, 45]);
+    }
+
+    #[test]
+    fn split_levels_visit_the_same_points_as_the_whole_check() {
+        let s = space();
+        let (a, b) = ([0.0, 0.0], [0.93, -0.4]);
+        let mut whole = Vec::new();
+        let mut buf = [0.0; 2];
+        assert!(s.edge_valid(&a, &b, &mut buf, &mut |q| {
+            whole.push(q.to_vec());
+            true
+        }));
+        let levels = s.edge_levels(&a, &b);
+        assert!(levels >= 3, "{levels}");
+        let mut split = Vec::new();
+        for r in [0..1, 1..3, 3..u32::MAX] {
+            assert!(s.edge_levels_valid(&a, &b, r, &mut buf, &mut |q| {
+                split.push(q.to_vec());
+                true
+            }));
+        }
+        assert_eq!(whole, split);
+        assert_eq!(whole.len(), s.intervals(&a, &b) - 1);
     }
 
     #[test]

@@ -86,39 +86,7 @@ pub(crate) fn check_trajectory(
     allowed: Option<usize>,
 ) -> Result<(), Violation> {
     let scene = env.scene;
-    t.check(scene)?;
-    let m = &scene.robot.model;
-    // Limits and continuity; grippers open and close between motions, so they may jump.
-    for (i, &d) in t.dofs.iter().enumerate() {
-        let j = m.joint(m.dofs[d]);
-        let start = t.waypoints[0][i];
-        let gripper = scene.robot.arms.iter().any(|a| a.gripper_dofs.contains(&d));
-        // States keep continuous joints in (-pi, pi]; plans may carry them unwrapped.
-        let gap = if j.kind == world::JointKind::Continuous {
-            crate::trajectory::wrap_angle(start - state.robot[d])
-        } else {
-            start - state.robot[d]
-        };
-        if !gripper && gap.abs() > 1e-6 {
-            return Err(Violation::Discontinuity {
-                step,
-                joint: j.name.clone(),
-                start,
-                actual: state.robot[d],
-            });
-        }
-        for w in &t.waypoints {
-            if !j.within_limits(w[i]) {
-                return Err(Violation::JointLimit {
-                    step,
-                    joint: j.name.clone(),
-                    value: w[i],
-                    lower: j.lower,
-                    upper: j.upper,
-                });
-            }
-        }
-    }
+    check_limits(scene, state, t, step)?;
     let mut st = state.clone();
     for h in st.held.iter_mut() {
         *h = None;
@@ -154,11 +122,60 @@ pub(crate) fn check_trajectory(
     let mut q = st.robot.clone();
     let mut buf = vec![0.0; t.dofs.len()];
     let mut result = Ok(());
-    'outer: for k in 0..t.waypoints.len() {
-        let (a, b) = if k == 0 {
-            (&t.waypoints[0], &t.waypoints[0])
+    let never = |_: usize, _: usize, _: usize| false;
+    dense_points(&space, &t.waypoints, &mut buf, never, |k, s, n, x| {
+        let f = s as f64 / n as f64;
+        for (&d, &v) in t.dofs.iter().zip(x) {
+            q[d] = v;
+        }
+        if let Some((dof, values)) = driven {
+            let v0 = values[k.saturating_sub(1)];
+            let v1 = values[k];
+            st.joints[dof] = v0 + f * (v1 - v0);
+            st.robot.clone_from(&q);
+            env.set_state(&st);
+            if let Some(b) = allowed {
+                env.set_ignored(b, true);
+            }
+        }
+        if env.robot_valid(&q) {
+            return true;
+        }
+        let time = if k == 0 {
+            0.0
         } else {
-            (&t.waypoints[k - 1], &t.waypoints[k])
+            t.times[k - 1] + f * (t.times[k] - t.times[k - 1])
+        };
+        result = Err(Violation::Collision {
+            step,
+            time,
+            names: env.obstacles(&q),
+        });
+        false
+    });
+    if let Some(b) = allowed {
+        env.set_ignored(b, false);
+    }
+    result
+}
+
+/// The points of `waypoints` the dense check tests, in order: the first waypoint (`k` = 0),
+/// then for each edge `k` its points at fraction s / n, s = 1..=n (n twice the edge's
+/// tree-resolution intervals, the end waypoint last). `f` is called with `k`, `s`, `n` and
+/// the configuration of the trajectory's joints until it returns false; true when it never
+/// does. `skip(k, s, n)` leaves a point out (one known to be valid).
+pub(crate) fn dense_points(
+    space: &crate::space::JointSpace,
+    waypoints: &[Vec<f64>],
+    buf: &mut [f64],
+    skip: impl Fn(usize, usize, usize) -> bool,
+    mut f: impl FnMut(usize, usize, usize, &[f64]) -> bool,
+) -> bool {
+    for k in 0..waypoints.len() {
+        let (a, b) = if k == 0 {
+            (&waypoints[0], &waypoints[0])
+        } else {
+            (&waypoints[k - 1], &waypoints[k])
         };
         let n = if k == 0 {
             1
@@ -166,40 +183,60 @@ pub(crate) fn check_trajectory(
             ((space.intervals(a, b) as f64 / DENSE).ceil() as usize).max(1)
         };
         for s in 1..=n {
-            let f = s as f64 / n as f64;
-            space.interpolate(a, b, f, &mut buf);
-            for (&d, &v) in t.dofs.iter().zip(&buf) {
-                q[d] = v;
+            if skip(k, s, n) {
+                continue;
             }
-            if let Some((dof, values)) = driven {
-                let v0 = values[k.saturating_sub(1)];
-                let v1 = values[k];
-                st.joints[dof] = v0 + f * (v1 - v0);
-                st.robot.clone_from(&q);
-                env.set_state(&st);
-                if let Some(b) = allowed {
-                    env.set_ignored(b, true);
-                }
-            }
-            if !env.robot_valid(&q) {
-                let time = if k == 0 {
-                    0.0
-                } else {
-                    t.times[k - 1] + f * (t.times[k] - t.times[k - 1])
-                };
-                result = Err(Violation::Collision {
-                    step,
-                    time,
-                    names: env.obstacles(&q),
-                });
-                break 'outer;
+            space.interpolate(a, b, s as f64 / n as f64, buf);
+            if !f(k, s, n, buf) {
+                return false;
             }
         }
     }
-    if let Some(b) = allowed {
-        env.set_ignored(b, false);
+    true
+}
+
+/// The joint-limit and continuity part of the dense check: `t` is well formed, starts where
+/// the robot is in `state` (grippers aside) and keeps every joint within its limits.
+pub(crate) fn check_limits(
+    scene: &Scene,
+    state: &WorldState,
+    t: &Trajectory,
+    step: usize,
+) -> Result<(), Violation> {
+    t.check(scene)?;
+    let m = &scene.robot.model;
+    // Limits and continuity; grippers open and close between motions, so they may jump.
+    for (i, &d) in t.dofs.iter().enumerate() {
+        let j = m.joint(m.dofs[d]);
+        let start = t.waypoints[0][i];
+        let gripper = scene.robot.arms.iter().any(|a| a.gripper_dofs.contains(&d));
+        // States keep continuous joints in (-pi, pi]; plans may carry them unwrapped.
+        let gap = if j.kind == world::JointKind::Continuous {
+            crate::trajectory::wrap_angle(start - state.robot[d])
+        } else {
+            start - state.robot[d]
+        };
+        if !gripper && gap.abs() > 1e-6 {
+            return Err(Violation::Discontinuity {
+                step,
+                joint: j.name.clone(),
+                start,
+                actual: state.robot[d],
+            });
+        }
+        for w in &t.waypoints {
+            if !j.within_limits(w[i]) {
+                return Err(Violation::JointLimit {
+                    step,
+                    joint: j.name.clone(),
+                    value: w[i],
+                    lower: j.lower,
+                    upper: j.upper,
+                });
+            }
+        }
     }
-    result
+    Ok(())
 }
 
 /// What rides on `body` when arm `arm` holds it in `st` (nothing when it does not).
