@@ -1,58 +1,10 @@
 //! The kitchen solver on the chicken-soup scene.
 
-use std::collections::BTreeSet;
-use std::path::PathBuf;
+mod common;
 
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
-use tamp::kitchen::{Kitchen, KitchenPlan, default_settings, execute};
+use common::{setup, solve};
+use tamp::kitchen::execute;
 use world::relations::{Relation, relations};
-use world::{Scene, WorldState};
-
-fn repo() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn setup(variant: &str) -> (Scene, WorldState, Kitchen) {
-    let _ = tracing_subscriber::fmt()
-        .with_env_filter(tracing_subscriber::EnvFilter::from_env("TAMP_LOG"))
-        .with_test_writer()
-        .try_init();
-    let scene = Scene::load(repo().join("scenes/chicken-soup.toml")).expect("scene");
-    let state = scene.state(variant, None).expect("variant");
-    let mut env = motion::Env::new(&scene, &state).expect("env");
-    let seq = motion::ready(&mut env, &mut ChaCha8Rng::seed_from_u64(0)).expect("arms to carry");
-    let state = motion::validate(&scene, &state, &seq).expect("ready motion valid");
-    let dir = repo().join("scenes/kitchen");
-    let k = Kitchen::load(
-        &dir.join("domain.pddl"),
-        &dir.join("stream.pddl"),
-        default_settings(),
-    )
-    .expect("kitchen files");
-    (scene, state, k)
-}
-
-fn solve(
-    scene: &Scene,
-    state: &WorldState,
-    k: &Kitchen,
-    objects: &[&str],
-    goal: &str,
-) -> Result<KitchenPlan, tamp::Failure> {
-    let objects: Vec<String> = objects.iter().map(|s| s.to_string()).collect();
-    k.solve(
-        scene,
-        state,
-        &BTreeSet::new(),
-        &objects,
-        goal,
-        None,
-        1,
-        None,
-    )
-    .expect("valid input")
-}
 
 #[test]
 fn picks_the_chicken_from_the_open_fridge() {
@@ -64,6 +16,7 @@ fn picks_the_chicken_from_the_open_fridge() {
         &k,
         &["chicken-leg", "fridge-shelf"],
         "(or (Holding left chicken-leg) (Holding right chicken-leg))",
+        1,
     );
     eprintln!(
         "{:?} {:?}",
@@ -85,8 +38,15 @@ fn a_closed_fridge_blocks_the_pick_and_is_named_then_opened_when_allowed() {
     let (scene, state, k) = setup("obstacles-dual");
     let goal = "(or (Holding left chicken-leg) (Holding right chicken-leg))";
     let t = std::time::Instant::now();
-    let f = solve(&scene, &state, &k, &["chicken-leg", "fridge-shelf"], goal)
-        .expect_err("the door is closed and not a planning object");
+    let f = solve(
+        &scene,
+        &state,
+        &k,
+        &["chicken-leg", "fridge-shelf"],
+        goal,
+        1,
+    )
+    .expect_err("the door is closed and not a planning object");
     eprintln!("fail in {:?}: {} {:?}", t.elapsed(), f.reason, f.collided);
     assert!(f.collided.contains_key("fridge-door"), "{:?}", f.collided);
     let t = std::time::Instant::now();
@@ -96,6 +56,7 @@ fn a_closed_fridge_blocks_the_pick_and_is_named_then_opened_when_allowed() {
         &k,
         &["chicken-leg", "fridge-shelf", "fridge-door"],
         goal,
+        1,
     );
     eprintln!(
         "{:?} {:?}",

@@ -1,47 +1,19 @@
 //! Whole-goal TAMP: a conjunction over many objects in one call (the tabletop scenes).
 
-use std::collections::BTreeSet;
-use std::path::PathBuf;
+mod common;
 
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
-use tamp::kitchen::{Kitchen, default_settings, execute};
-use world::Scene;
+use common::{setup_scene, solve};
+use tamp::kitchen::execute;
 use world::relations::{Relation, relations};
-
-fn repo() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
 
 #[test]
 fn three_blocks_onto_the_tray_in_one_call_on_several_seeds() {
-    let scene = Scene::load(repo().join("scenes/tabletop-3.toml")).expect("scene");
-    let state = scene.state(&scene.default_variant, None).expect("variant");
-    let mut env = motion::Env::new(&scene, &state).expect("env");
-    let seq = motion::ready(&mut env, &mut ChaCha8Rng::seed_from_u64(0)).expect("arms to carry");
-    let state = motion::validate(&scene, &state, &seq).expect("ready motion valid");
-    let dir = repo().join("scenes/kitchen");
-    let k = Kitchen::load(
-        &dir.join("domain.pddl"),
-        &dir.join("stream.pddl"),
-        default_settings(),
-    )
-    .expect("kitchen files");
+    let (scene, state, k) = setup_scene("tabletop-3", None);
     let objects: Vec<String> = scene.objects.iter().map(|o| o.name.clone()).collect();
+    let objects: Vec<&str> = objects.iter().map(String::as_str).collect();
     let goal = "(and (On block-1 tray) (On block-2 tray) (On block-3 tray))";
     for seed in 0..3 {
-        let plan = k
-            .solve(
-                &scene,
-                &state,
-                &BTreeSet::new(),
-                &objects,
-                goal,
-                None,
-                seed,
-                None,
-            )
-            .expect("valid input")
+        let plan = solve(&scene, &state, &k, &objects, goal, seed)
             .unwrap_or_else(|f| panic!("seed {seed}: {}", f.reason));
         // Every motion passes the executor's dense check, and the goal holds at the end.
         let end = execute(&scene, &state, &plan)

@@ -126,26 +126,50 @@ fn err(e: impl std::fmt::Display) -> String {
     e.to_string()
 }
 
-/// `state` with `joint` at its closed position.
-fn closed(scene: &Scene, state: &WorldState, joint: &str) -> Result<WorldState, String> {
+/// `state` with `joint` at `x`.
+fn with_joint(
+    scene: &Scene,
+    state: &WorldState,
+    joint: &str,
+    x: f64,
+) -> Result<WorldState, String> {
     let mut st = state.clone();
-    let x = motion::joint_closed_target(scene, joint).map_err(err)?;
     scene.set_joint(&mut st, joint, x).map_err(err)?;
     Ok(st)
+}
+
+/// `state` with `joint` at its closed position.
+fn closed(scene: &Scene, state: &WorldState, joint: &str) -> Result<WorldState, String> {
+    with_joint(
+        scene,
+        state,
+        joint,
+        motion::joint_closed_target(scene, joint).map_err(err)?,
+    )
 }
 
 /// `state` with `joint` opened, to a position its open sampler could choose.
 fn opened(scene: &Scene, state: &WorldState, joint: &str, seed: u64) -> Result<WorldState, String> {
-    let mut st = state.clone();
-    let from = scene.joint_value(&st, joint).map_err(err)?;
+    let from = scene.joint_value(state, joint).map_err(err)?;
     let x = motion::joint_open_target(scene, joint, from, &mut ChaCha8Rng::seed_from_u64(seed))
         .map_err(err)?;
-    scene.set_joint(&mut st, joint, x).map_err(err)?;
-    Ok(st)
+    with_joint(scene, state, joint, x)
 }
 
-fn is_closed(scene: &Scene, state: &WorldState, joint: &str) -> bool {
-    relations(scene, state).contains(&Relation::ClosedJoint(joint.into()))
+/// `state` with `joint` opened (`open`) or closed, unless it already is.
+fn set_open(
+    scene: &Scene,
+    state: &WorldState,
+    joint: &str,
+    open: bool,
+    seed: u64,
+) -> Result<WorldState, String> {
+    let closed_now = relations(scene, state).contains(&Relation::ClosedJoint(joint.into()));
+    match (open, closed_now) {
+        (true, true) => opened(scene, state, joint, seed),
+        (false, false) => closed(scene, state, joint),
+        _ => Ok(state.clone()),
+    }
 }
 
 /// `state` with the fridge closed and the lid on the pot (as the Obstacles variants start).
@@ -293,30 +317,29 @@ pub fn door(
     open: bool,
     seed: u64,
 ) -> Result<Scenario, String> {
-    let state = match (open, is_closed(scene, start, door)) {
-        (true, true) | (false, false) => start.clone(),
-        (true, false) => closed(scene, start, door)?,
-        (false, true) => opened(scene, start, door, seed)?,
-    };
-    let (verb, goal, achieved) = if open {
+    // Posed the other way round from the goal.
+    let state = set_open(scene, start, door, !open, seed)?;
+    let (kind, verb, pred, achieved) = if open {
         (
+            "open-door",
             "open",
-            format!("(OpenedJoint {door})"),
+            "OpenedJoint",
             Relation::OpenedJoint(door.into()),
         )
     } else {
         (
+            "close-door",
             "close",
-            format!("(ClosedJoint {door})"),
+            "ClosedJoint",
             Relation::ClosedJoint(door.into()),
         )
     };
     Ok(Scenario {
-        kind: if open { "open-door" } else { "close-door" },
+        kind,
         name: format!("{verb} {door}"),
         state,
         objects: vec![door.into()],
-        goal,
+        goal: format!("({pred} {door})"),
         needed: vec![needed("pull", &[door], "the door is the other way")],
         achieved,
     })

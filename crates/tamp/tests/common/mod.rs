@@ -1,5 +1,5 @@
-//! What the kitchen tests share: the chicken-soup scene at a variant's start (arms at carry),
-//! the kitchen files, and a solve-then-play helper.
+//! What the kitchen tests share: a scene at a variant's start (arms at carry), the kitchen
+//! files, and solve-then-play helpers.
 
 #![allow(dead_code)]
 
@@ -17,14 +17,21 @@ pub fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-/// The scene, `variant`'s start with the arms at carry, and the kitchen solver.
+/// The chicken-soup scene, `variant`'s start with the arms at carry, and the kitchen solver.
 pub fn setup(variant: &str) -> (Scene, WorldState, Kitchen) {
+    setup_scene("chicken-soup", Some(variant))
+}
+
+/// `scenes/{scene}.toml`, `variant`'s start (the scene's default when `None`) with the arms at
+/// carry, and the kitchen solver.
+pub fn setup_scene(scene: &str, variant: Option<&str>) -> (Scene, WorldState, Kitchen) {
     let _ = tracing_subscriber::fmt()
         .with_env_filter(tracing_subscriber::EnvFilter::from_env("TAMP_LOG"))
         .with_test_writer()
         .try_init();
-    let scene = Scene::load(repo().join("scenes/chicken-soup.toml")).expect("scene");
-    let state = scene.state(variant, None).expect("variant");
+    let scene = Scene::load(repo().join(format!("scenes/{scene}.toml"))).expect("scene");
+    let variant = variant.unwrap_or(&scene.default_variant).to_string();
+    let state = scene.state(&variant, None).expect("variant");
     let mut env = motion::Env::new(&scene, &state).expect("env");
     let seq = motion::ready(&mut env, &mut ChaCha8Rng::seed_from_u64(0)).expect("arms to carry");
     let state = motion::validate(&scene, &state, &seq).expect("ready motion valid");
