@@ -463,9 +463,12 @@ impl<'s> BusEngine<'s> {
             } else {
                 starved_since = None;
             }
-            // Presence (and zenoh traffic) comes through channels, not the wait set: wake often
-            // enough for them.
-            let tick = if self.remote_jobs.is_some() { 2 } else { 20 };
+            // Presence (and zenoh traffic) comes through channels, not the wait set, so wake
+            // often enough for them. And a worker's Solution is seen late by the wait set: with
+            // a 20 ms tick every job took solve + 20–25 ms, with 2 ms solve + 3–5 ms
+            // (BENCHMARKS.md "Pipeline", 2026-12-20) — why the Solution's event does not wake
+            // the wait set when the status beat's does is not found yet.
+            let tick = 2;
             waiter
                 .wait(Duration::from_millis(tick), |_| {})
                 .map_err(|e| e.to_string())?;

@@ -81,6 +81,8 @@ pub fn solve(
         }
         Cow::Owned(k)
     };
+    let before = started.elapsed();
+    let solving = Instant::now();
     let r = kitchen.solve(
         scene,
         &state,
@@ -91,11 +93,21 @@ pub fn solve(
         slot_seed(job.seed, job.slot),
         Some(cancel.clone()),
     );
+    let solve_time = solving.elapsed();
     let cancelled = cancel.load(Ordering::Relaxed);
     match r {
         Ok(Ok(plan)) => {
             let mut s = plan_to_wire(&plan, job.job_id, worker, job.slot);
             s.timings.total_s = started.elapsed().as_secs_f64();
+            // Where a worker's step goes besides solving (the pipeline's per-job overhead).
+            tracing::info!(
+                "{worker}: job {} slot {}: state in {:.1} ms, solve {:.1} ms, plan out {:.1} ms",
+                job.job_id,
+                job.slot,
+                1e3 * before.as_secs_f64(),
+                1e3 * solve_time.as_secs_f64(),
+                1e3 * (s.timings.total_s - before.as_secs_f64() - solve_time.as_secs_f64())
+            );
             Ok(s)
         }
         Ok(Err(f)) => Err(fail(f.reason, collided_to_wire(&f.collided), cancelled)),
