@@ -160,12 +160,10 @@ impl<S: Clone, F: Clone> Portfolio<S, F> {
             .max()
             .map_or(0, |i| i + 1);
         // Nothing to cancel below the lowest unfinished slot.
-        let Some(lowest) =
-            (above_contenders..self.slots.len()).find(|&i| self.possible(i).is_some())
+        let Some(from) = (above_contenders..self.slots.len()).find(|&i| self.possible(i).is_some())
         else {
             return Vec::new();
         };
-        let from = lowest;
         if self.cancelled_from.is_some_and(|c| c as usize <= from) {
             return Vec::new();
         }

@@ -31,13 +31,7 @@ fn bench_rrt(c: &mut Criterion) {
             // From 1.5 m back in the room to the reach, base and arm together.
             let start = env.state().clone();
             let stance = BaseConf::of(&scene, &start);
-            let mut back = start.clone();
-            BaseConf {
-                x: stance.x + 1.0,
-                y: stance.y - 0.8,
-                ..stance
-            }
-            .write(&scene, &mut back.robot);
+            let back = motion::bench::back_in_the_room(&scene, &start);
             env.set_state(&back);
             c.bench_function("rrt-connect/base-arm/cabinet", |b| {
                 b.iter(|| {

@@ -257,6 +257,20 @@ pub fn reach_problem<'s>(
     Ok((env, goals))
 }
 
+/// The base + arm problem of the criterion bench and the tests: `state` with the base 1.5 m
+/// back in the room from its stance (x + 1.0, y − 0.8), everything else unchanged.
+pub fn back_in_the_room(scene: &Scene, state: &world::WorldState) -> world::WorldState {
+    let stance = BaseConf::of(scene, state);
+    let mut back = state.clone();
+    BaseConf {
+        x: stance.x + 1.0,
+        y: stance.y - 0.8,
+        ..stance
+    }
+    .write(scene, &mut back.robot);
+    back
+}
+
 /// Runs the suite on `scene` with `trials` timed calls per kind.
 pub fn run(scene: &Scene, trials: usize) -> Result<BenchReport, MotionError> {
     run_kinds(scene, trials, &[])

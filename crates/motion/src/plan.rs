@@ -382,13 +382,7 @@ mod tests {
         assert!(!goals.is_empty());
         let start = env.state().clone();
         let stance = BaseConf::of(&scene, &start);
-        let mut back = start.clone();
-        BaseConf {
-            x: stance.x + 1.0,
-            y: stance.y - 0.8,
-            ..stance
-        }
-        .write(&scene, &mut back.robot);
+        let back = crate::bench::back_in_the_room(&scene, &start);
         let opts = RrtOptions::default();
         for seed in 0..6 {
             let (arm, goal) = &goals[seed as usize % goals.len()];

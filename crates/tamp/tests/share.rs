@@ -55,22 +55,15 @@ fn each_share_reports_its_own_positions_in_order_and_solves() {
         assert_eq!(text(&first), text(&again), "share {index} is deterministic");
         assert_eq!(first.1, again.1, "share {index} reports the same events");
         let (r, events) = first;
-        let failed: Vec<usize> = events
-            .iter()
-            .filter_map(|e| match e {
-                ShareEvent::Failed { position } => Some(*position),
-                ShareEvent::Done { .. } => None,
-            })
-            .collect();
+        let (mut failed, mut done) = (Vec::new(), Vec::new());
+        for e in &events {
+            match *e {
+                ShareEvent::Failed { position } => failed.push(position),
+                ShareEvent::Done { first_round } => done.push(first_round),
+            }
+        }
         assert!(failed.iter().all(|p| p % 2 == index), "{events:?}");
         assert!(failed.windows(2).all(|w| w[0] < w[1]), "{events:?}");
-        let done: Vec<usize> = events
-            .iter()
-            .filter_map(|e| match e {
-                ShareEvent::Done { first_round } => Some(*first_round),
-                ShareEvent::Failed { .. } => None,
-            })
-            .collect();
         assert!(done.len() <= 1, "{events:?}");
         if let Some(n) = done.first() {
             assert_eq!(events.last(), Some(&ShareEvent::Done { first_round: *n }));
