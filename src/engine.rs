@@ -29,11 +29,17 @@ impl Engine for InProcess<'_> {
     type Solution = KitchenPlan;
 
     fn observe(&mut self, state: &WorldState, render: bool) -> Observation {
+        let started = Instant::now();
         let (relations, text) = scene_actor::observe(self.scene, state);
+        let image_png = if render { png(self.scene, state) } else { None };
+        tracing::debug!(
+            "observed (image: {render}) in {:.1} ms",
+            1e3 * started.elapsed().as_secs_f64()
+        );
         Observation {
             relations,
             text,
-            image_png: if render { png(self.scene, state) } else { None },
+            image_png,
         }
     }
 
@@ -65,6 +71,7 @@ impl Engine for InProcess<'_> {
             None,
         );
         let planning_s = started.elapsed().as_secs_f64();
+        tracing::debug!("planned in {:.1} ms", 1e3 * planning_s);
         match r {
             Ok(Ok(plan)) => Ok(Solved {
                 actions: plan.steps.iter().map(|s| s.text()).collect(),
@@ -92,7 +99,12 @@ impl Engine for InProcess<'_> {
         facts: &mut EpisodeFacts,
         plan: &KitchenPlan,
     ) -> Result<WorldState, String> {
+        let started = Instant::now();
         let next = execute(self.scene, state, plan).map_err(|e| e.to_string())?;
+        tracing::debug!(
+            "executed in {:.1} ms",
+            1e3 * started.elapsed().as_secs_f64()
+        );
         for s in &plan.steps {
             if s.action == "sprinkle"
                 && let [_, shaker, region, ..] = s.args.as_slice()

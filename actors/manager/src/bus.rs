@@ -104,8 +104,8 @@ pub struct BusEngine<'s> {
     /// The budget every Subproblem carries (zero: the workers' own settings; the pure-TAMP
     /// baseline sets its long time limit here).
     pub budget: schema::Budget,
-    /// When each job's cancel went out.
-    cancelled_at: std::cell::RefCell<BTreeMap<u64, Instant>>,
+    /// When each job's cancel went out (Unix ns: compared with the workers' beat clocks).
+    cancelled_at: std::cell::RefCell<BTreeMap<u64, u64>>,
     rt: tokio::runtime::Runtime,
     session: Option<RemoteBus>,
     remote_jobs: Option<RemoteJobs>,
@@ -307,6 +307,9 @@ impl<'s> BusEngine<'s> {
             if want.as_ref().is_none_or(|want| *want == bare) {
                 return Ok(w);
             }
+            tracing::debug!(
+                "state request {id}: the scene is behind the executed plans, asking again"
+            );
             std::thread::sleep(Duration::from_millis(2));
         }
         Err("the scene actor's state does not follow the executed solutions".into())
@@ -357,7 +360,7 @@ impl<'s> BusEngine<'s> {
                     tolerate_dead(self.cancels.send(&c))?;
                     self.cancelled_at
                         .borrow_mut()
-                        .insert(base.job_id, Instant::now());
+                        .insert(base.job_id, solver::process::unix_ns());
                 }
             }
         }
@@ -387,12 +390,6 @@ impl<'s> BusEngine<'s> {
         let _b = waiter.attach(&self.failures).map_err(|e| e.to_string())?;
         let _c = waiter.attach(&self.status).map_err(|e| e.to_string())?;
         loop {
-            if let Some(d) = p.decision() {
-                if let Some(t) = first_start {
-                    self.dispatch_s.push(t);
-                }
-                return Ok(d);
-            }
             let mut actions = Vec::new();
             let e = |e: BusError| e.to_string();
             // Workers over zenoh: their messages go onto the local bus (and so into the
@@ -410,6 +407,14 @@ impl<'s> BusEngine<'s> {
             self.status.drain_events().map_err(e)?;
             while let Some(b) = self.status.try_recv().map_err(e)? {
                 let b = b.view().map_err(e)?;
+                // A cancelled slot's beat may come while a later job runs: it carries its
+                // own time, so the latency does not include when the manager reads it.
+                if b.state() == Some("cancelled")
+                    && let Some(t) = self.cancelled_at.borrow().get(&b.job_id())
+                {
+                    self.cancel_s
+                        .push(b.unix_ns().saturating_sub(*t) as f64 * 1e-9);
+                }
                 if b.job_id() != base.job_id {
                     continue;
                 }
@@ -435,11 +440,6 @@ impl<'s> BusEngine<'s> {
             self.failures.drain_events().map_err(e)?;
             while let Some(f) = self.failures.try_recv().map_err(e)? {
                 let f = f.decode().map_err(e)?;
-                if f.cancelled
-                    && let Some(t) = self.cancelled_at.borrow().get(&f.job_id)
-                {
-                    self.cancel_s.push(t.elapsed().as_secs_f64());
-                }
                 if f.job_id == base.job_id {
                     actions.extend(p.failed(f.slot, f));
                 }
@@ -452,6 +452,14 @@ impl<'s> BusEngine<'s> {
                 }
             }
             self.apply(base, actions).map_err(|e| e.to_string())?;
+            // Decide on what was just read, before waiting again: checked at the top of the
+            // loop instead, every decision waited one more tick (20 ms a job with a 20 ms tick).
+            if let Some(d) = p.decision() {
+                if let Some(t) = first_start {
+                    self.dispatch_s.push(t);
+                }
+                return Ok(d);
+            }
             if p.starved() {
                 let since = *starved_since.get_or_insert_with(Instant::now);
                 if since.elapsed() > self.opts.no_worker_timeout {
@@ -463,12 +471,10 @@ impl<'s> BusEngine<'s> {
             } else {
                 starved_since = None;
             }
-            // Presence (and zenoh traffic) comes through channels, not the wait set, so wake
-            // often enough for them. And a worker's Solution is seen late by the wait set: with
-            // a 20 ms tick every job took solve + 20–25 ms, with 2 ms solve + 3–5 ms
-            // (BENCHMARKS.md "Pipeline", 2026-12-20) — why the Solution's event does not wake
-            // the wait set when the status beat's does is not found yet.
-            let tick = 2;
+            // Presence and zenoh traffic come through channels, not the wait set: the tick
+            // bounds how late they are seen (a remote worker's Solution: short). Local messages
+            // wake the wait set at once.
+            let tick = if self.remote_jobs.is_some() { 2 } else { 20 };
             waiter
                 .wait(Duration::from_millis(tick), |_| {})
                 .map_err(|e| e.to_string())?;
@@ -507,7 +513,13 @@ impl Engine for BusEngine<'_> {
     type Solution = schema::Solution;
 
     fn observe(&mut self, state: &WorldState, render: bool) -> Observation {
-        match self.request_state(render, Some(state)) {
+        let started = Instant::now();
+        let r = self.request_state(render, Some(state));
+        tracing::debug!(
+            "observed (image: {render}) in {:.1} ms",
+            1e3 * started.elapsed().as_secs_f64()
+        );
+        match r {
             Ok(w) => Observation {
                 relations: w.facts.iter().filter_map(|f| parse_relation(f)).collect(),
                 text: w.relations,
@@ -560,6 +572,7 @@ impl Engine for BusEngine<'_> {
         };
         let decision = self.portfolio(&base);
         let planning_s = started.elapsed().as_secs_f64();
+        tracing::debug!("job {}: planned in {:.1} ms", base.job_id, 1e3 * planning_s);
         match decision {
             Ok(Decision::Solved(_, s)) => match plan_from_wire(&s) {
                 Ok(plan) => Ok(Solved {
@@ -608,6 +621,7 @@ impl Engine for BusEngine<'_> {
             world: to_wire(self.scene, state),
             sprinkled: sprinkled_to_wire(&facts.sprinkled),
         };
+        let started = Instant::now();
         self.executes.send(&req).map_err(|e| e.to_string())?;
         let deadline = Instant::now() + self.opts.timeout;
         let done = loop {
@@ -629,6 +643,11 @@ impl Engine for BusEngine<'_> {
                 }
             }
         };
+        tracing::debug!(
+            "job {}: executed in {:.1} ms",
+            req.job_id,
+            1e3 * started.elapsed().as_secs_f64()
+        );
         if !done.ok {
             let why = done
                 .steps

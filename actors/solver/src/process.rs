@@ -243,6 +243,20 @@ fn solve_jobs(
             .lock()
             .unwrap_or_else(|p| p.into_inner())
             .finish();
+        if let Err(f) = &result
+            && f.cancelled
+        {
+            // When the slot really stopped, for the manager's cancel latency: the Failure is
+            // read only when the manager next looks (maybe after executing the winner's plan).
+            let stopped = schema::Heartbeat {
+                state: "cancelled".into(),
+                unix_ns: unix_ns(),
+                ..beat.clone()
+            };
+            if let Some(Err(e)) = with_outbox(|o| o.beat(&stopped)) {
+                tracing::warn!("cancelled beat of job {}: {e}", job.job_id);
+            }
+        }
         match result {
             Ok(s) => with_outbox(|o| o.solved(&s)),
             Err(f) => with_outbox(|o| o.failed(&f)),
