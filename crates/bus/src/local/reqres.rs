@@ -60,6 +60,15 @@ impl<Req: Message, Resp: Message> std::fmt::Debug for LocalRequest<'_, Req, Resp
     }
 }
 
+/// The request-response service of `Req` and `Resp`.
+type ReqResService<Req, Resp> = iceoryx2::service::port_factory::request_response::PortFactory<
+    ipc::Service,
+    Payload<Req>,
+    (),
+    Payload<Resp>,
+    (),
+>;
+
 type Events = (
     iceoryx2::service::port_factory::event::PortFactory<ipc::Service>,
     iceoryx2::service::port_factory::event::PortFactory<ipc::Service>,
@@ -77,6 +86,23 @@ fn event_services(bus: &LocalBus, topic: &TopicName) -> Result<Events, BusError>
     Ok((open("requests")?, open("responses")?))
 }
 
+/// The request-response service of `topic` (the same settings for both ends).
+fn reqres_service<Req: Message, Resp: Message>(
+    bus: &LocalBus,
+    topic: &TopicName,
+) -> Result<ReqResService<Req, Resp>, BusError> {
+    let name = topic.as_str();
+    bus.node()
+        .service_builder(&service_name(name)?)
+        .request_response::<Payload<Req>, Payload<Resp>>()
+        .request_flatbuffer_schema_path(&bus.schema_path::<Req>()?)
+        .response_flatbuffer_schema_path(&bus.schema_path::<Resp>()?)
+        .enable_safe_overflow_for_requests(false)
+        .enable_safe_overflow_for_responses(false)
+        .open_or_create()
+        .map_err(local("open request-response service", name))
+}
+
 impl LocalBus {
     /// A server for `topic` answering `Req` with `Resp`.
     pub fn server<Req: Message, Resp: Message>(
@@ -84,16 +110,7 @@ impl LocalBus {
         topic: &TopicName,
     ) -> Result<LocalServer<Req, Resp>, BusError> {
         let name = topic.as_str();
-        let service = self
-            .node()
-            .service_builder(&service_name(name)?)
-            .request_response::<Payload<Req>, Payload<Resp>>()
-            .request_flatbuffer_schema_path(&self.schema_path::<Req>()?)
-            .response_flatbuffer_schema_path(&self.schema_path::<Resp>()?)
-            .enable_safe_overflow_for_requests(false)
-            .enable_safe_overflow_for_responses(false)
-            .open_or_create()
-            .map_err(local("open request-response service", name))?;
+        let service = reqres_service::<Req, Resp>(self, topic)?;
         let server = service
             .server_builder()
             .initial_reserved_memory(Qos::of::<Resp>().initial_bytes)
@@ -126,16 +143,7 @@ impl LocalBus {
         topic: &TopicName,
     ) -> Result<LocalClient<Req, Resp>, BusError> {
         let name = topic.as_str();
-        let service = self
-            .node()
-            .service_builder(&service_name(name)?)
-            .request_response::<Payload<Req>, Payload<Resp>>()
-            .request_flatbuffer_schema_path(&self.schema_path::<Req>()?)
-            .response_flatbuffer_schema_path(&self.schema_path::<Resp>()?)
-            .enable_safe_overflow_for_requests(false)
-            .enable_safe_overflow_for_responses(false)
-            .open_or_create()
-            .map_err(local("open request-response service", name))?;
+        let service = reqres_service::<Req, Resp>(self, topic)?;
         let client = service
             .client_builder()
             .initial_reserved_memory(Qos::of::<Req>().initial_bytes)
