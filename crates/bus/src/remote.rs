@@ -63,6 +63,13 @@ impl RemoteConfig {
         };
         set(&mut config, "listen/endpoints", list(&self.listen))?;
         set(&mut config, "connect/endpoints", list(&self.connect))?;
+        // Workers often start before the manager listens: zenoh's default first retry after
+        // 1 s made every run wait that second before the first worker joined.
+        set(
+            &mut config,
+            "connect/retry",
+            "{period_init_ms: 20, period_max_ms: 1000, period_increase_factor: 1.5}".to_owned(),
+        )?;
         if self.connect.is_empty() {
             // Nobody to scout for: a listening peer (the manager) need not wait zenoh's
             // scouting delay for peers that connect to it later.
