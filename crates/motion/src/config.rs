@@ -115,7 +115,50 @@ pub fn holding_carry_configuration(scene: &Scene, arm: usize) -> Result<Vec<f64>
     carry_with(scene, arm, 0.1)
 }
 
+/// Carry configurations solved so far, by robot fingerprint, arm and wrist weight. Every
+/// [`crate::Env`] needs both carries of every arm (160 IK solves): without the cache they took
+/// half of a whole episode's time, over and over for the same robot.
+static CARRIES: std::sync::Mutex<Vec<(u64, Vec<f64>)>> = std::sync::Mutex::new(Vec::new());
+
+/// What a carry configuration depends on: the robot's kinematics and arms (not the world).
+fn carry_key(scene: &Scene, arm: usize, wrist_weight: f64) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let r = &scene.robot;
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    format!(
+        "{:?}",
+        (
+            &r.model.joints,
+            r.model.root,
+            &r.arms,
+            r.base_dofs,
+            r.torso_dof
+        )
+    )
+    .hash(&mut h);
+    r.torso_default.to_bits().hash(&mut h);
+    arm.hash(&mut h);
+    wrist_weight.to_bits().hash(&mut h);
+    h.finish()
+}
+
 fn carry_with(scene: &Scene, arm: usize, wrist_weight: f64) -> Result<Vec<f64>, MotionError> {
+    let key = carry_key(scene, arm, wrist_weight);
+    let cache = |c: std::sync::MutexGuard<'_, Vec<(u64, Vec<f64>)>>| {
+        c.iter().find(|(k, _)| *k == key).map(|(_, q)| q.clone())
+    };
+    if let Some(q) = cache(CARRIES.lock().unwrap_or_else(|p| p.into_inner())) {
+        return Ok(q);
+    }
+    let q = solve_carry(scene, arm, wrist_weight)?;
+    let mut c = CARRIES.lock().unwrap_or_else(|p| p.into_inner());
+    if !c.iter().any(|(k, _)| *k == key) {
+        c.push((key, q.clone()));
+    }
+    Ok(q)
+}
+
+fn solve_carry(scene: &Scene, arm: usize, wrist_weight: f64) -> Result<Vec<f64>, MotionError> {
     let robot = &scene.robot;
     let a = robot
         .arms
