@@ -137,6 +137,14 @@ pub fn run(args: ActorArgs) -> anyhow::Result<ExitCode> {
     result
 }
 
+/// Solves the robot's carry configurations while the actor starts (in parallel with the
+/// others) rather than in its first job. A failure is only logged: that first job reports it.
+pub(crate) fn warm(scene: &world::Scene) {
+    if let Err(e) = motion::config::prepare_carries(scene) {
+        tracing::warn!("carry configurations: {e}");
+    }
+}
+
 fn run_kind(
     args: &ActorArgs,
     stop: &Arc<AtomicBool>,
@@ -175,10 +183,12 @@ fn run_kind(
         }
         ActorKind::Executor => {
             let (scene, _) = load(&r.scene)?;
+            warm(&scene);
             executor::run(&scene, &local, stop, &mut ready)?;
         }
         ActorKind::Solver => {
             let (scene, kitchen) = load(&r.scene)?;
+            warm(&scene);
             let transport = if w.jobs_over_zenoh {
                 solver::process::Transport::Remote(w.remote())
             } else {

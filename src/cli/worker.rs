@@ -39,6 +39,7 @@ pub fn run(args: WorkerArgs) -> anyhow::Result<ExitCode> {
         );
     }
     let (scene, kitchen) = load(&args.scene)?;
+    super::actor::warm(&scene);
     let connect: Vec<&str> = args.connect.iter().map(String::as_str).collect();
     let opts = solver::process::WorkerOptions {
         name: name.clone(),

@@ -103,6 +103,16 @@ fn carry_target(scene: &Scene, arm: usize) -> Result<Pose, MotionError> {
     Ok(Pose::translation(0.42, side * 0.28, 0.35))
 }
 
+/// Solves (and caches) both carry configurations of every arm now, so that the first motion
+/// query of a process does not pay for them (an actor calls this while it starts up).
+pub fn prepare_carries(scene: &Scene) -> Result<(), MotionError> {
+    for a in 0..scene.robot.arms.len() {
+        carry_configuration(scene, a)?;
+        holding_carry_configuration(scene, a)?;
+    }
+    Ok(())
+}
+
 /// The carry configuration of arm `arm` with an empty hand (values for its joints, shoulder
 /// first).
 pub fn carry_configuration(scene: &Scene, arm: usize) -> Result<Vec<f64>, MotionError> {
