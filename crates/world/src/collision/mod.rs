@@ -77,6 +77,11 @@ pub struct Scratch {
     spheres: Vec<Vec<Sphere>>,
     obbs: Vec<Vec<Obb>>,
     placed: Vec<bool>,
+    /// Whose still parts `links`, `centers` and the placed elements hold: (the world's
+    /// generation, the moving parts' id), see [`MovingParts`].
+    still: Option<(u64, u64)>,
+    /// The configuration they were placed at.
+    still_q: Vec<f64>,
 }
 
 /// The compiled collision checker for one scene's robot against its environment.
@@ -102,6 +107,9 @@ pub struct CollisionWorld {
     names: Vec<(String, bool)>,
     prim_name: Vec<u32>,
     tolerance: f64,
+    /// Changes whenever the robot's parts may have (what the hands hold): scratches cache
+    /// placed parts under it.
+    generation: u64,
 }
 
 impl CollisionWorld {
@@ -178,6 +186,7 @@ impl CollisionWorld {
             names: Vec::new(),
             prim_name: Vec::new(),
             tolerance,
+            generation: 0,
         };
         world.rebuild(scene, st);
         for p in &world.prims {
@@ -343,6 +352,7 @@ impl CollisionWorld {
     }
 
     fn sync_attachments(&mut self, scene: &Scene, st: &WorldState) {
+        self.generation = subset::NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         self.ignored.clone_from(&self.user_ignored);
         self.attached_bodies.clear();
         for (arm, held) in st.held.iter().enumerate() {
@@ -406,6 +416,8 @@ impl CollisionWorld {
             spheres: vec![Vec::with_capacity(most); n],
             obbs: vec![Vec::with_capacity(most); n],
             placed: vec![false; n],
+            still: None,
+            still_q: Vec::new(),
         }
     }
 
@@ -431,7 +443,10 @@ impl CollisionWorld {
         &self.allowed
     }
 
-    pub(super) fn prepare(&self, q: &[f64], s: &mut Scratch) -> Aabb {
+    /// Places every part at `q`: link transforms, bounds (the elements are placed lazily),
+    /// and the moving groups near the robot.
+    pub(super) fn prepare(&self, q: &[f64], s: &mut Scratch) {
+        s.still = None;
         if s.links.len() < self.fk.link_count() {
             s.links.resize(self.fk.link_count(), Rt::identity());
         }
@@ -442,8 +457,13 @@ impl CollisionWorld {
             s.obbs.resize(n, Vec::new());
             s.placed.resize(n, false);
         }
-        s.placed.fill(false);
         self.fk.compute(q, &Rt::identity(), &mut s.links);
+        self.place_bounds(s, None);
+    }
+
+    /// The bounds of the parts of the links in `only` (every part when `None`) from the link
+    /// transforms, their elements marked unplaced, and the moving groups those bounds reach.
+    fn place_bounds(&self, s: &mut Scratch, only: Option<&[bool]>) {
         let mut bounds = Aabb::empty();
         for (i, p) in self
             .parts
@@ -451,8 +471,12 @@ impl CollisionWorld {
             .chain(self.attached.iter().flatten())
             .enumerate()
         {
+            if only.is_some_and(|m| !m[p.link]) {
+                continue;
+            }
             let c = s.links[p.link].apply(&p.bound.c);
             s.centers[i] = c;
+            s.placed[i] = false;
             let r = Vector3::repeat(p.bound.r);
             bounds = bounds.merged(&Aabb {
                 min: Point::from(c - r),
@@ -465,7 +489,6 @@ impl CollisionWorld {
                 s.groups.push(gi as u32);
             }
         }
-        bounds
     }
 
     /// True when the robot at `q` (or an object it holds) touches the environment.
@@ -548,6 +571,7 @@ impl CollisionWorld {
             spheres,
             obbs,
             placed,
+            ..
         } = s;
         for (i, part) in self
             .parts

@@ -42,6 +42,11 @@ impl CollisionWorld {
         let still = |link: usize| moving.is_some_and(|m| !m[link]);
         for &(a, b) in pairs {
             let (a, b) = (a as usize, b as usize);
+            // The bounding balls here, not behind a call: most pairs are far apart.
+            let r = self.parts[a].bound.r + self.parts[b].bound.r;
+            if (s.centers[a] - s.centers[b]).norm_squared() > r * r {
+                continue;
+            }
             if self.parts_touch(s, a, &self.parts[a], b, &self.parts[b])
                 && f(self.parts[a].link, self.parts[b].link)
             {
