@@ -161,6 +161,9 @@ pub enum PlanFailure {
         /// What the rejected samples and edges hit.
         collided: Collided,
     },
+    /// The caller raised [`crate::rrt::RrtOptions::cancel`] before a path was found.
+    #[error("motion plan: cancelled")]
+    Cancelled,
     /// The request itself is wrong.
     #[error(transparent)]
     Invalid(#[from] MotionError),
@@ -173,7 +176,7 @@ impl PlanFailure {
             PlanFailure::InvalidStart { collided }
             | PlanFailure::InvalidGoal { collided }
             | PlanFailure::NoPath { collided, .. } => collided.clone(),
-            PlanFailure::Invalid(_) => Collided::new(),
+            PlanFailure::Invalid(_) | PlanFailure::Cancelled => Collided::new(),
         }
     }
 }

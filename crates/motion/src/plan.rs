@@ -117,6 +117,7 @@ pub fn plan_dofs(
                 stats,
             ))
         }
+        Some(Err(f)) if f.cancelled => Err(PlanFailure::Cancelled),
         Some(Err(f)) => {
             let mut collided = blocked;
             for x in &f.invalid {

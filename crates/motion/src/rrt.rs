@@ -11,40 +11,10 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::space::JointSpace;
 
+mod options;
 mod shortcut;
 
-/// Settings of one planning call.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RrtOptions {
-    /// Tree extensions per attempt.
-    pub iterations: usize,
-    /// Attempts (fresh trees) before giving up.
-    pub restarts: usize,
-    /// Largest extension, in resolution steps (see [`JointSpace::distance`]).
-    pub range: f64,
-    /// Random shortcut attempts on a found path.
-    pub shortcuts: usize,
-    /// How many invalid configurations to keep for naming the blockers on failure.
-    pub keep_invalid: usize,
-    /// Bisection levels of a new tree edge tested when it is added (see
-    /// [`JointSpace::edge_levels_valid`]); the rest are tested only when the edge lies on a
-    /// path the trees found (lazy checking: most tree edges never lie on one). `u32::MAX`
-    /// tests every edge in full at once.
-    pub eager_levels: u32,
-}
-
-impl Default for RrtOptions {
-    fn default() -> Self {
-        RrtOptions {
-            iterations: 3000,
-            restarts: 2,
-            range: 25.0,
-            shortcuts: 60,
-            keep_invalid: 24,
-            eager_levels: 2,
-        }
-    }
-}
+pub use options::RrtOptions;
 
 /// Counters of one call, for benchmarks and the failure report.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -70,6 +40,8 @@ pub struct RrtFailure {
     pub stats: RrtStats,
     /// A few configurations found invalid on the way (for naming the blockers).
     pub invalid: Vec<Vec<f64>>,
+    /// The call stopped because [`RrtOptions::cancel`] was raised.
+    pub cancelled: bool,
 }
 
 /// One tree: nodes stored flat (`dim` values each) with parent indices, how many bisection
@@ -160,6 +132,10 @@ impl Tree {
     }
 }
 
+/// Extensions between two looks at the cancel flag: a few hundred checks at most, tens of
+/// microseconds.
+const CANCEL_EVERY: usize = 32;
+
 /// Reusable buffers of the planner: keep one per thread to plan without allocating.
 #[derive(Debug, Clone, Default)]
 pub struct Rrt {
@@ -219,6 +195,9 @@ impl Rrt {
         self.invalid.clear();
         self.seen_invalid = 0;
         let mut stats = RrtStats::default();
+        if opts.cancelled() {
+            return Err(self.failure(stats, true));
+        }
         let mut checker = Checker { valid, checks: 0 };
 
         // The straight line first: many kitchen motions need nothing more.
@@ -234,6 +213,10 @@ impl Rrt {
             self.b.reset(goal);
             let mut a_is_start = true;
             for _ in 0..opts.iterations {
+                if stats.iterations % CANCEL_EVERY == 0 && opts.cancelled() {
+                    stats.checks = checker.checks;
+                    return Err(self.failure(stats, true));
+                }
                 stats.iterations += 1;
                 let mut target = std::mem::take(&mut self.target);
                 space.sample(rng, &mut target);
@@ -279,11 +262,16 @@ impl Rrt {
             }
         }
         stats.checks = checker.checks;
+        Err(self.failure(stats, false))
+    }
+
+    fn failure(&mut self, mut stats: RrtStats, cancelled: bool) -> RrtFailure {
         stats.nodes = self.a.len() + self.b.len();
-        Err(RrtFailure {
+        RrtFailure {
             stats,
             invalid: std::mem::take(&mut self.invalid),
-        })
+            cancelled,
+        }
     }
 
     /// Per edge of the path the last successful [`Rrt::plan`] returned: true when the edge
