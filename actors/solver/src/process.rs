@@ -85,6 +85,11 @@ impl Shared {
     }
     fn cancel(&self, c: &schema::Cancel) {
         let mut q = self.queue.lock().unwrap_or_else(|p| p.into_inner());
+        tracing::debug!(
+            "job {}: cancel from slot {} received",
+            c.job_id,
+            c.from_slot
+        );
         let dropped = q.cancel(c);
         if !dropped.is_empty() {
             tracing::debug!("job {}: dropped {} queued slots", c.job_id, dropped.len());
@@ -246,6 +251,7 @@ fn solve_jobs(
         if let Err(f) = &result
             && f.cancelled
         {
+            tracing::debug!("job {} slot {}: stopped (cancelled)", job.job_id, job.slot);
             // When the slot really stopped, for the manager's cancel latency: the Failure is
             // read only when the manager next looks (maybe after executing the winner's plan).
             let stopped = schema::Heartbeat {

@@ -278,8 +278,12 @@ impl Kitchen {
         let problem = problem(scene, state, sprinkled, &objects, goal, only)?;
         let mut solver = self.solver.clone();
         solver.settings.seed = seed;
+        // The motion planners look at the flag too: a cancelled worker stops inside a long
+        // RRT search, not only between sampler calls.
+        let mut manip = self.manip.clone();
+        manip.rrt.cancel = cancel.clone();
         solver.settings.cancel = cancel;
-        let mut samplers = KitchenSamplers::new(scene, self.manip.clone());
+        let mut samplers = KitchenSamplers::new(scene, manip);
         let result = solver.solve(&problem, &mut samplers, state.clone())?;
         Ok(result.map(|sol| {
             let steps = sol
