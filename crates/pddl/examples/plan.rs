@@ -1,7 +1,9 @@
 //! Plans one PDDL problem and prints the time spent in each phase:
 //! `cargo run --release -p pddl --example plan -- DOMAIN PROBLEM [K]`.
 //! With K, `PDDL_MODE=exact|satisficing|auto` picks the top-k mode (default auto) and
-//! `PDDL_H=blind|max|lmcut` its heuristic (default LM-cut).
+//! `PDDL_H=blind|max|lmcut` its heuristic (default LM-cut). Without K, `PDDL_CFG` (optimal,
+//! eager, nopref), `PDDL_EFFORT`, `PDDL_TIME` (seconds) and `PDDL_EXP`
+//! (expansions) set the search.
 
 use std::path::Path;
 use std::time::Instant;
@@ -37,6 +39,14 @@ fn main() {
         g.num_fluents,
         g.ops.len(),
         g.axioms.len()
+    );
+    let lms = pddl::landmarks::Landmarks::new(&g);
+    println!(
+        "landmarks {:.3}s: {} ({} disjunctive), orderings {:?}",
+        t2.elapsed().as_secs_f64(),
+        lms.len(),
+        lms.disjunctive(),
+        lms.orderings()
     );
     for kind in [
         pddl::HeuristicKind::Max,
@@ -88,6 +98,11 @@ fn main() {
             {
                 opts.improve_effort = e;
             }
+            opts.time_limit = std::env::var("PDDL_TIME")
+                .ok()
+                .and_then(|t| t.parse().ok())
+                .map(std::time::Duration::from_secs_f64);
+            opts.max_expansions = std::env::var("PDDL_EXP").ok().and_then(|e| e.parse().ok());
             if !cfg.contains("optimal") {
                 opts.lazy = !cfg.contains("eager");
                 opts.preferred = !cfg.contains("nopref");

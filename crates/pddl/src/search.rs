@@ -460,10 +460,10 @@ pub(crate) fn lazy(
         .then(|| Landmarks::new(task))
         .filter(|l| !l.is_empty());
     let lw = lms.as_ref().map_or(0, Landmarks::words);
-    // Reached landmarks of each node, `lw` words per node.
+    // Landmark status (past, future) of each node, `lw` words per node.
     let mut reached: Vec<u64> = vec![0; lw];
     if let Some(l) = &lms {
-        l.update(&task.init, &mut reached);
+        l.init(&task.init, &mut reached);
     }
     let mut open = Open::with_heuristics(if lms.is_some() { 2 } else { 1 });
     let mut best_lm = INF;
@@ -490,7 +490,7 @@ pub(crate) fn lazy(
         let hv = h.eval(task, &state, use_pref.then_some(&mut pref));
         nodes[id as usize].h = hv;
         let hl = lms.as_ref().map_or(0, |l| {
-            l.count(&state, &reached[id as usize * lw..(id as usize + 1) * lw])
+            l.count(&reached[id as usize * lw..(id as usize + 1) * lw])
         });
         if hv != INF {
             if task.is_goal(&state) {
@@ -534,9 +534,10 @@ pub(crate) fn lazy(
             if new {
                 if let Some(l) = &lms {
                     let start = parent as usize * lw;
-                    reached.extend_from_within(start..start + lw);
                     let n = reached.len();
-                    l.update(&buf, &mut reached[n - lw..]);
+                    reached.resize(n + lw, 0);
+                    let (old, new) = reached.split_at_mut(n);
+                    l.progress(&old[start..start + lw], &pstate, &buf, new);
                 }
                 nodes.push(Node {
                     g,

@@ -34,20 +34,25 @@ fn valid_plan(t: &Task, g: &GroundTask, opts: &SearchOptions) -> Plan {
     p
 }
 
-/// Gripper with eight balls: the greedy plan carries one ball on some trips (29 steps; Fast
-/// Downward's lama-first finds 23); the restarts must bring it down to at most 27.
+/// Gripper with eight balls, on h_FF alone: the greedy plan carries one ball on some trips
+/// (29 steps; Fast Downward's lama-first finds 23, and so does ours with the landmark count);
+/// the restarts must bring it down to at most 27.
 #[test]
 fn anytime_restarts_shorten_gripper_plans() {
     let (t, g) = load("gripper", "p02.pddl");
+    let ff_only = SearchOptions {
+        landmarks: false,
+        ..SearchOptions::default()
+    };
     let first = valid_plan(
         &t,
         &g,
         &SearchOptions {
             improve_effort: 0,
-            ..SearchOptions::default()
+            ..ff_only.clone()
         },
     );
-    let improved = valid_plan(&t, &g, &SearchOptions::default());
+    let improved = valid_plan(&t, &g, &ff_only);
     assert!(
         improved.cost <= 27 && improved.cost < first.cost,
         "greedy {} steps, after the restarts {}",
