@@ -109,12 +109,16 @@ fn main() {
             }
             let r = pddl::search(&g, &opts);
             match &r.outcome {
-                pddl::Outcome::Plan(p) => println!(
-                    "plan: {} steps, cost {}, {:?}",
-                    p.ops.len(),
-                    p.cost,
-                    r.stats
-                ),
+                pddl::Outcome::Plan(p) => {
+                    let steps = pddl::parse_plan("<plan>", &p.steps(&g).join("\n"));
+                    let check = steps.map(|s| pddl::validate(&task, &s));
+                    println!(
+                        "plan: {} steps, cost {}, {:?}, validator: {check:?}",
+                        p.ops.len(),
+                        p.cost,
+                        r.stats
+                    )
+                }
                 o => println!("{o:?} {:?}", r.stats),
             }
         }
