@@ -12,8 +12,9 @@ use crate::state::test;
 
 use super::generate::Found;
 
-/// Tasks with more fluent atoms get no mutexes (the pair matrix grows quadratically).
-const MAX_ATOMS: usize = 3000;
+/// Tasks with more fluent atoms get no mutexes: the fixpoint grows quadratically (depot p22,
+/// 1622 atoms, spent 6 s to run out of budget).
+const MAX_ATOMS: usize = 1000;
 
 /// Work allowed for the mutex fixpoint (adder visits); past it, no mutexes.
 const MUTEX_BUDGET: u64 = 150_000_000;
