@@ -55,6 +55,10 @@ pub struct SubgoalsArgs {
     /// Seeds per variant.
     #[arg(long, default_value_t = 20)]
     pub seeds: u64,
+    /// The first seed (seeds `first_seed .. first_seed + seeds`): one seed's list again, e.g.
+    /// with `VLM_TAMP_LOG=tamp=debug`.
+    #[arg(long, default_value_t = 0)]
+    pub first_seed: u64,
     /// Variants (default: the two Obstacles variants; all four with `--kinds`).
     #[arg(long, value_delimiter = ',')]
     pub variants: Vec<String>,
@@ -73,34 +77,165 @@ pub struct SubgoalsArgs {
     pub json: bool,
 }
 
-/// One subgoal solved (or not) in one seed's run.
+/// What one solved (or unsolved) subproblem took; the same fields in both modes.
 #[derive(Debug, Clone, Serialize)]
-struct Record {
-    variant: String,
-    seed: u64,
-    index: usize,
-    subgoal: String,
+struct Outcome {
     solved: bool,
-    attempts: u32,
+    /// Wall-clock seconds.
     wall_s: f64,
+    /// CPU seconds of this thread over the same span (what a loaded machine inflates less).
+    cpu_s: f64,
     skeletons: usize,
     samples: u64,
     actions: Vec<String>,
     reason: Option<String>,
 }
 
-/// Statistics of one subgoal of the list over the seeds.
+/// One subgoal of the list solved (or not) in one seed's run.
 #[derive(Debug, Clone, Serialize)]
-struct Row {
+struct Record {
     variant: String,
+    seed: u64,
     index: usize,
     subgoal: String,
+    attempts: u32,
+    #[serde(flatten)]
+    outcome: Outcome,
+}
+
+/// One scenario of `--kinds` solved (or not) with one seed.
+#[derive(Debug, Clone, Serialize)]
+struct KindRecord {
+    variant: String,
+    seed: u64,
+    kind: String,
+    name: String,
+    #[serde(flatten)]
+    outcome: Outcome,
+}
+
+/// Statistics of one subgoal (or kind) over the seeds.
+#[derive(Debug, Clone, Serialize)]
+struct Summary {
     solved: usize,
     runs: usize,
     median_s: f64,
     p90_s: f64,
+    median_cpu_s: f64,
+    p90_cpu_s: f64,
     median_skeletons: f64,
     median_samples: f64,
+}
+
+impl Summary {
+    fn of(outcomes: &[&Outcome]) -> Self {
+        let col =
+            |f: &dyn Fn(&Outcome) -> f64| -> Vec<f64> { outcomes.iter().map(|o| f(o)).collect() };
+        Summary {
+            solved: outcomes.iter().filter(|o| o.solved).count(),
+            runs: outcomes.len(),
+            median_s: percentile(col(&|o| o.wall_s), 0.5),
+            p90_s: percentile(col(&|o| o.wall_s), 0.9),
+            median_cpu_s: percentile(col(&|o| o.cpu_s), 0.5),
+            p90_cpu_s: percentile(col(&|o| o.cpu_s), 0.9),
+            median_skeletons: percentile(col(&|o| o.skeletons as f64), 0.5),
+            median_samples: percentile(col(&|o| o.samples as f64), 0.5),
+        }
+    }
+}
+
+/// One row of a table: what it is about, and its statistics.
+#[derive(Debug, Clone, Serialize)]
+struct Row {
+    #[serde(flatten)]
+    labels: BTreeMap<&'static str, serde_json::Value>,
+    #[serde(flatten)]
+    summary: Summary,
+}
+
+/// Prints `rows` as a Markdown table; `columns`: the labels shown before the statistics (key,
+/// heading, shown as code).
+fn print_table(columns: &[(&'static str, &str, bool)], rows: &[Row]) {
+    let heads: Vec<&str> = columns.iter().map(|c| c.1).collect();
+    println!(
+        "| {} | solved | median s | p90 s | median CPU s | p90 CPU s | skeletons | samples |",
+        heads.join(" | ")
+    );
+    println!("|{}", "---|".repeat(columns.len() + 7));
+    for r in rows {
+        let labels: Vec<String> = columns
+            .iter()
+            .map(|&(key, _, code)| {
+                let text = match r.labels.get(key) {
+                    Some(serde_json::Value::String(s)) => s.clone(),
+                    Some(v) => v.to_string(),
+                    None => String::new(),
+                };
+                if code { format!("`{text}`") } else { text }
+            })
+            .collect();
+        let m = &r.summary;
+        println!(
+            "| {} | {}/{} | {:.3} | {:.3} | {:.3} | {:.3} | {} | {} |",
+            labels.join(" | "),
+            m.solved,
+            m.runs,
+            m.median_s,
+            m.p90_s,
+            m.median_cpu_s,
+            m.p90_cpu_s,
+            m.median_skeletons,
+            m.median_samples
+        );
+    }
+}
+
+/// The progress line of one record, on stderr.
+fn progress(what: &str, o: &Outcome) {
+    eprintln!(
+        "{what} {} {:6.2} s {:6.2} cpu {:>2} skel {:>4} samples{}",
+        if o.solved { "ok  " } else { "FAIL" },
+        o.wall_s,
+        o.cpu_s,
+        o.skeletons,
+        o.samples,
+        o.reason
+            .as_deref()
+            .map(|m| format!("  {}", m.chars().take(160).collect::<String>()))
+            .unwrap_or_default()
+    );
+}
+
+/// CPU seconds this thread has run (Linux; 0 elsewhere, where only wall time is reported).
+fn thread_cpu_s() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| {
+            s.split_whitespace()
+                .next()
+                .and_then(|t| t.parse::<u64>().ok())
+        })
+        .map_or(0.0, |ns| ns as f64 * 1e-9)
+}
+
+/// A clock over wall and CPU time.
+struct Clock {
+    wall: Instant,
+    cpu: f64,
+}
+
+impl Clock {
+    fn start() -> Self {
+        Clock {
+            wall: Instant::now(),
+            cpu: thread_cpu_s(),
+        }
+    }
+
+    /// Wall and CPU seconds since the start.
+    fn read(&self) -> (f64, f64) {
+        (self.wall.elapsed().as_secs_f64(), thread_cpu_s() - self.cpu)
+    }
 }
 
 fn percentile(mut v: Vec<f64>, p: f64) -> f64 {
@@ -139,16 +274,16 @@ fn solve_one(
         |n| scene_actor::is_space(scene, n),
     )
     .map_err(|e| anyhow::anyhow!("subgoal `{text}`: {e}"))?;
-    let mut kitchen = s.kitchen.clone();
-    if let Some(t) = time_limit {
-        kitchen.settings_mut().time_limit = Some(std::time::Duration::from_secs_f64(t.max(0.01)));
-    }
+    let kitchen = with_time_limit(&s.kitchen, time_limit);
     let (relations, _) = scene_actor::observe(scene, state);
     let mut hits: BTreeMap<String, u32> = BTreeMap::new();
-    let started = Instant::now();
+    let clock = Clock::start();
     let (mut skeletons, mut samples) = (0, 0);
     let mut reason = String::new();
+    let mut solved = None;
+    let mut attempts = 0;
     for attempt in 1..=ATTEMPTS {
+        attempts = attempt;
         let planning = planning_objects(scene, &relations, &tg.objects, attempt, &hits);
         let result = kitchen
             .solve(
@@ -166,32 +301,11 @@ fn solve_one(
             Ok(plan) => {
                 skeletons += plan.stats.skeletons;
                 samples += plan.stats.refine.samples;
-                let end = match tamp::kitchen::execute(scene, state, &plan) {
-                    Ok(end) => end,
-                    Err(e) => {
-                        reason = format!("the solution failed the dense check: {e}");
-                        break;
-                    }
-                };
-                for step in plan.steps.iter().filter(|p| p.action == "sprinkle") {
-                    if let [_, shaker, region, ..] = step.args.as_slice() {
-                        sprinkled.insert((shaker.clone(), region.clone()));
-                    }
+                match tamp::kitchen::execute(scene, state, &plan) {
+                    Ok(end) => solved = Some((plan, end)),
+                    Err(e) => reason = format!("the solution failed the dense check: {e}"),
                 }
-                let record = Record {
-                    variant: s.variant.clone(),
-                    seed,
-                    index: 0,
-                    subgoal: text.to_string(),
-                    solved: true,
-                    attempts: attempt,
-                    wall_s: started.elapsed().as_secs_f64(),
-                    skeletons,
-                    samples,
-                    actions: plan.steps.iter().map(|p| p.text()).collect(),
-                    reason: None,
-                };
-                return Ok((record, Some(end)));
+                break;
             }
             Err(f) => {
                 skeletons += f.stats.skeletons;
@@ -203,79 +317,81 @@ fn solve_one(
             }
         }
     }
+    let (wall_s, cpu_s) = clock.read();
+    let (actions, end) = match solved {
+        Some((plan, end)) => {
+            for step in plan.steps.iter().filter(|p| p.action == "sprinkle") {
+                if let [_, shaker, region, ..] = step.args.as_slice() {
+                    sprinkled.insert((shaker.clone(), region.clone()));
+                }
+            }
+            (plan.steps.iter().map(|p| p.text()).collect(), Some(end))
+        }
+        None => (Vec::new(), None),
+    };
     let record = Record {
         variant: s.variant.clone(),
         seed,
         index: 0,
         subgoal: text.to_string(),
-        solved: false,
-        attempts: ATTEMPTS,
-        wall_s: started.elapsed().as_secs_f64(),
-        skeletons,
-        samples,
-        actions: Vec::new(),
-        reason: Some(reason),
+        attempts,
+        outcome: Outcome {
+            solved: end.is_some(),
+            wall_s,
+            cpu_s,
+            skeletons,
+            samples,
+            actions,
+            reason: end.is_none().then_some(reason),
+        },
     };
-    Ok((record, None))
+    Ok((record, end))
 }
 
-/// One scenario of `--kinds` solved (or not) with one seed.
-#[derive(Debug, Clone, Serialize)]
-struct KindRecord {
-    variant: String,
-    seed: u64,
-    kind: String,
-    name: String,
-    solved: bool,
-    wall_s: f64,
-    skeletons: usize,
-    samples: u64,
-    actions: Vec<String>,
-    reason: Option<String>,
+/// `kitchen` with its time limit set to `seconds`, when given.
+fn with_time_limit(
+    kitchen: &tamp::kitchen::Kitchen,
+    seconds: Option<f64>,
+) -> tamp::kitchen::Kitchen {
+    let mut k = kitchen.clone();
+    if let Some(t) = seconds {
+        k.settings_mut().time_limit = Some(std::time::Duration::from_secs_f64(t.max(0.01)));
+    }
+    k
 }
 
 /// `vlm-tamp bench subgoals --kinds`.
 fn run_kinds(args: &SubgoalsArgs) -> anyhow::Result<ExitCode> {
     let mut records: Vec<KindRecord> = Vec::new();
     for variant in &args.variants {
-        for seed in 0..args.seeds {
+        for seed in args.first_seed..args.first_seed + args.seeds {
             let s = setup("chicken-soup", Some(variant), seed)?;
-            let mut kitchen = s.kitchen.clone();
-            if let Some(t) = args.time_limit {
-                kitchen.settings_mut().time_limit =
-                    Some(std::time::Duration::from_secs_f64(t.max(0.01)));
-            }
+            let kitchen = with_time_limit(&s.kitchen, args.time_limit);
             let scenarios = tamp::kitchen::scenarios::all(&kitchen, &s.scene, &s.state, seed)
                 .map_err(|e| anyhow::anyhow!("{variant} seed {seed}: posing the kinds: {e}"))?;
             for sc in scenarios {
-                let started = Instant::now();
+                let clock = Clock::start();
                 let result = sc
                     .solve(&kitchen, &s.scene, seed)
                     .with_context(|| format!("the solver rejected `{}`", sc.name))?;
-                let wall_s = started.elapsed().as_secs_f64();
-                let r = match result {
+                let (wall_s, cpu_s) = clock.read();
+                let outcome = match result {
                     Ok(plan) => {
                         let checked = sc.check(&s.scene, &plan);
-                        KindRecord {
-                            variant: variant.clone(),
-                            seed,
-                            kind: sc.kind.to_string(),
-                            name: sc.name.clone(),
+                        Outcome {
                             solved: checked.is_ok(),
                             wall_s,
+                            cpu_s,
                             skeletons: plan.stats.skeletons,
                             samples: plan.stats.refine.samples,
                             actions: plan.steps.iter().map(|p| p.text()).collect(),
                             reason: checked.err(),
                         }
                     }
-                    Err(f) => KindRecord {
-                        variant: variant.clone(),
-                        seed,
-                        kind: sc.kind.to_string(),
-                        name: sc.name.clone(),
+                    Err(f) => Outcome {
                         solved: false,
                         wall_s,
+                        cpu_s,
                         skeletons: f.stats.skeletons,
                         samples: f.stats.refine.samples,
                         actions: Vec::new(),
@@ -283,48 +399,41 @@ fn run_kinds(args: &SubgoalsArgs) -> anyhow::Result<ExitCode> {
                     },
                 };
                 if !args.json {
-                    eprintln!(
-                        "{variant} seed {seed} {:<60} {} {:6.2} s {:>2} skel {:>4} samples{}",
-                        r.name,
-                        if r.solved { "ok  " } else { "FAIL" },
-                        r.wall_s,
-                        r.skeletons,
-                        r.samples,
-                        r.reason
-                            .as_deref()
-                            .map(|m| format!("  {}", m.chars().take(160).collect::<String>()))
-                            .unwrap_or_default()
-                    );
+                    progress(&format!("{variant} seed {seed} {:<60}", sc.name), &outcome);
                 }
-                records.push(r);
+                records.push(KindRecord {
+                    variant: variant.clone(),
+                    seed,
+                    kind: sc.kind.to_string(),
+                    name: sc.name.clone(),
+                    outcome,
+                });
             }
         }
     }
     let mut kinds: Vec<String> = records.iter().map(|r| r.kind.clone()).collect();
-    kinds.dedup();
     kinds.sort();
     kinds.dedup();
     let mut rows = Vec::new();
     for variant in &args.variants {
         for kind in &kinds {
-            let mine: Vec<&KindRecord> = records
+            let mine: Vec<&Outcome> = records
                 .iter()
                 .filter(|r| &r.variant == variant && &r.kind == kind)
+                .map(|r| &r.outcome)
                 .collect();
             if mine.is_empty() {
                 continue;
             }
-            let times: Vec<f64> = mine.iter().map(|r| r.wall_s).collect();
-            rows.push(serde_json::json!({
-                "variant": variant,
-                "kind": kind,
-                "solved": mine.iter().filter(|r| r.solved).count(),
-                "runs": mine.len(),
-                "median_s": percentile(times.clone(), 0.5),
-                "p90_s": percentile(times, 0.9),
-                "median_skeletons": percentile(mine.iter().map(|r| r.skeletons as f64).collect(), 0.5),
-                "median_samples": percentile(mine.iter().map(|r| r.samples as f64).collect(), 0.5),
-            }));
+            rows.push(Row {
+                labels: [
+                    ("variant", variant.as_str().into()),
+                    ("kind", kind.as_str().into()),
+                ]
+                .into_iter()
+                .collect(),
+                summary: Summary::of(&mine),
+            });
         }
     }
     if args.json {
@@ -332,21 +441,10 @@ fn run_kinds(args: &SubgoalsArgs) -> anyhow::Result<ExitCode> {
         println!("{}", serde_json::to_string(&v)?);
         return Ok(ExitCode::SUCCESS);
     }
-    println!("| variant | kind | solved | median s | p90 s | skeletons | samples |");
-    println!("|---|---|---|---|---|---|---|");
-    for r in &rows {
-        println!(
-            "| {} | {} | {}/{} | {:.3} | {:.3} | {} | {} |",
-            r["variant"].as_str().unwrap_or_default(),
-            r["kind"].as_str().unwrap_or_default(),
-            r["solved"],
-            r["runs"],
-            r["median_s"].as_f64().unwrap_or(f64::NAN),
-            r["p90_s"].as_f64().unwrap_or(f64::NAN),
-            r["median_skeletons"],
-            r["median_samples"]
-        );
-    }
+    print_table(
+        &[("variant", "variant", false), ("kind", "kind", false)],
+        &rows,
+    );
     Ok(ExitCode::SUCCESS)
 }
 
@@ -372,72 +470,60 @@ pub fn run(args: SubgoalsArgs) -> anyhow::Result<ExitCode> {
         return run_kinds(&args);
     }
     let mut records: Vec<Record> = Vec::new();
-    let mut totals: BTreeMap<String, Vec<(f64, bool)>> = BTreeMap::new();
+    // Per variant and seed: (wall s, CPU s, every subgoal solved).
+    let mut totals: BTreeMap<String, Vec<(f64, f64, bool)>> = BTreeMap::new();
     for variant in &args.variants {
-        for seed in 0..args.seeds {
+        for seed in args.first_seed..args.first_seed + args.seeds {
             let s = setup("chicken-soup", Some(variant), seed)?;
             let mut state = s.state.clone();
             let mut sprinkled = Default::default();
-            let (mut total, mut all) = (0.0, true);
+            let (mut wall, mut cpu, mut all) = (0.0, 0.0, true);
             for (index, text) in CHICKEN_SOUP.iter().enumerate() {
                 let (mut r, end) =
                     solve_one(&s, &state, &mut sprinkled, text, seed, args.time_limit)?;
                 r.index = index + 1;
-                total += r.wall_s;
-                all &= r.solved;
+                wall += r.outcome.wall_s;
+                cpu += r.outcome.cpu_s;
+                all &= r.outcome.solved;
                 if !args.json {
-                    eprintln!(
-                        "{variant} seed {seed} {:>2} {text:<40} {} {:6.2} s {:>2} skel {:>4} samples{}",
-                        r.index,
-                        if r.solved { "ok  " } else { "FAIL" },
-                        r.wall_s,
-                        r.skeletons,
-                        r.samples,
-                        r.reason
-                            .as_deref()
-                            .map(|m| format!("  {}", m.chars().take(160).collect::<String>()))
-                            .unwrap_or_default()
+                    progress(
+                        &format!("{variant} seed {seed} {:>2} {text:<40}", r.index),
+                        &r.outcome,
                     );
                 }
-                let solved = r.solved;
                 records.push(r);
                 if let Some(end) = end {
                     state = end;
                 } else if args.stop_on_failure {
                     break;
                 }
-                let _ = solved;
             }
             totals
                 .entry(variant.clone())
                 .or_default()
-                .push((total, all));
+                .push((wall, cpu, all));
         }
     }
     let mut rows = Vec::new();
     for variant in &args.variants {
         for (i, text) in CHICKEN_SOUP.iter().enumerate() {
-            let mine: Vec<&Record> = records
+            let mine: Vec<&Outcome> = records
                 .iter()
                 .filter(|r| &r.variant == variant && r.index == i + 1)
+                .map(|r| &r.outcome)
                 .collect();
             if mine.is_empty() {
                 continue;
             }
-            let times: Vec<f64> = mine.iter().map(|r| r.wall_s).collect();
             rows.push(Row {
-                variant: variant.clone(),
-                index: i + 1,
-                subgoal: text.to_string(),
-                solved: mine.iter().filter(|r| r.solved).count(),
-                runs: mine.len(),
-                median_s: percentile(times.clone(), 0.5),
-                p90_s: percentile(times, 0.9),
-                median_skeletons: percentile(
-                    mine.iter().map(|r| r.skeletons as f64).collect(),
-                    0.5,
-                ),
-                median_samples: percentile(mine.iter().map(|r| r.samples as f64).collect(), 0.5),
+                labels: [
+                    ("variant", variant.as_str().into()),
+                    ("index", (i + 1).into()),
+                    ("subgoal", (*text).into()),
+                ]
+                .into_iter()
+                .collect(),
+                summary: Summary::of(&mine),
             });
         }
     }
@@ -446,33 +532,30 @@ pub fn run(args: SubgoalsArgs) -> anyhow::Result<ExitCode> {
         println!("{}", serde_json::to_string(&v)?);
         return Ok(ExitCode::SUCCESS);
     }
-    println!("| variant | # | subgoal | solved | median s | p90 s | skeletons | samples |");
-    println!("|---|---|---|---|---|---|---|---|");
-    for r in &rows {
-        println!(
-            "| {} | {} | `{}` | {}/{} | {:.3} | {:.3} | {} | {} |",
-            r.variant,
-            r.index,
-            r.subgoal,
-            r.solved,
-            r.runs,
-            r.median_s,
-            r.p90_s,
-            r.median_skeletons,
-            r.median_samples
-        );
-    }
+    print_table(
+        &[
+            ("variant", "variant", false),
+            ("index", "#", false),
+            ("subgoal", "subgoal", true),
+        ],
+        &rows,
+    );
     println!();
-    println!("| variant | whole list solved | median total s | p90 total s |");
-    println!("|---|---|---|---|");
+    println!(
+        "| variant | whole list solved | median total s | p90 total s | median total CPU s | p90 total CPU s |"
+    );
+    println!("|---|---|---|---|---|---|");
     for (v, t) in &totals {
-        let times: Vec<f64> = t.iter().map(|x| x.0).collect();
+        let wall: Vec<f64> = t.iter().map(|x| x.0).collect();
+        let cpu: Vec<f64> = t.iter().map(|x| x.1).collect();
         println!(
-            "| {v} | {}/{} | {:.2} | {:.2} |",
-            t.iter().filter(|x| x.1).count(),
+            "| {v} | {}/{} | {:.2} | {:.2} | {:.2} | {:.2} |",
+            t.iter().filter(|x| x.2).count(),
             t.len(),
-            percentile(times.clone(), 0.5),
-            percentile(times, 0.9)
+            percentile(wall.clone(), 0.5),
+            percentile(wall, 0.9),
+            percentile(cpu.clone(), 0.5),
+            percentile(cpu, 0.9)
         );
     }
     Ok(ExitCode::SUCCESS)
