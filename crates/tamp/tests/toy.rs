@@ -371,3 +371,45 @@ fn action_mode_allows_only_the_given_action_and_motions() {
         .expect_err("blocked");
     assert!(f.collided.contains_key("b"), "{f:?}");
 }
+
+/// A skeleton that spends its sample budget has not shown its step impossible: the solver
+/// must not disable the operator it stopped at (the only way to the goal, here) nor count it
+/// towards giving up. With 4 samples a skeleton, the 8-step plan is refined across several
+/// skeletons reusing each other's cached samples; each stops at its budget first.
+#[test]
+fn a_skeleton_out_of_samples_disables_nothing() {
+    for state_aware in [false, true] {
+        for seed in 0..4 {
+            let (p, w, mut line) = problem((8.0, 9.2));
+            line.state_aware = state_aware;
+            let s = solver(Settings {
+                seed,
+                max_samples_per_skeleton: 4,
+                ..Settings::default()
+            });
+            let sol = s
+                .solve(&p, &mut line, w.clone())
+                .expect("valid input")
+                .unwrap_or_else(|f| {
+                    panic!(
+                        "aware {state_aware} seed {seed}: {} {:?}",
+                        f.reason, f.stats
+                    )
+                });
+            assert!(
+                sol.stats.budget_spent > 0,
+                "the per-skeleton budget ran out: {:?}",
+                sol.stats
+            );
+            assert_eq!(sol.stats.disabled, 0, "{:?}", sol.stats);
+            assert!(
+                sol.steps
+                    .iter()
+                    .any(|st| st.action == "pick" && st.args[0] == "b"),
+                "the blocker is moved"
+            );
+            let end = check(&sol.steps, w, &mut line);
+            assert!(end.poses["a"].is_some_and(|a| (8.5..=8.7).contains(&a)));
+        }
+    }
+}
