@@ -31,8 +31,7 @@ fn optimistic(name: &str) -> bool {
 /// operator itself acts on are not blockers of it, and only the
 /// objects `confirm` keeps are (it re-tests the step without each, see `blame.rs`). Otherwise,
 /// when a hand held something (`hand_preds` atoms true in that state), the failing operator
-/// requires it released first; else it is disabled. A skeleton that spent its sample budget
-/// teaches only confirmed blockers (more samples might have refined the step).
+/// requires it released first; else it is disabled.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn learn(
     ground: &mut GroundTask,
@@ -122,11 +121,6 @@ pub(crate) fn learn(
         if added > 0 {
             return Learned::Blockers(added);
         }
-    }
-    // A skeleton stopped by its sample budget did not show the step impossible: what follows
-    // (wait for a free hand, or never again) would be concluded from no evidence.
-    if failure.budget_spent {
-        return Learned::Nothing;
     }
     // Nothing named in the way, but a hand was full: the held object (at its carry pose) may
     // be what failed the step, so the operator waits for the hands to be free first rather

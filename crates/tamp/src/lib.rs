@@ -167,8 +167,6 @@ pub struct Stats {
     pub learned: usize,
     /// Operators disabled.
     pub disabled: usize,
-    /// Skeletons whose refinement stopped at their sample budget (nothing learned from them).
-    pub budget_spent: usize,
     /// Sampler and test calls.
     pub refine: RefineStats,
     /// States the task planner expanded (top-k and greedy search).

@@ -218,28 +218,16 @@ impl Solver {
                             "skeleton failed"
                         );
                         let aborted = f.aborted;
-                        // A skeleton stopped by its own sample budget did not show its step
-                        // impossible: it may teach blockers (learn.rs) but must not count
-                        // towards giving up on the step.
-                        let conclusive = !aborted && !f.budget_spent;
                         progress.tick(|| {
                             format!(
-                                "skeleton {} ({} steps{}) failed at step {}{}; {} samples drawn",
+                                "skeleton {} ({} steps{}) failed at step {}; {} samples drawn",
                                 stats.skeletons,
                                 plan.ops.len(),
                                 if satisficing { ", satisficing" } else { "" },
                                 f.step + 1,
-                                if f.budget_spent {
-                                    " (its sample budget spent)"
-                                } else {
-                                    ""
-                                },
                                 refiner.stats.samples
                             )
                         });
-                        if f.budget_spent {
-                            stats.budget_spent += 1;
-                        }
                         if !aborted {
                             match learn(
                                 &mut ground,
@@ -264,7 +252,7 @@ impl Solver {
                             .map(|s| discrete(s))
                             .unwrap_or_default();
                         let n = stuck.entry(at.clone()).or_insert(0);
-                        if conclusive && !at.is_empty() {
+                        if !aborted && !at.is_empty() {
                             *n += 1;
                         }
                         if self.settings.max_stuck > 0 && *n >= self.settings.max_stuck {
@@ -277,12 +265,6 @@ impl Solver {
                             let mut f = f;
                             if let Some(step) = skeleton.get(f.step) {
                                 f.reason = format!("{step}: {}", f.reason);
-                            }
-                            if f.budget_spent {
-                                f.reason = format!(
-                                    "{} (the skeleton's {} samples were spent)",
-                                    f.reason, self.settings.max_samples_per_skeleton
-                                );
                             }
                             best = Some(f);
                         }

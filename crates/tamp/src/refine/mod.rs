@@ -47,10 +47,6 @@ pub(crate) struct SkeletonFailure {
     pub tested: BTreeSet<String>,
     /// Budget, deadline or cancel flag stopped the search.
     pub aborted: bool,
-    /// The skeleton drew its share of samples (`max_samples_per_skeleton`) before the search
-    /// ended: its deepest failure is where the budget ran out, not a step shown impossible, so
-    /// nothing may be learned from it.
-    pub budget_spent: bool,
 }
 
 /// Counters of the refinement work.
@@ -200,8 +196,6 @@ impl<'a, S: Samplers> Refiner<'a, S> {
         }
         if self.out_of_budget() {
             search.deepest.aborted = true;
-        } else if search.budget_spent {
-            search.deepest.budget_spent = true;
         }
         Err(search.deepest)
     }

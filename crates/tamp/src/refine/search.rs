@@ -25,8 +25,6 @@ pub(super) struct Search<'p, St> {
     /// The world before each step, as far as the search got.
     states: Vec<Option<St>>,
     pub deepest: SkeletonFailure,
-    /// The search stopped because the skeleton's sample budget ran out.
-    pub budget_spent: bool,
 }
 
 impl<'p, St: Clone> Search<'p, St> {
@@ -49,7 +47,6 @@ impl<'p, St: Clone> Search<'p, St> {
             start_samples: samples,
             states,
             deepest: SkeletonFailure::default(),
-            budget_spent: false,
         }
     }
 }
@@ -247,7 +244,6 @@ impl<S: Samplers> Refiner<'_, S> {
         let mut c = 0usize;
         loop {
             if self.skeleton_budget_spent(search) {
-                search.budget_spent = true;
                 return Err(everything(k));
             }
             let Some(outputs) = self.candidate(&key, c, &state) else {
