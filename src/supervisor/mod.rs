@@ -265,10 +265,8 @@ pub fn run(pipeline: &Pipeline, launch: &Launch) -> anyhow::Result<Outcome> {
     let with_prompter = launch.goal.mode != schema::Mode::Tamp;
 
     let result = (|| -> anyhow::Result<(Option<String>, u32)> {
-        // All start at once (each loads the scene: in parallel, not one after another); the
-        // Goal goes out only when every one is ready, and until the Goal nobody publishes, so
-        // the recorder still hears everything and the scene, prompter and executor are up
-        // before the manager asks them anything.
+        // Subscribers first: the recorder hears everything, the scene, prompter and executor
+        // are up before the manager asks them anything.
         if let Some(rec) = &recording {
             let mut argv = wiring("recorder", "recorder");
             argv.extend(["--record".into(), rec.display().to_string()]);
@@ -276,6 +274,10 @@ pub fn run(pipeline: &Pipeline, launch: &Launch) -> anyhow::Result<Outcome> {
                 argv.push("--viz".into());
             }
             actors.push(spawn(&launch.exe, "recorder", "recorder", argv)?);
+            actors
+                .last_mut()
+                .map(|a| a.wait_ready(start_timeout))
+                .transpose()?;
         }
         for kind in ["scene", "prompter", "executor"] {
             if kind == "prompter" && !with_prompter {
@@ -304,7 +306,7 @@ pub fn run(pipeline: &Pipeline, launch: &Launch) -> anyhow::Result<Outcome> {
             argv.push("--split".into());
         }
         actors.push(spawn(&launch.exe, "manager", "manager", argv)?);
-        for a in actors.iter_mut() {
+        for a in actors.iter_mut().filter(|a| a.kind != "recorder") {
             a.wait_ready(start_timeout)?;
         }
         // Every subscriber of the goal (the manager, the recorder) exists now.
