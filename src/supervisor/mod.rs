@@ -266,7 +266,10 @@ pub fn run(pipeline: &Pipeline, launch: &Launch) -> anyhow::Result<Outcome> {
 
     let result = (|| -> anyhow::Result<(Option<String>, u32)> {
         // Subscribers first: the recorder hears everything, the scene, prompter and executor
-        // are up before the manager asks them anything.
+        // are up before the manager asks them anything. The recorder is also alone while it
+        // opens every service: started alongside the others (0.5 s sooner), one run in ten
+        // failed on iceoryx2's ServiceInCorruptedState for a service two processes created at
+        // once.
         if let Some(rec) = &recording {
             let mut argv = wiring("recorder", "recorder");
             argv.extend(["--record".into(), rec.display().to_string()]);
