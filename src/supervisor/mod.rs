@@ -267,7 +267,7 @@ pub fn run(pipeline: &Pipeline, launch: &Launch) -> anyhow::Result<Outcome> {
     let result = (|| -> anyhow::Result<(Option<String>, u32)> {
         // Subscribers first: the recorder hears everything, the scene, prompter and executor
         // are up before the manager asks them anything. The recorder is also alone while it
-        // opens every service: started alongside the others (0.5 s sooner), one run in ten
+        // opens every service: started alongside the others (0.5 s sooner), one run of about thirty
         // failed on iceoryx2's ServiceInCorruptedState for a service two processes created at
         // once.
         if let Some(rec) = &recording {
