@@ -277,7 +277,7 @@ impl Run {
         let t = with_gripper(env, t, self.arm, &self.st.robot);
         // The planner checks edges at its own resolution; what it returns must also pass the
         // executor's dense check, or another sample is wanted.
-        if let Err(v) = crate::validate::check_trajectory(env, &self.st, &t, 0, None) {
+        if let Err(v) = crate::validate::check_trajectory(env, &self.st, &t, 0, &[]) {
             env.set_state(&self.st);
             let mut collided = Collided::new();
             if let crate::validate::Violation::Collision { names, .. } = &v {
@@ -306,12 +306,12 @@ impl Run {
         env: &mut Env,
         solver: &IkSolver,
         to: &Pose,
-        ignore: Option<usize>,
+        ignore: &[usize],
         opts: &ManipOptions,
         rng: &mut ChaCha8Rng,
     ) -> Result<(), SampleFailure> {
         env.set_state(&self.st);
-        if let Some(b) = ignore {
+        for &b in ignore {
             env.set_ignored(b, true);
         }
         let mut q = self.st.robot.clone();
@@ -327,7 +327,7 @@ impl Run {
             }
             .into())
         };
-        if let Some(b) = ignore {
+        for &b in ignore {
             env.set_ignored(b, false);
         }
         if let Err(e) = &r {
@@ -435,7 +435,7 @@ pub fn pick(
             ik_from(env, &solver, &mut qp, &pre_pose, &opts.ik, rng)?;
             let pre = arm_of(env, &qp, arm);
             run.free(env, &pre, &opts.rrt, rng)?;
-            run.line(env, &solver, &grasp_pose, Some(body), opts, rng)?;
+            run.line(env, &solver, &grasp_pose, &[body], opts, rng)?;
             // Close on the object: from here it moves with the hand.
             run.gripper(env, false);
             let arm_name = scene.robot.arms[arm].name.clone();
@@ -456,11 +456,11 @@ pub fn pick(
                 env,
                 &solver,
                 &raised(&grasp_pose, opts.lift),
-                support,
+                support.as_slice(),
                 opts,
                 rng,
             )?;
-            run.line(env, &solver, &raised(&pre_pose, opts.lift), None, opts, rng)?;
+            run.line(env, &solver, &raised(&pre_pose, opts.lift), &[], opts, rng)?;
             let carry = env.carry_holding(arm).to_vec();
             run.free(env, &carry, &opts.rrt, rng)
         });
@@ -505,7 +505,7 @@ pub fn place(
         rest.held[arm] = None;
         rest.poses[held.body] = *world_from_object;
         let support = crate::validate::support_of(scene, &rest, held.body);
-        run.line(env, &solver, &place_pose, support, opts, rng)?;
+        run.line(env, &solver, &place_pose, support.as_slice(), opts, rng)?;
         let arm_name = scene.robot.arms[arm].name.clone();
         let object = scene
             .movable_of_body(held.body)
@@ -516,7 +516,10 @@ pub fn place(
             object,
         });
         run.gripper(env, true);
-        run.line(env, &solver, &back, Some(held.body), opts, rng)?;
+        // Backing off, the object just set down and what rides in it (the chicken leg in the
+        // pot) are out of the checks, as the validator allows.
+        let released: Vec<usize> = held.carried().map(|(b, _)| b).collect();
+        run.line(env, &solver, &back, &released, opts, rng)?;
         run.gripper(env, false);
         let carry = env.carry(arm).to_vec();
         run.free(env, &carry, &opts.rrt, rng)

@@ -481,7 +481,7 @@ fn finish_pull(
     });
     let t = with_gripper(env, t, arm, &arc_start.robot);
     // Between waypoints both the robot and the door move: check the arc as the executor will.
-    if let Err(v) = crate::validate::check_trajectory(env, &arc_start, &t, 0, None) {
+    if let Err(v) = crate::validate::check_trajectory(env, &arc_start, &t, 0, &[]) {
         tracing::debug!("pull: dense check of the arc: {v}");
         let mut collided = Collided::new();
         if let crate::validate::Violation::Collision { names, .. } = &v {

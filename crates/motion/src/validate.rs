@@ -76,14 +76,14 @@ impl From<world::Error> for Violation {
 /// Largest change between two densely checked states, in tree-resolution steps.
 const DENSE: f64 = 1.0 / crate::space::FINAL_REFINEMENT;
 
-/// Checks one trajectory from `state` (whose hands are set from its attachments); `allowed` is
-/// a body the hand may touch.
+/// Checks one trajectory from `state` (whose hands are set from its attachments); `allowed` are
+/// the bodies the hand may touch.
 pub(crate) fn check_trajectory(
     env: &mut Env,
     state: &WorldState,
     t: &Trajectory,
     step: usize,
-    allowed: Option<usize>,
+    allowed: &[usize],
 ) -> Result<(), Violation> {
     let scene = env.scene;
     check_limits(scene, state, t, step)?;
@@ -115,7 +115,7 @@ pub(crate) fn check_trajectory(
     if env.state() != &st {
         env.set_state(&st);
     }
-    if let Some(b) = allowed {
+    for &b in allowed {
         env.set_ignored(b, true);
     }
     let space = space_of(scene, &t.dofs);
@@ -134,7 +134,7 @@ pub(crate) fn check_trajectory(
             st.joints[dof] = v0 + f * (v1 - v0);
             st.robot.clone_from(&q);
             env.set_state(&st);
-            if let Some(b) = allowed {
+            for &b in allowed {
                 env.set_ignored(b, true);
             }
         }
@@ -153,7 +153,7 @@ pub(crate) fn check_trajectory(
         });
         false
     });
-    if let Some(b) = allowed {
+    for &b in allowed {
         env.set_ignored(b, false);
     }
     result
@@ -291,21 +291,28 @@ pub(crate) fn support_of(scene: &Scene, st: &WorldState, body: usize) -> Option<
         .map(|t| t.body)
 }
 
-/// The body the hand may touch during step `i` (starting in `st`): the object attached right
-/// after it, the object detached right before it, or the support of the object lifted right
-/// after its grasp or lowered right before its release.
-fn allowance(scene: &Scene, seq: &Sequence, i: usize, st: &WorldState) -> Option<usize> {
+/// The bodies the hand may touch during step `i` (starting in `st`): the object attached right
+/// after it; the object detached right before it, with what rests on or in it (the chicken leg
+/// in the pot just set down, which the opened gripper may graze on the way back); or the
+/// support of the object lifted right after its grasp or lowered right before its release.
+fn allowance(scene: &Scene, seq: &Sequence, i: usize, st: &WorldState) -> Vec<usize> {
+    allowance_of(scene, seq, i, st).unwrap_or_default()
+}
+
+fn allowance_of(scene: &Scene, seq: &Sequence, i: usize, st: &WorldState) -> Option<Vec<usize>> {
     if let Some(Step::Attach(a)) = seq.steps.get(i + 1) {
-        return scene.object(&a.object).ok().map(|o| o.body);
+        return scene.object(&a.object).ok().map(|o| vec![o.body]);
     }
     if i > 0 {
         match seq.steps.get(i - 1) {
             Some(Step::Detach { object, .. }) => {
-                return scene.object(object).ok().map(|o| o.body);
+                let body = scene.object(object).ok()?.body;
+                let riders = scene.riders_of(st, body).into_iter().map(|r| r.body);
+                return Some(std::iter::once(body).chain(riders).collect());
             }
             Some(Step::Attach(a)) => {
                 let body = scene.object(&a.object).ok()?.body;
-                return support_of(scene, st, body);
+                return support_of(scene, st, body).map(|b| vec![b]);
             }
             _ => {}
         }
@@ -316,7 +323,7 @@ fn allowance(scene: &Scene, seq: &Sequence, i: usize, st: &WorldState) -> Option
         let body = scene.object(object).ok()?.body;
         let mut end = st.clone();
         t.apply(scene, &mut end).ok()?;
-        return support_of(scene, &end, body);
+        return support_of(scene, &end, body).map(|b| vec![b]);
     }
     None
 }
@@ -339,7 +346,7 @@ pub fn validate_in(env: &mut Env, seq: &Sequence) -> Result<WorldState, Violatio
     for (i, s) in seq.steps.iter().enumerate() {
         match s {
             Step::Move(t) => {
-                check_trajectory(env, &st, t, i, allowance(scene, seq, i, &st))?;
+                check_trajectory(env, &st, t, i, &allowance(scene, seq, i, &st))?;
                 t.apply(scene, &mut st)?;
             }
             Step::Attach(a) => {
@@ -357,7 +364,7 @@ pub fn validate_in(env: &mut Env, seq: &Sequence) -> Result<WorldState, Violatio
 /// [`validate_trajectory`] in an env already compiled for its start state.
 pub fn validate_trajectory_in(env: &mut Env, t: &Trajectory) -> Result<(), Violation> {
     let state = env.state().clone();
-    let r = check_trajectory(env, &state, t, 0, None);
+    let r = check_trajectory(env, &state, t, 0, &[]);
     env.set_state(&state);
     r
 }
@@ -369,7 +376,7 @@ pub fn validate_trajectory(
     t: &Trajectory,
 ) -> Result<(), Violation> {
     let mut env = Env::new(scene, state)?;
-    check_trajectory(&mut env, state, t, 0, None)
+    check_trajectory(&mut env, state, t, 0, &[])
 }
 
 /// Moves `state` along a sequence without checking it.
@@ -440,7 +447,7 @@ pub fn test_traj_pose(env: &mut Env, seq: &Sequence, o2: &str, p2: &Pose) -> Res
             };
             continue;
         };
-        let allowed = allowance(scene, seq, i, &full) == Some(body);
+        let allowed = allowance(scene, seq, i, &full).contains(&body);
         let _ = t.apply(scene, &mut full);
         if allowed {
             cur.robot = t.configuration_at(&cur.robot, t.waypoints.len().saturating_sub(1));
