@@ -462,7 +462,8 @@ mod tests {
         !((q[0] - 0.5).abs() < 0.05 && q[1] < 0.85)
     }
 
-    fn square() -> JointSpace {
+    /// The unit square at 1 cm resolution (also the cancel tests' space).
+    pub(super) fn square() -> JointSpace {
         JointSpace {
             lower: vec![0.0, 0.0],
             upper: vec![1.0, 1.0],

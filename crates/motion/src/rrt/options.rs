@@ -72,17 +72,18 @@ impl PartialEq for RrtOptions {
 mod tests {
     use super::*;
     use crate::rrt::Rrt;
-    use crate::space::JointSpace;
+    use crate::rrt::tests::square;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 
-    fn square() -> JointSpace {
-        JointSpace {
-            lower: vec![0.0, 0.0],
-            upper: vec![1.0, 1.0],
-            wrap: vec![false, false],
-            resolution: vec![0.01, 0.01],
-        }
+    /// Across the unit square of the planner's own tests, from the left to the right side.
+    fn across(
+        opts: &RrtOptions,
+        rng: &mut ChaCha8Rng,
+        valid: &mut dyn FnMut(&[f64]) -> bool,
+    ) -> Result<(Vec<Vec<f64>>, crate::rrt::RrtStats), crate::rrt::RrtFailure> {
+        let mut valid = valid;
+        Rrt::new().plan(&square(), &[0.1, 0.5], &[0.9, 0.5], opts, rng, &mut valid)
     }
 
     #[test]
@@ -104,44 +105,19 @@ mod tests {
             (q[0] - 0.5).abs() >= 0.05
         };
         let mut rng = ChaCha8Rng::seed_from_u64(3);
-        let err = Rrt::new()
-            .plan(
-                &square(),
-                &[0.1, 0.5],
-                &[0.9, 0.5],
-                &opts,
-                &mut rng,
-                &mut closed,
-            )
-            .expect_err("cancelled");
+        let err = across(&opts, &mut rng, &mut closed).expect_err("cancelled");
         assert!(err.cancelled);
         assert!(err.stats.checks >= 500);
         // Raised at check 500: a handful of checks per extension, one look every 32.
         assert!(err.stats.iterations < 500, "{:?}", err.stats);
 
         // Raised before the call: nothing is checked.
-        let err = Rrt::new()
-            .plan(
-                &square(),
-                &[0.1, 0.5],
-                &[0.9, 0.5],
-                &opts,
-                &mut rng,
-                &mut |_| true,
-            )
-            .expect_err("cancelled");
+        let err = across(&opts, &mut rng, &mut |_| true).expect_err("cancelled");
         assert!(err.cancelled && err.stats.checks == 0);
 
         // Lowered again, the same call plans.
         flag.store(false, Ordering::Relaxed);
-        let path = Rrt::new().plan(
-            &square(),
-            &[0.1, 0.5],
-            &[0.9, 0.5],
-            &opts,
-            &mut rng,
-            &mut |_| true,
-        );
+        let path = across(&opts, &mut rng, &mut |_| true);
         assert!(path.is_ok());
     }
 
