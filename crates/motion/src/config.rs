@@ -389,6 +389,27 @@ mod tests {
     use crate::testutil::kitchen;
 
     #[test]
+    fn cached_carries_are_the_solved_ones_and_follow_a_changed_robot() {
+        let scene = kitchen();
+        for arm in 0..scene.robot.arms.len() {
+            let cached = carry_configuration(&scene, arm).expect("carry");
+            assert_eq!(cached, solve_carry(&scene, arm, 0.0).expect("solve"));
+            let holding = holding_carry_configuration(&scene, arm).expect("carry");
+            assert_eq!(holding, solve_carry(&scene, arm, 0.1).expect("solve"));
+        }
+        // Another robot (a shoulder lowered by 5 cm) is not served the first one's carry.
+        let mut other = kitchen();
+        let first = other.robot.model.dofs[other.robot.arms[0].dofs[0]];
+        other.robot.model.joints[first.0]
+            .parent_from_joint
+            .translation
+            .z -= 0.05;
+        let moved = carry_configuration(&other, 0).expect("carry");
+        assert_eq!(moved, solve_carry(&other, 0, 0.0).expect("solve"));
+        assert_ne!(moved, carry_configuration(&scene, 0).expect("carry"));
+    }
+
+    #[test]
     fn carry_is_collision_free_and_in_front_of_the_shoulder() {
         let scene = kitchen();
         let st = scene.state("obstacles-dual", None).expect("state");
