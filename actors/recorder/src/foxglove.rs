@@ -13,7 +13,9 @@ use std::collections::HashMap;
 use base64::Engine as _;
 use motion::Step;
 use serde_json::{Value, json};
-use world::{Pose, Scene, Shape, WorldState};
+use world::{Pose, Scene, WorldState};
+
+use crate::scene_json::EntityWriter;
 
 /// The scene channel's topic (after `vlm-tamp/<run>/`).
 pub const SCENE_TOPIC: &str = "viz/scene";
@@ -53,59 +55,13 @@ pub struct Viz<'s> {
     /// The animation clock (ns): executions are played one after another from here.
     clock_ns: u64,
     started: bool,
+    writer: EntityWriter,
+    /// Length of the last frame's JSON (the next one's capacity).
+    last_len: usize,
 }
 
 fn stamp(ns: u64) -> Value {
     json!({"sec": ns / 1_000_000_000, "nsec": ns % 1_000_000_000})
-}
-
-fn pose_json(p: &Pose) -> Value {
-    let t = p.translation.vector;
-    let q = p.rotation.coords;
-    json!({"position": {"x": t.x, "y": t.y, "z": t.z}, "orientation": {"x": q.x, "y": q.y, "z": q.z, "w": q.w}})
-}
-
-fn color_json(c: &world::Rgba) -> Value {
-    let [r, g, b, a] = c.0;
-    json!({"r": r, "g": g, "b": b, "a": a})
-}
-
-/// The primitives of a set of shapes, as an entity.
-fn entity(id: &str, ns: u64, shapes: &[(Shape, Pose, world::Rgba)]) -> Value {
-    let (mut cubes, mut spheres, mut cylinders) = (Vec::new(), Vec::new(), Vec::new());
-    for (shape, pose, color) in shapes {
-        let color = color_json(color);
-        match *shape {
-            Shape::Box { half_extents: h } => cubes.push(json!({"pose": pose_json(pose),
-                "size": {"x": 2.0 * h.x, "y": 2.0 * h.y, "z": 2.0 * h.z}, "color": color})),
-            Shape::Sphere { radius: r } => spheres.push(json!({"pose": pose_json(pose),
-                "size": {"x": 2.0 * r, "y": 2.0 * r, "z": 2.0 * r}, "color": color})),
-            Shape::Cylinder {
-                radius: r,
-                half_length: l,
-            } => cylinders.push(
-                json!({"pose": pose_json(pose), "size": {"x": 2.0 * r, "y": 2.0 * r,
-                "z": 2.0 * l}, "bottom_scale": 1.0, "top_scale": 1.0, "color": color}),
-            ),
-            Shape::Capsule {
-                radius: r,
-                half_length: l,
-            } => {
-                cylinders.push(json!({"pose": pose_json(pose), "size": {"x": 2.0 * r,
-                    "y": 2.0 * r, "z": 2.0 * l}, "bottom_scale": 1.0, "top_scale": 1.0,
-                    "color": color.clone()}));
-                for z in [-l, l] {
-                    let cap = pose * Pose::translation(0.0, 0.0, z);
-                    spheres.push(json!({"pose": pose_json(&cap), "size": {"x": 2.0 * r,
-                        "y": 2.0 * r, "z": 2.0 * r}, "color": color.clone()}));
-                }
-            }
-        }
-    }
-    json!({"timestamp": stamp(ns), "frame_id": "world", "id": id,
-        "lifetime": {"sec": 0, "nsec": 0}, "frame_locked": false, "metadata": [],
-        "arrows": [], "cubes": cubes, "spheres": spheres, "cylinders": cylinders, "lines": [],
-        "triangles": [], "texts": [], "models": []})
 }
 
 impl<'s> Viz<'s> {
@@ -117,53 +73,57 @@ impl<'s> Viz<'s> {
             pending: HashMap::new(),
             clock_ns: 0,
             started: false,
+            writer: EntityWriter::default(),
+            last_len: 0,
         }
     }
 
     /// One frame of `st` at `ns`: the robot, and every body that moved since it was drawn.
     fn frame(&mut self, st: &WorldState, ns: u64) -> VizMessage {
         let scene = self.scene;
-        let mut entities = Vec::new();
+        let mut json = String::with_capacity(self.last_len + 256);
+        json.push_str("{\"deletions\":[],\"entities\":[");
         for (b, body) in scene.bodies.iter().enumerate() {
-            let now = (scene.body_pose(st, b), scene.body_joints(st, b).to_vec());
-            if self.drawn.get(&b) == Some(&now) {
+            let now = (scene.body_pose(st, b), scene.body_joints(st, b));
+            if self
+                .drawn
+                .get(&b)
+                .is_some_and(|(p, j)| *p == now.0 && j.as_slice() == now.1)
+            {
                 continue;
             }
             let poses = scene.link_poses(st, b);
-            let shapes: Vec<_> = body
-                .model
-                .links
-                .iter()
-                .enumerate()
-                .flat_map(|(l, link)| {
-                    link.visuals
-                        .iter()
-                        .map(|v| (v.shape, poses[l] * v.link_from_shape, v.color))
-                        .collect::<Vec<_>>()
-                })
-                .collect();
-            entities.push(entity(&format!("body/{}", body.name), ns, &shapes));
-            self.drawn.insert(b, now);
+            let shapes = body.model.links.iter().enumerate().flat_map(|(l, link)| {
+                let at = poses[l];
+                link.visuals
+                    .iter()
+                    .map(move |v| (v.shape, at * v.link_from_shape, v.color))
+            });
+            self.writer
+                .entity(&mut json, &format!("body/{}", body.name), ns, shapes);
+            json.push(',');
+            self.drawn.insert(b, (now.0, now.1.to_vec()));
         }
         let robot = scene.robot_link_poses(st);
-        let shapes: Vec<_> = scene
+        let shapes = scene
             .robot
             .model
             .links
             .iter()
             .enumerate()
             .flat_map(|(l, link)| {
+                let at = robot[l];
                 link.visuals
                     .iter()
-                    .map(|v| (v.shape, robot[l] * v.link_from_shape, v.color))
-                    .collect::<Vec<_>>()
-            })
-            .collect();
-        entities.push(entity("robot", ns, &shapes));
+                    .map(move |v| (v.shape, at * v.link_from_shape, v.color))
+            });
+        self.writer.entity(&mut json, "robot", ns, shapes);
+        json.push_str("]}");
+        self.last_len = json.len();
         VizMessage {
             topic: SCENE_TOPIC,
             log_time_ns: ns,
-            json: json!({"deletions": [], "entities": entities}).to_string(),
+            json,
         }
     }
 

@@ -11,6 +11,7 @@
 //! executed trajectory, the labelled images as `foxglove.CompressedImage`.
 
 pub mod foxglove;
+mod scene_json;
 
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
