@@ -109,6 +109,11 @@ pub struct BusEngine<'s> {
     rt: tokio::runtime::Runtime,
     session: Option<RemoteBus>,
     remote_jobs: Option<RemoteJobs>,
+    /// The last observation without image and the state it was asked for: the episode looks at
+    /// one state several times between executions (is the item achieved, then which objects to
+    /// plan with), and the scene answers a state request for a given state, so asking again
+    /// only costs a round trip.
+    last_observed: Option<(WorldState, Observation)>,
 }
 
 impl<'s> BusEngine<'s> {
@@ -207,6 +212,7 @@ impl<'s> BusEngine<'s> {
         };
         Ok(Self {
             remote_jobs,
+            last_observed: None,
             scene,
             kitchen,
             opts,
@@ -513,6 +519,13 @@ impl Engine for BusEngine<'_> {
     type Solution = schema::Solution;
 
     fn observe(&mut self, state: &WorldState, render: bool) -> Observation {
+        if !render
+            && let Some((seen, obs)) = &self.last_observed
+            && seen == state
+        {
+            tracing::debug!("observed (image: false): the same state as last time");
+            return obs.clone();
+        }
         let started = Instant::now();
         let r = self.request_state(render, Some(state));
         tracing::debug!(
@@ -520,12 +533,19 @@ impl Engine for BusEngine<'_> {
             1e3 * started.elapsed().as_secs_f64()
         );
         match r {
-            Ok(w) => Observation {
-                relations: w.facts.iter().filter_map(|f| parse_relation(f)).collect(),
-                text: w.relations,
-                // The prompter gets the image from the scene; the query only names it.
-                image_png: render.then(Vec::new),
-            },
+            Ok(w) => {
+                let obs = Observation {
+                    relations: w.facts.iter().filter_map(|f| parse_relation(f)).collect(),
+                    text: w.relations,
+                    image_png: None,
+                };
+                self.last_observed = Some((state.clone(), obs.clone()));
+                Observation {
+                    // The prompter gets the image from the scene; the query only names it.
+                    image_png: render.then(Vec::new),
+                    ..obs
+                }
+            }
             Err(e) => {
                 // The Engine seam has no error path for observing; the episode then sees an
                 // empty world and fails its items, and the log says why.
