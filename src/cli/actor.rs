@@ -134,7 +134,25 @@ pub fn run(args: ActorArgs) -> anyhow::Result<ExitCode> {
     if let Err(e) = bus::local::leave_domain(&local) {
         tracing::warn!("cleaning the bus's shared memory: {e}");
     }
+    if let Some((user, system)) = cpu_seconds() {
+        // What each actor costs: the pipeline's overhead measured in CPU time (BENCHMARKS.md,
+        // "Pipeline"), which a loaded machine does not blur as it does wall time.
+        tracing::debug!(
+            "{} ({:?}): CPU {:.3} s (user {user:.3} s, system {system:.3} s)",
+            args.wiring.name.as_deref().unwrap_or("actor"),
+            args.kind,
+            user + system
+        );
+    }
     result
+}
+
+/// This process's user and system CPU seconds so far.
+pub(crate) fn cpu_seconds() -> Option<(f64, f64)> {
+    use nix::sys::resource::{UsageWho, getrusage};
+    let u = getrusage(UsageWho::RUSAGE_SELF).ok()?;
+    let s = |t: nix::sys::time::TimeVal| t.tv_sec() as f64 + t.tv_usec() as f64 * 1e-6;
+    Some((s(u.user_time()), s(u.system_time())))
 }
 
 /// Solves the robot's carry configurations while the actor starts (in parallel with the

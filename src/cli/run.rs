@@ -213,6 +213,12 @@ pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
     } else {
         print_report(&report, &out);
     }
+    if let Some((user, system)) = crate::cli::actor::cpu_seconds() {
+        tracing::debug!(
+            "in-process: CPU {:.3} s (user {user:.3} s, system {system:.3} s)",
+            user + system
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }
 
