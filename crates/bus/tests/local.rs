@@ -442,3 +442,33 @@ fn requests_and_responses_in_recycled_chunks_arrive_exactly_as_built() {
         "requests that arrived corrupt: {corrupt:?}"
     );
 }
+
+#[test]
+fn nodes_opening_the_same_services_at_once_all_succeed() {
+    // Actors start together and open the same services; iceoryx2 can see a service another
+    // node is still setting up as corrupted. Threads with their own nodes race the same way.
+    for round in 0..6 {
+        let domain = Domain::new();
+        let config = domain.0.clone();
+        let start = std::sync::Arc::new(std::sync::Barrier::new(6));
+        let threads: Vec<_> = (0..6)
+            .map(|i| {
+                let (config, start) = (config.clone(), start.clone());
+                std::thread::spawn(move || -> Result<(), BusError> {
+                    let bus = LocalBus::new(&config, &format!("n{i}"))?;
+                    start.wait();
+                    let _a = bus.subscriber::<WorldState>()?;
+                    let _b = bus.publisher::<Heartbeat>()?;
+                    let _c = bus.subscriber::<StateRequest>()?;
+                    let _d = bus.publisher::<WorldState>()?;
+                    let _e = bus.subscriber::<SceneImage>()?;
+                    Ok(())
+                })
+            })
+            .collect();
+        for (i, t) in threads.into_iter().enumerate() {
+            let r = t.join().expect("thread");
+            assert!(r.is_ok(), "round {round}, node {i}: {r:?}");
+        }
+    }
+}

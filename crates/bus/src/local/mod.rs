@@ -152,7 +152,10 @@ fn write_if_changed(path: &Path, bytes: &[u8]) -> Result<(), BusError> {
         path: path.display().to_string(),
         source,
     };
-    let tmp = path.with_extension(format!("tmp{}", std::process::id()));
+    // Unique per process and call: threads of one process open services at once too.
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let tmp = path.with_extension(format!("tmp{}-{n}", std::process::id()));
     std::fs::write(&tmp, bytes).map_err(io)?;
     std::fs::rename(&tmp, path).map_err(io)
 }
@@ -160,4 +163,93 @@ fn write_if_changed(path: &Path, bytes: &[u8]) -> Result<(), BusError> {
 /// The service name of a topic.
 pub(crate) fn service_name(topic: &str) -> Result<ServiceName, BusError> {
     ServiceName::new(topic).map_err(local("name service", topic))
+}
+
+/// Retries an iceoryx2 `open_or_create` while another process is still setting the service
+/// up. Actors start at once and open the same services; iceoryx2 0.10 reports a service whose
+/// configuration another process has not finished writing as corrupted (or hanging in
+/// creation, or in flux), and its own retry loop gives up on those at once. A truly broken
+/// service still fails, after `OPEN_RETRY_FOR`.
+pub(crate) fn open_retrying<T, E: std::fmt::Debug>(
+    what: &str,
+    mut open: impl FnMut() -> Result<T, E>,
+    transient: impl Fn(&E) -> bool,
+) -> Result<T, E> {
+    let deadline = std::time::Instant::now() + OPEN_RETRY_FOR;
+    let mut pause = std::time::Duration::from_millis(1);
+    loop {
+        match open() {
+            Err(e) if transient(&e) && std::time::Instant::now() < deadline => {
+                tracing::debug!("{what}: {e:?} (another process is setting it up?); retrying");
+                std::thread::sleep(pause);
+                pause = (pause * 2).min(std::time::Duration::from_millis(50));
+            }
+            r => return r,
+        }
+    }
+}
+
+/// How long [`open_retrying`] keeps trying.
+const OPEN_RETRY_FOR: std::time::Duration = std::time::Duration::from_secs(2);
+
+/// The pub/sub open-or-create failures that another process's concurrent creation causes.
+pub(crate) fn pubsub_transient(
+    e: &iceoryx2::service::builder::publish_subscribe::PublishSubscribeOpenOrCreateError,
+) -> bool {
+    use iceoryx2::service::builder::publish_subscribe::{
+        PublishSubscribeCreateError as C, PublishSubscribeOpenError as O,
+        PublishSubscribeOpenOrCreateError as E,
+    };
+    matches!(
+        e,
+        E::SystemInFlux
+            | E::PublishSubscribeOpenError(
+                O::ServiceInCorruptedState | O::HangsInCreation | O::IsMarkedForDestruction
+            )
+            | E::PublishSubscribeCreateError(
+                C::ServiceInCorruptedState
+                    | C::HangsInCreation
+                    | C::IsBeingCreatedByAnotherInstance
+            )
+    )
+}
+
+/// The event open-or-create failures that another process's concurrent creation causes.
+pub(crate) fn event_transient(
+    e: &iceoryx2::service::builder::event::EventOpenOrCreateError,
+) -> bool {
+    use iceoryx2::service::builder::event::{
+        EventCreateError as C, EventOpenError as O, EventOpenOrCreateError as E,
+    };
+    matches!(
+        e,
+        E::SystemInFlux
+            | E::EventOpenError(
+                O::ServiceInCorruptedState | O::HangsInCreation | O::IsMarkedForDestruction
+            )
+            | E::EventCreateError(C::ServiceInCorruptedState | C::IsBeingCreatedByAnotherInstance)
+    )
+}
+
+/// The request-response open-or-create failures that another process's concurrent creation
+/// causes.
+pub(crate) fn reqres_transient(
+    e: &iceoryx2::service::builder::request_response::RequestResponseOpenOrCreateError,
+) -> bool {
+    use iceoryx2::service::builder::request_response::{
+        RequestResponseCreateError as C, RequestResponseOpenError as O,
+        RequestResponseOpenOrCreateError as E,
+    };
+    matches!(
+        e,
+        E::SystemInFlux
+            | E::RequestResponseOpenError(
+                O::ServiceInCorruptedState | O::HangsInCreation | O::IsMarkedForDestruction
+            )
+            | E::RequestResponseCreateError(
+                C::ServiceInCorruptedState
+                    | C::HangsInCreation
+                    | C::IsBeingCreatedByAnotherInstance
+            )
+    )
 }

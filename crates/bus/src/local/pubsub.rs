@@ -16,7 +16,7 @@ use iceoryx2::sample_mut_uninit::FlatbufferMemory;
 use iceoryx2::service::port_factory::publish_subscribe::PortFactory as PubSubFactory;
 use schema::Message;
 
-use super::{LocalBus, Qos, service_name};
+use super::{LocalBus, Qos, event_transient, open_retrying, pubsub_transient, service_name};
 use crate::error::{BusError, local};
 use crate::topic::TopicName;
 
@@ -41,30 +41,40 @@ fn open_services<M: Message>(
     let topic = name.as_str();
     let service_name = service_name(topic)?;
     let schema_path = bus.schema_path::<M>()?;
-    let pubsub = bus
-        .node()
-        .service_builder(&service_name)
-        .publish_subscribe::<Payload<M>>()
-        .flatbuffer_schema_path(&schema_path)
-        .history_size(0)
-        // A full subscriber makes the publisher wait; nothing is ever overwritten.
-        .enable_safe_overflow(false)
-        .subscriber_max_buffer_size(qos.subscriber_buffer)
-        .subscriber_max_borrowed_samples(4)
-        .max_publishers(MAX_PORTS)
-        .max_subscribers(MAX_PORTS)
-        .max_nodes(MAX_PORTS)
-        .open_or_create()
-        .map_err(local("open pub/sub service", topic))?;
-    let event = bus
-        .node()
-        .service_builder(&service_name)
-        .event()
-        .max_notifiers(MAX_PORTS)
-        .max_listeners(MAX_PORTS)
-        .max_nodes(MAX_PORTS)
-        .open_or_create()
-        .map_err(local("open event service", topic))?;
+    let pubsub = open_retrying(
+        topic,
+        || {
+            bus.node()
+                .service_builder(&service_name)
+                .publish_subscribe::<Payload<M>>()
+                .flatbuffer_schema_path(&schema_path)
+                .history_size(0)
+                // A full subscriber makes the publisher wait; nothing is ever overwritten.
+                .enable_safe_overflow(false)
+                .subscriber_max_buffer_size(qos.subscriber_buffer)
+                .subscriber_max_borrowed_samples(4)
+                .max_publishers(MAX_PORTS)
+                .max_subscribers(MAX_PORTS)
+                .max_nodes(MAX_PORTS)
+                .open_or_create()
+        },
+        pubsub_transient,
+    )
+    .map_err(local("open pub/sub service", topic))?;
+    let event = open_retrying(
+        topic,
+        || {
+            bus.node()
+                .service_builder(&service_name)
+                .event()
+                .max_notifiers(MAX_PORTS)
+                .max_listeners(MAX_PORTS)
+                .max_nodes(MAX_PORTS)
+                .open_or_create()
+        },
+        event_transient,
+    )
+    .map_err(local("open event service", topic))?;
     Ok((pubsub, event))
 }
 

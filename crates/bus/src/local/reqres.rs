@@ -18,7 +18,7 @@ use iceoryx2::prelude::*;
 use schema::Message;
 
 use super::pubsub::{DirtyTail, Payload, grew, sizing_error};
-use super::{LocalBus, Qos, service_name};
+use super::{LocalBus, Qos, event_transient, open_retrying, reqres_transient, service_name};
 use crate::error::{BusError, local};
 use crate::topic::TopicName;
 
@@ -77,11 +77,18 @@ type Events = (
 fn event_services(bus: &LocalBus, topic: &TopicName) -> Result<Events, BusError> {
     let open = |suffix: &str| {
         let name = topic.companion(suffix);
-        bus.node()
-            .service_builder(&service_name(&name)?)
-            .event()
-            .open_or_create()
-            .map_err(local("open event service", topic.as_str()))
+        let service = service_name(&name)?;
+        open_retrying(
+            &name,
+            || {
+                bus.node()
+                    .service_builder(&service)
+                    .event()
+                    .open_or_create()
+            },
+            event_transient,
+        )
+        .map_err(local("open event service", topic.as_str()))
     };
     Ok((open("requests")?, open("responses")?))
 }
@@ -92,15 +99,23 @@ fn reqres_service<Req: Message, Resp: Message>(
     topic: &TopicName,
 ) -> Result<ReqResService<Req, Resp>, BusError> {
     let name = topic.as_str();
-    bus.node()
-        .service_builder(&service_name(name)?)
-        .request_response::<Payload<Req>, Payload<Resp>>()
-        .request_flatbuffer_schema_path(&bus.schema_path::<Req>()?)
-        .response_flatbuffer_schema_path(&bus.schema_path::<Resp>()?)
-        .enable_safe_overflow_for_requests(false)
-        .enable_safe_overflow_for_responses(false)
-        .open_or_create()
-        .map_err(local("open request-response service", name))
+    let service = service_name(name)?;
+    let (req_schema, resp_schema) = (bus.schema_path::<Req>()?, bus.schema_path::<Resp>()?);
+    open_retrying(
+        name,
+        || {
+            bus.node()
+                .service_builder(&service)
+                .request_response::<Payload<Req>, Payload<Resp>>()
+                .request_flatbuffer_schema_path(&req_schema)
+                .response_flatbuffer_schema_path(&resp_schema)
+                .enable_safe_overflow_for_requests(false)
+                .enable_safe_overflow_for_responses(false)
+                .open_or_create()
+        },
+        reqres_transient,
+    )
+    .map_err(local("open request-response service", name))
 }
 
 impl LocalBus {
