@@ -265,11 +265,10 @@ pub fn run(pipeline: &Pipeline, launch: &Launch) -> anyhow::Result<Outcome> {
     let with_prompter = launch.goal.mode != schema::Mode::Tamp;
 
     let result = (|| -> anyhow::Result<(Option<String>, u32)> {
-        // Subscribers first: the recorder hears everything, the scene, prompter and executor
-        // are up before the manager asks them anything. The recorder is also alone while it
-        // opens every service: started alongside the others (0.5 s sooner), one run of about thirty
-        // failed on iceoryx2's ServiceInCorruptedState for a service two processes created at
-        // once.
+        // Every actor starts at once; the goal goes out only when all are ready (subscribed),
+        // so the recorder hears the whole episode and the scene, prompter and executor are up
+        // before the manager asks them anything. (Concurrent creation of one service is
+        // retried in the bus: iceoryx2 may report it as corrupted meanwhile.)
         if let Some(rec) = &recording {
             let mut argv = wiring("recorder", "recorder");
             argv.extend(["--record".into(), rec.display().to_string()]);
@@ -277,10 +276,6 @@ pub fn run(pipeline: &Pipeline, launch: &Launch) -> anyhow::Result<Outcome> {
                 argv.push("--viz".into());
             }
             actors.push(spawn(&launch.exe, "recorder", "recorder", argv)?);
-            actors
-                .last_mut()
-                .map(|a| a.wait_ready(start_timeout))
-                .transpose()?;
         }
         for kind in ["scene", "prompter", "executor"] {
             if kind == "prompter" && !with_prompter {
@@ -309,7 +304,7 @@ pub fn run(pipeline: &Pipeline, launch: &Launch) -> anyhow::Result<Outcome> {
             argv.push("--split".into());
         }
         actors.push(spawn(&launch.exe, "manager", "manager", argv)?);
-        for a in actors.iter_mut().filter(|a| a.kind != "recorder") {
+        for a in actors.iter_mut() {
             a.wait_ready(start_timeout)?;
         }
         // Every subscriber of the goal (the manager, the recorder) exists now.
