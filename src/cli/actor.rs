@@ -126,6 +126,9 @@ fn ready() {
 
 /// Runs one actor until it is told to stop.
 pub fn run(args: ActorArgs) -> anyhow::Result<ExitCode> {
+    if args.kind == ActorKind::Recorder {
+        yield_to_the_episode();
+    }
     let stop = stop_flag()?;
     let local = args.wiring.local();
     let result = run_kind(&args, &stop, &local);
@@ -145,6 +148,26 @@ pub fn run(args: ActorArgs) -> anyhow::Result<ExitCode> {
         );
     }
     result
+}
+
+/// Puts this process (the recorder, before it starts any thread) in Linux's batch scheduling
+/// class. The recorder subscribes to every topic, so every message wakes it too; as a normal
+/// task a woken recorder preempted the sender in the middle of its notify (measured: a
+/// publisher's notify of 2-3 listeners took 1.5-10 ms), delaying the wake-up of the actor the
+/// message was for. A batch task never preempts on wake-up and still gets its share of CPU, so
+/// the recording keeps up; being late by a few milliseconds costs it nothing.
+fn yield_to_the_episode() {
+    let param = libc::sched_param { sched_priority: 0 };
+    // SAFETY: sched_setscheduler only reads `param`, which lives across the call; pid 0 is
+    // this thread (the main thread, before any other exists).
+    #[allow(unsafe_code)]
+    let r = unsafe { libc::sched_setscheduler(0, libc::SCHED_BATCH, &param) };
+    if r != 0 {
+        tracing::debug!(
+            "recorder: SCHED_BATCH refused ({}); staying a normal task",
+            std::io::Error::last_os_error()
+        );
+    }
 }
 
 /// This process's user and system CPU seconds so far.

@@ -90,13 +90,23 @@ pub fn run(
         let Some(req) = requests.recv_timeout(Duration::from_millis(200))? else {
             continue;
         };
+        let started = std::time::Instant::now();
         let e = req.decode()?;
+        let decoded = started.elapsed();
         let out = step(scene, &e);
-        tracing::info!("execute job {}: ok = {}", e.job_id, out.ok);
+        let stepped = started.elapsed();
         match executed.send(&out) {
             Err(err @ bus::BusError::NotDelivered { .. }) => tracing::warn!("{err}"),
             other => other?,
         }
+        tracing::info!(
+            "execute job {}: ok = {} (decode {:.1} ms, check and apply {:.1} ms, send {:.1} ms)",
+            e.job_id,
+            out.ok,
+            1e3 * decoded.as_secs_f64(),
+            1e3 * (stepped - decoded).as_secs_f64(),
+            1e3 * (started.elapsed() - stepped).as_secs_f64()
+        );
     }
     Ok(())
 }
