@@ -100,15 +100,31 @@ impl LmCut {
             sup_next,
             cost,
             eff,
+            goal,
             ..
         } = self;
+        // Slices, not the vectors: their pointers stay in registers across the pushes.
+        let (hmax, unsat, op_h, supporter) = (
+            &mut hmax[..],
+            &mut unsat[..],
+            &mut op_h[..],
+            &mut supporter[..],
+        );
+        let (sup_head, sup_next, cost) = (&mut sup_head[..], &mut sup_next[..], &cost[..]);
+        let (pre_start, pre_data) = (&pre_of.start[..], &pre_of.data[..]);
+        let (eff_start, eff_data) = (&eff.start[..], &eff.data[..]);
         while let Some((c, p)) = queue.pop() {
             let pu = p as usize;
             if c > hmax[pu] {
                 continue;
             }
+            if p == *goal && c == 0 {
+                // The estimate is complete; the next evaluation starts afresh.
+                queue.clear();
+                return;
+            }
             pop_log.push(p);
-            for &o in &pre_of.data[pre_of.start[pu] as usize..pre_of.start[pu + 1] as usize] {
+            for &o in &pre_data[pre_start[pu] as usize..pre_start[pu + 1] as usize] {
                 let o = o as usize;
                 unsat[o] -= 1;
                 if unsat[o] == 0 {
@@ -119,7 +135,7 @@ impl LmCut {
                     sup_head[pu] = o as u32;
                     sat_log.push(o as u32);
                     let v = c.saturating_add(cost[o]);
-                    for &e in &eff.data[eff.start[o] as usize..eff.start[o + 1] as usize] {
+                    for &e in &eff_data[eff_start[o] as usize..eff_start[o + 1] as usize] {
                         let e = e as usize;
                         if v < hmax[e] {
                             hmax[e] = v;

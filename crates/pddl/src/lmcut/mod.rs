@@ -6,15 +6,18 @@
 //! fall back to h_max otherwise. Negative conditions use "not p" propositions as in
 //! [`crate::heuristic`].
 //!
-//! Speed without changing a value: the h_max exploration after a cut resumes where it first
-//! differs from the last one, when that keeps most of it (`hmax`), and the cut search walks
-//! per-supporter lists of operators instead of every operator of every reached proposition.
+//! Speed without changing a value: only the part relevant to the goal is kept (`build`), the
+//! h_max exploration after a cut resumes where it first differs from the last one, when that
+//! keeps most of it (`hmax`), and the cut search walks per-supporter lists of operators
+//! instead of every operator of every reached proposition.
 
-use crate::ground::GroundTask;
-use crate::heuristic::{BucketQueue, INF};
+use crate::heuristic::INF;
 use crate::state::test;
 
+mod build;
 mod hmax;
+mod queue;
+mod small;
 
 /// Compressed rows: `data[start[i]..start[i + 1]]` is row `i`.
 #[derive(Debug, Clone, Default)]
@@ -55,9 +58,10 @@ impl Rows {
 /// LM-cut for one ground task.
 #[derive(Debug, Clone)]
 pub struct LmCut {
-    num_atoms: u32,
-    neg_atoms: Vec<u32>,
-    neg_prop: Vec<u32>,
+    /// Per atom: its proposition, `NONE` when irrelevant to the goal.
+    prop_of_atom: Vec<u32>,
+    /// Atoms whose "not p" proposition is relevant, with that proposition.
+    neg_atoms: Vec<(u32, u32)>,
     /// Always-true proposition (precondition of operators without one).
     top: u32,
     /// The artificial goal proposition.
@@ -83,7 +87,14 @@ pub struct LmCut {
     discount: Vec<u32>,
     /// Ground operators with a nonzero `discount`.
     discounted: Vec<u32>,
-    queue: BucketQueue,
+    queue: queue::Queue,
+    /// Per LM-cut operator: the last cut round in which it achieved a goal-zone proposition.
+    enters: Vec<u32>,
+    /// The current cut round (stamps `enters`).
+    round: u32,
+    /// Per LM-cut operator: its effects as a bit mask, on tasks of at most
+    /// [`small::MAX_PROPS`] propositions (empty otherwise).
+    eff_mask: Vec<u128>,
     /// Per LM-cut operator: its number of conditions (`unsat` before an exploration).
     pre_len: Vec<u32>,
     /// The largest operator cost (bounds how far back a resumed exploration looks).
@@ -110,126 +121,18 @@ pub struct LmCut {
 }
 
 impl LmCut {
-    /// Builds LM-cut for `task` with operator costs `cost_of`; `None` when the task has
-    /// conditional effects or axioms.
-    pub fn new(task: &GroundTask, cost_of: impl Fn(u32) -> u32) -> Option<Self> {
-        if !task.axioms.is_empty() || task.ops.iter().any(|o| !o.cond.is_empty()) {
-            return None;
-        }
-        let n = task.atoms.len() as u32;
-        let mut neg_prop = vec![u32::MAX; n as usize];
-        let mut neg_atoms = Vec::new();
-        let mut need = |a: u32, neg_prop: &mut Vec<u32>| {
-            if neg_prop[a as usize] == u32::MAX {
-                neg_prop[a as usize] = n + neg_atoms.len() as u32;
-                neg_atoms.push(a);
-            }
-        };
-        for op in &task.ops {
-            for &a in &op.pre_neg {
-                need(a, &mut neg_prop);
-            }
-        }
-        for &a in &task.goal_neg {
-            need(a, &mut neg_prop);
-        }
-        let top = n + neg_atoms.len() as u32;
-        let goal = top + 1;
-        let num_props = goal as usize + 1;
-        let neg = |a: u32| (neg_prop[a as usize] != u32::MAX).then(|| neg_prop[a as usize]);
-        let mut pre = Vec::new();
-        let mut eff = Vec::new();
-        let mut base = Vec::new();
-        let mut op_of = Vec::new();
-        for (i, op) in task.ops.iter().enumerate() {
-            let mut p: Vec<u32> = op
-                .pre_pos
-                .iter()
-                .copied()
-                .chain(op.pre_neg.iter().filter_map(|&a| neg(a)))
-                .collect();
-            p.sort_unstable();
-            p.dedup();
-            if p.is_empty() {
-                p.push(top);
-            }
-            let mut e: Vec<u32> = op
-                .add
-                .iter()
-                .copied()
-                .chain(op.del.iter().filter_map(|&a| neg(a)))
-                .collect();
-            e.sort_unstable();
-            e.dedup();
-            if e.is_empty() {
-                continue;
-            }
-            pre.push(p);
-            eff.push(e);
-            base.push(cost_of(i as u32));
-            op_of.push(i as u32);
-        }
-        let mut g: Vec<u32> = task.goal_pos.clone();
-        g.extend(task.goal_neg.iter().filter_map(|&a| neg(a)));
-        if g.is_empty() {
-            g.push(top);
-        }
-        pre.push(g);
-        eff.push(vec![goal]);
-        base.push(0);
-        let nops = pre.len();
-        let pre = Rows::from_lists(&pre);
-        let eff = Rows::from_lists(&eff);
-        let pre_len = (0..nops).map(|i| pre.start[i + 1] - pre.start[i]).collect();
-        let max_cost = base.iter().copied().max().unwrap_or(0);
-        let pre_of = pre.transpose(num_props);
-        let eff_of = eff.transpose(num_props);
-        Some(LmCut {
-            num_atoms: n,
-            neg_atoms,
-            neg_prop,
-            top,
-            goal,
-            eff,
-            base,
-            pre_of,
-            eff_of,
-            cost: vec![0; nops],
-            hmax: vec![INF; num_props],
-            unsat: vec![0; nops],
-            op_h: vec![0; nops],
-            supporter: vec![u32::MAX; nops],
-            status: vec![UNREACHED; num_props],
-            touched: Vec::new(),
-            op_of,
-            discount: vec![0; task.ops.len()],
-            discounted: Vec::new(),
-            queue: BucketQueue::default(),
-            pre_len,
-            max_cost,
-            pop_log: Vec::new(),
-            sat_log: Vec::new(),
-            sup_head: vec![NONE; num_props],
-            sup_next: vec![NONE; nops],
-            resume: true,
-            #[cfg(test)]
-            settled_total: 0,
-            #[cfg(test)]
-            settled_kept: 0,
-            stack: Vec::new(),
-            cut: Vec::new(),
-            init: Vec::new(),
-        })
-    }
-
     fn state_props(&mut self, state: &[u64]) {
         self.init.clear();
         self.init.push(self.top);
-        self.init
-            .extend(crate::state::ones(state).filter(|&a| a < self.num_atoms));
-        for &a in &self.neg_atoms {
+        let props = &self.prop_of_atom;
+        self.init.extend(
+            crate::state::ones(state)
+                .filter_map(|a| props.get(a as usize).copied())
+                .filter(|&p| p != NONE),
+        );
+        for &(a, p) in &self.neg_atoms {
             if !test(state, a) {
-                self.init.push(self.neg_prop[a as usize]);
+                self.init.push(p);
             }
         }
     }
@@ -253,8 +156,13 @@ impl LmCut {
             if hg == 0 {
                 return h;
             }
-            self.mark_goal_zone();
-            self.find_cut();
+            if self.eff_mask.is_empty() {
+                self.mark_goal_zone();
+                self.find_cut();
+            } else {
+                let zone = self.goal_zone_mask();
+                self.find_cut_mask(zone);
+            }
             let m = self
                 .cut
                 .iter()
@@ -302,8 +210,18 @@ impl LmCut {
         self.discount[op as usize]
     }
 
+    /// Starts a cut round: `enters` stamps of earlier rounds no longer count.
+    fn next_round(&mut self) {
+        self.round = self.round.wrapping_add(1);
+        if self.round == 0 {
+            self.enters.fill(0);
+            self.round = 1;
+        }
+    }
+
     /// Goal zone: backwards from the goal over zero-cost operators' supporters.
     fn mark_goal_zone(&mut self) {
+        self.next_round();
         let LmCut {
             goal,
             status,
@@ -313,6 +231,8 @@ impl LmCut {
             unsat,
             cost,
             supporter,
+            enters,
+            round,
             ..
         } = self;
         status[*goal as usize] = GOAL_ZONE;
@@ -323,6 +243,8 @@ impl LmCut {
             let p = p as usize;
             for &o in &eff_of.data[eff_of.start[p] as usize..eff_of.start[p + 1] as usize] {
                 let o = o as usize;
+                // Every achiever of a zone proposition: the cut search's test.
+                enters[o] = *round;
                 if unsat[o] != 0 || cost[o] != 0 {
                     continue;
                 }
@@ -350,6 +272,8 @@ impl LmCut {
             sup_head,
             sup_next,
             eff,
+            enters,
+            round,
             ..
         } = self;
         stack.clear();
@@ -365,11 +289,10 @@ impl LmCut {
             let mut o = sup_head[p as usize];
             while o != NONE {
                 let ou = o as usize;
-                let effs = &eff.data[eff.start[ou] as usize..eff.start[ou + 1] as usize];
-                if effs.iter().any(|&e| status[e as usize] == GOAL_ZONE) {
+                if enters[ou] == *round {
                     cut.push(o);
                 } else {
-                    for &e in effs {
+                    for &e in &eff.data[eff.start[ou] as usize..eff.start[ou + 1] as usize] {
                         if status[e as usize] == UNREACHED {
                             status[e as usize] = BEFORE_ZONE;
                             touched.push(e);

@@ -1,6 +1,7 @@
 //! LM-cut bounds and the exact h_max resumption against full recomputation.
 use super::*;
 use crate::Task;
+use crate::ground::GroundTask;
 use crate::successor::{Successors, apply};
 
 fn ground(domain: &str, problem: &str) -> GroundTask {
@@ -87,12 +88,18 @@ fn lmcut_lies_between_hmax_and_the_optimum() {
     );
 }
 
-/// Evaluates LM-cut with and without resumed h_max on the states of a few seeded random
-/// walks from the initial state; returns how many evaluations needed more than one cut.
+/// Evaluates LM-cut as used (relevant part only, resumed h_max, cut search on masks for
+/// small tasks) and plainly (whole task, h_max recomputed after every cut, the general cut
+/// search) on the states of a few seeded random walks from the
+/// initial state; returns how many evaluations needed more than one cut.
 fn resume_agrees_on_walks(task: &GroundTask, name: &str, walks: u64, steps: usize) -> usize {
     let mut fast = LmCut::new(task, |o| task.ops[o as usize].cost).expect("STRIPS task");
-    let mut full = fast.clone();
+    let mut full = LmCut::build(task, |o| task.ops[o as usize].cost, false).expect("STRIPS task");
     full.resume = false;
+    full.eff_mask.clear();
+    // The general cut search on the pruned task, resumed (the path of large tasks).
+    let mut general = fast.clone();
+    general.eff_mask.clear();
     let succ = Successors::new(task);
     let mut axioms = task.axiom_eval.clone();
     let mut multi = 0;
@@ -100,15 +107,17 @@ fn resume_agrees_on_walks(task: &GroundTask, name: &str, walks: u64, steps: usiz
         let (mut state, mut next, mut apps) = (task.init.clone(), Vec::new(), Vec::new());
         let mut x: u64 = 0x9e37_79b9_7f4a_7c15 ^ walk;
         for step in 0..steps {
-            let (a, b) = (fast.eval(&state), full.eval(&state));
+            let (a, b, c) = (fast.eval(&state), full.eval(&state), general.eval(&state));
             assert_eq!(
-                a, b,
-                "{name}: walk {walk} step {step}: resumed {a}, full {b}"
+                (a, c),
+                (b, b),
+                "{name}: walk {walk} step {step}: resumed {a}, general {c}, full {b}"
             );
             for o in 0..task.ops.len() as u32 {
+                let d = full.discount(o);
                 assert_eq!(
-                    fast.discount(o),
-                    full.discount(o),
+                    (fast.discount(o), general.discount(o)),
+                    (d, d),
                     "{name}: walk {walk} step {step}: discount of op {o}"
                 );
             }
@@ -126,13 +135,20 @@ fn resume_agrees_on_walks(task: &GroundTask, name: &str, walks: u64, steps: usiz
         }
     }
     eprintln!(
-        "{name}: resumed explorations kept {} of {} settled propositions",
-        fast.settled_kept, fast.settled_total
+        "{name}: {} of {} propositions and {} of {} operators relevant; resumed explorations \
+         kept {} of {} settled propositions",
+        fast.hmax.len(),
+        full.hmax.len(),
+        fast.base.len(),
+        full.base.len(),
+        fast.settled_kept,
+        fast.settled_total
     );
     multi
 }
 
-/// Resuming h_max after each cut gives the estimates and discounts of recomputing it.
+/// Resuming h_max after each cut and dropping what is irrelevant to the goal give the
+/// estimates and discounts of recomputing h_max on the whole task.
 #[test]
 fn resumed_hmax_matches_full_recomputation() {
     for (domain, problem) in [
