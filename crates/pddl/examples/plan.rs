@@ -1,7 +1,7 @@
 //! Plans one PDDL problem and prints the time spent in each phase:
 //! `cargo run --release -p pddl --example plan -- DOMAIN PROBLEM [K]`.
 //! With K, `PDDL_MODE=exact|satisficing|auto` picks the top-k mode (default auto) and
-//! `PDDL_H=blind|max|lmcut` its heuristic (default LM-cut). Without K, `PDDL_CFG` (optimal,
+//! `PDDL_H=blind|max|lmcut` its heuristic (default LM-cut); `PDDL_PLANS=1` prints the plans. Without K, `PDDL_CFG` (optimal,
 //! eager, nopref), `PDDL_EFFORT`, `PDDL_TIME` (seconds) and `PDDL_EXP`
 //! (expansions) set the search.
 
@@ -84,6 +84,11 @@ fn main() {
             );
             let costs: Vec<u64> = r.plans.iter().map(|p| p.cost).collect();
             println!("top-{k}: costs {costs:?}, {:?}", r.stats);
+            if std::env::var_os("PDDL_PLANS").is_some() {
+                for p in &r.plans {
+                    println!("plan {}: {}", p.cost, p.steps(&g).join(" "));
+                }
+            }
         }
         None => {
             let cfg = std::env::var("PDDL_CFG").unwrap_or_default();
