@@ -18,7 +18,9 @@ import argparse
 import json
 import os
 import re
+import resource
 import shutil
+import signal
 import statistics
 import subprocess
 import sys
@@ -64,7 +66,7 @@ def domain_for(problem: Path):
     return None
 
 
-def instances(bench, domains, per_domain, offset=0):
+def instances(bench, domains, per_domain, offset=0, only=None):
     out = []
     for dom in domains:
         d = Path(bench) / dom
@@ -73,19 +75,52 @@ def instances(bench, domains, per_domain, offset=0):
             continue
         probs = sorted((p for p in d.glob("*.pddl") if "domain" not in p.name), key=lambda p: natural_key(p.name))
         for p in probs[offset:offset + per_domain]:
+            if only and f"{dom}/{p.name}" not in only:
+                continue
             dp = domain_for(p)
             if dp:
                 out.append((dom, dp, p))
     return out
 
 
-def run(cmd, timeout, cwd):
-    start = time.monotonic()
+def children_cpu():
+    u = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return u.ru_utime + u.ru_stime
+
+
+def cpu_limited(seconds):
+    """preexec_fn: limit the child (and what it starts) to `seconds` of CPU time."""
+    def set_limit():
+        resource.setrlimit(resource.RLIMIT_CPU, (seconds, seconds + 1))
+    return set_limit
+
+
+def run(cmd, timeout, cwd, cpu=None, cpu_limit=None):
+    """Run cmd; wall seconds are returned, CPU seconds (user + sys of the process and every
+    descendant it waited for) are stored in cpu["cpu"] when a dict is passed."""
+    start, c0 = time.monotonic(), children_cpu()
+    pre = cpu_limited(cpu_limit) if cpu_limit else None
+    # A session of its own, so that a time-out stops FD's translator and search too.
+    proc = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=pre, start_new_session=True)
     try:
-        r = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout)
-        return r.returncode, r.stdout, r.stderr, time.monotonic() - start
+        out, err = proc.communicate(timeout=timeout)
+        res = proc.returncode, out, err, time.monotonic() - start
     except subprocess.TimeoutExpired:
-        return None, "", "", time.monotonic() - start
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate()
+        res = None, "", "", time.monotonic() - start
+    if cpu is not None:
+        cpu["cpu"] = children_cpu() - c0
+    return res
+
+
+WALL_FACTOR = 10
+
+
+def wall_timeout(limit):
+    """Wall-clock backstop for a run limited to `limit` CPU seconds."""
+    return WALL_FACTOR * limit + 30
 
 
 def plan_length(path: Path):
@@ -101,37 +136,43 @@ def run_fd(py, fd, dom, prob, limit, work):
     plan = work / "fd_plan"
     for f in work.glob("fd_plan*"):
         f.unlink()
+    c = {}
     code, _, _, wall = run([str(py), str(fd), "--overall-time-limit", f"{limit}s", "--plan-file", str(plan),
-                            "--alias", "lama-first", str(dom), str(prob)], limit + 30, work)
+                            "--alias", "lama-first", str(dom), str(prob)], wall_timeout(limit), work, c)
     if plan.exists():
-        return {"solved": True, "time": wall, "length": plan_length(plan)}
-    return {"solved": False, "time": wall, "code": code}
+        return {"solved": True, "time": wall, "cpu": c["cpu"], "length": plan_length(plan)}
+    return {"solved": False, "time": wall, "cpu": c["cpu"], "code": code}
 
 
 def run_symk(py, symk, dom, prob, k, limit, work):
     for f in work.glob("sk_plan*"):
         f.unlink()
     search = f"symk_bd(plan_selection=top_k(num_plans={k},dump_plans=false))"
+    c = {}
     code, _, _, wall = run([str(py), str(symk), "--overall-time-limit", f"{limit}s", "--plan-file",
-                            str(work / "sk_plan"), str(dom), str(prob), "--search", search], limit + 30, work)
+                            str(work / "sk_plan"), str(dom), str(prob), "--search", search], wall_timeout(limit),
+                           work, c)
     plans = sorted(work.glob("sk_plan*"), key=lambda p: natural_key(p.name))
     costs = [plan_cost(p) for p in plans]
     # Exit code 0 with fewer than k plans means SymK proved there are no more.
     done = code == 0 and len(plans) > 0
-    return {"solved": done, "time": wall, "plans": len(plans), "costs": costs}
+    return {"solved": done, "time": wall, "cpu": c["cpu"], "plans": len(plans), "costs": costs}
 
 
 def run_ours(ours, dom, prob, limit, work, k=None):
-    cmd = [str(ours), "pddl", "solve", str(dom), str(prob), "--time-limit", str(limit), "--json"]
+    # As Fast Downward's limits, ours is CPU time (a loaded machine stretches wall time);
+    # the wall limit is only a backstop.
+    cmd = [str(ours), "pddl", "solve", str(dom), str(prob), "--time-limit", str(wall_timeout(limit)), "--json"]
     if k:
         cmd += ["--top-k", str(k)]
-    code, out, err, wall = run(cmd, limit + 30, work)
+    c = {}
+    code, out, err, wall = run(cmd, wall_timeout(limit) + 30, work, c, cpu_limit=limit)
     try:
         j = json.loads(out)
     except (json.JSONDecodeError, TypeError):
-        return {"solved": False, "time": wall, "code": code, "error": err.strip()[:200]}
+        return {"solved": False, "time": wall, "cpu": c["cpu"], "code": code, "error": err.strip()[:200]}
     plans = j.get("plans", [])
-    res = {"solved": code == 0 and bool(plans), "time": wall, "plans": len(plans),
+    res = {"solved": code == 0 and bool(plans), "time": wall, "cpu": c["cpu"], "plans": len(plans),
            "costs": [p["cost"] for p in plans], "status": j.get("status")}
     if plans:
         res["length"] = len(plans[0]["actions"])
@@ -152,7 +193,7 @@ def med(xs):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--bench-dir", required=True, help="directory with one folder per IPC domain")
+    ap.add_argument("--bench-dir", help="directory with one folder per IPC domain")
     ap.add_argument("--domains", nargs="*", default=DEFAULT_DOMAINS)
     ap.add_argument("--per-domain", type=int, default=5, help="N problems of each domain (natural order)")
     ap.add_argument("--offset", type=int, default=0, help="skip the first M problems of each domain")
@@ -162,19 +203,31 @@ def main():
     ap.add_argument("--ours", default=str(ROOT / "target" / "release" / "vlm-tamp"))
     ap.add_argument("--skip-topk", action="store_true")
     ap.add_argument("--json-out", help="write per-instance results here")
+    ap.add_argument("--only", nargs="*", help="run only these DOMAIN/PROBLEM.pddl (within the selection)")
+    ap.add_argument("--from-json", nargs="*", help="print the report of earlier --json-out files instead "
+                    "of running (later files replace earlier rows of the same instance)")
     a = ap.parse_args()
+    if a.from_json:
+        merged = {}
+        for f in a.from_json:
+            for r in json.loads(Path(f).read_text()):
+                merged[(r["domain"], r["problem"])] = r
+        print(report(list(merged.values()), a))
+        return
 
+    if not a.bench_dir:
+        sys.exit("--bench-dir is required (or --from-json)")
     ours = Path(a.ours)
     if not ours.exists():
         sys.exit(f"{ours} not found: build it with `cargo build --release -p vlm-tamp`")
     py, fd, symk = ensure_venv(a.venv)
-    insts = instances(a.bench_dir, a.domains, a.per_domain, a.offset)
+    insts = instances(a.bench_dir, a.domains, a.per_domain, a.offset, a.only)
     if not insts:
         sys.exit("no instances found")
     work = Path(tempfile.mkdtemp(prefix="pddl-compare-"))
     rows = []
     for i, (dom, dp, pp) in enumerate(insts, 1):
-        r = {"domain": dom, "problem": pp.name}
+        r = {"domain": dom, "problem": pp.name, "load": os.getloadavg()[0]}
         r["fd"] = run_fd(py, fd, dp, pp, a.time_limit, work)
         r["ours"] = run_ours(ours, dp, pp, a.time_limit, work)
         if not a.skip_topk:
@@ -182,12 +235,16 @@ def main():
             r["ours_topk"] = run_ours(ours, dp, pp, a.time_limit, work, k=a.top_k)
         rows.append(r)
         f, o = r["fd"], r["ours"]
-        line = (f"[{i}/{len(insts)}] {dom}/{pp.name}: fd {'ok' if f['solved'] else '--'} {f['time']:.2f}s"
-                f" | ours {'ok' if o['solved'] else '--'} {o['time']:.2f}s")
+        line = (f"[{i}/{len(insts)}] {dom}/{pp.name} (load {r['load']:.1f}): fd {'ok' if f['solved'] else '--'}"
+                f" {f['time']:.2f}s ({f['cpu']:.2f} cpu) | ours {'ok' if o['solved'] else '--'}"
+                f" {o['time']:.2f}s ({o['cpu']:.2f} cpu)")
         if "symk" in r:
-            line += (f" | symk {r['symk']['plans']}p {r['symk']['time']:.2f}s"
-                     f" | ours-k {r['ours_topk'].get('plans', 0)}p {r['ours_topk']['time']:.2f}s")
+            line += (f" | symk {r['symk']['plans']}p {r['symk']['time']:.2f}s ({r['symk']['cpu']:.2f} cpu)"
+                     f" | ours-k {r['ours_topk'].get('plans', 0)}p {r['ours_topk']['time']:.2f}s"
+                     f" ({r['ours_topk']['cpu']:.2f} cpu)")
         print(line, file=sys.stderr, flush=True)
+        if a.json_out:
+            Path(a.json_out).write_text(json.dumps(rows, indent=1))
     shutil.rmtree(work, ignore_errors=True)
     if a.json_out:
         Path(a.json_out).write_text(json.dumps(rows, indent=1))
@@ -196,34 +253,52 @@ def main():
 
 def report(rows, a):
     which = f"problems {a.offset + 1}-{a.offset + a.per_domain}" if a.offset else f"first {a.per_domain}"
-    out = [f"Instances: {which} of each domain, {a.time_limit} s limit, one process at a time; "
-           "times are wall-clock seconds of the whole process (FD: driver + Python translator + search).", ""]
-    out.append("| domain | n | FD solved | ours solved | FD median s | ours median s | ours > 2x FD | FD median len | ours median len | invalid |")
-    out.append("|---|---|---|---|---|---|---|---|---|---|")
+    loads = [r["load"] for r in rows if "load" in r]
+    load = f"load average {min(loads):.1f}-{max(loads):.1f}" if loads else "load not recorded"
+    out = [f"Instances: {which} of each domain, {a.time_limit} s CPU limit, one process at a time, {load}; "
+           "wall and CPU (user + sys of the process and its children) seconds of the whole process "
+           "(FD: driver + Python translator + search). Medians over instances both solve; "
+           "\"> 2x FD\" counts those FD solves that ours does not solve or solves in more than twice FD's CPU time.",
+           ""]
+    out.append("| domain | n | FD solved | ours solved | FD median wall | ours median wall | FD median CPU "
+               "| ours median CPU | ours > 2x FD (CPU) | FD median len | ours median len | invalid |")
+    out.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
     doms = list(dict.fromkeys(r["domain"] for r in rows))
-    tot = {"n": 0, "fs": 0, "os": 0, "slow": 0, "ft": [], "ot": [], "fl": [], "ol": [], "bad": 0}
+    misses = []
     for dom in doms + ["**all**"]:
         rs = rows if dom == "**all**" else [r for r in rows if r["domain"] == dom]
         both = [r for r in rs if r["fd"]["solved"] and r["ours"]["solved"]]
-        slow = sum(1 for r in both if r["ours"]["time"] > 2 * r["fd"]["time"])
-        slow += sum(1 for r in rs if r["fd"]["solved"] and not r["ours"]["solved"])
+        miss = [r for r in rs if r["fd"]["solved"]
+                and (not r["ours"]["solved"] or r["ours"]["cpu"] > 2 * r["fd"]["cpu"])]
+        if dom != "**all**":
+            misses += miss
         bad = sum(1 for r in rs if r["ours"].get("valid") is False)
         out.append(f"| {dom} | {len(rs)} | {sum(r['fd']['solved'] for r in rs)} | {sum(r['ours']['solved'] for r in rs)} "
-                   f"| {med([r['fd']['time'] for r in both])} | {med([r['ours']['time'] for r in both])} | {slow} "
+                   f"| {med([r['fd']['time'] for r in both])} | {med([r['ours']['time'] for r in both])} "
+                   f"| {med([r['fd']['cpu'] for r in both])} | {med([r['ours']['cpu'] for r in both])} | {len(miss)} "
                    f"| {med([r['fd']['length'] for r in both])} | {med([r['ours']['length'] for r in both])} | {bad} |")
+    if misses:
+        out += ["", "Misses of \"ours <= 2x FD\" (CPU seconds):", ""]
+        for r in misses:
+            o = f"{r['ours']['cpu']:.2f}" if r["ours"]["solved"] else "unsolved"
+            out.append(f"- {r['domain']}/{r['problem']}: FD {r['fd']['cpu']:.2f}, ours {o}")
+    unsolved = [r for r in rows if not r["fd"]["solved"] and not r["ours"]["solved"]]
+    if unsolved:
+        out += ["", "Neither solves: " + ", ".join(f"{r['domain']}/{r['problem']}" for r in unsolved)]
     if rows and "symk" in rows[0]:
         out += ["", f"Top-{a.top_k}: SymK `symk_bd` top-k vs `vlm-tamp pddl solve --top-k {a.top_k}` "
-                "(solved = all k plans, or fewer with the space proven exhausted).", ""]
-        out.append("| domain | n | SymK solved | ours solved | SymK median s | ours median s | ours slower | cost sequences equal |")
+                "(solved = all k plans, or fewer with the space proven exhausted); \"slower\" by CPU time.", ""]
+        out.append("| domain | n | SymK solved | ours solved | SymK median CPU | ours median CPU | ours slower "
+                   "| cost sequences equal |")
         out.append("|---|---|---|---|---|---|---|---|")
         for dom in doms + ["**all**"]:
             rs = rows if dom == "**all**" else [r for r in rows if r["domain"] == dom]
             both = [r for r in rs if r["symk"]["solved"] and r["ours_topk"]["solved"]]
-            slower = sum(1 for r in both if r["ours_topk"]["time"] > r["symk"]["time"])
+            slower = sum(1 for r in both if r["ours_topk"]["cpu"] > r["symk"]["cpu"])
             slower += sum(1 for r in rs if r["symk"]["solved"] and not r["ours_topk"]["solved"])
             eq = sum(1 for r in both if r["symk"]["costs"] == r["ours_topk"]["costs"])
             out.append(f"| {dom} | {len(rs)} | {sum(r['symk']['solved'] for r in rs)} | {sum(r['ours_topk']['solved'] for r in rs)} "
-                       f"| {med([r['symk']['time'] for r in both])} | {med([r['ours_topk']['time'] for r in both])} "
+                       f"| {med([r['symk']['cpu'] for r in both])} | {med([r['ours_topk']['cpu'] for r in both])} "
                        f"| {slower} | {eq}/{len(both)} |")
     return "\n".join(out)
 
