@@ -10,8 +10,9 @@ Benchmarks are not bundled: pass a directory holding one sub-directory per IPC d
 
     scripts/pddl-compare/compare.py --bench-dir /tmp/ipc --per-domain 5
 
-Prints a markdown table: instances solved, median wall time (whole process: FD's times include
-its Python translator) and median plan length, then top-k times against SymK.
+Prints a markdown table: instances solved, median wall and CPU time (whole process: FD's times
+include its Python translator), the misses of "ours <= 2x FD's CPU time" and median plan length,
+then top-k CPU times against SymK. Every limit is CPU time (see README.md).
 """
 
 import argparse
