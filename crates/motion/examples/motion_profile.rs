@@ -125,6 +125,7 @@ fn search_by_hand(
 
     // The search by hand: counts, and the configurations checked (replayed below).
     let (mut search, mut short, mut dense, mut plan_ms) = (vec![], vec![], vec![], vec![]);
+    let mut length = vec![];
     let mut seen: Vec<(usize, Vec<f64>)> = Vec::new();
     let mut rrt = Rrt::new();
     for t in 0..trials {
@@ -146,14 +147,17 @@ fn search_by_hand(
             // The dense check tests about one new point per interval of the path.
             let n: usize = path.windows(2).map(|w| space.intervals(&w[0], &w[1])).sum();
             dense.push(n as f64);
+            length.push(motion::rrt::path_length(&space, &path));
         }
     }
     println!(
-        "search by hand: checks p50 search {:.0}, shortcut {:.0}, dense check ≈ {:.0}; plan \
-         wall p50 {:.3} ms",
+        "search by hand: checks p50 search {:.0}, shortcut {:.0}, dense check ≈ {:.0}; path \
+         length p50 {:.1} (mean {:.1}) steps; plan wall p50 {:.3} ms",
         median(&mut search),
         median(&mut short),
         median(&mut dense),
+        median(&mut length),
+        length.iter().sum::<f64>() / length.len().max(1) as f64,
         median(&mut plan_ms)
     );
     // Replay of every configuration checked, best of three: the cost of one check.

@@ -11,6 +11,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::space::JointSpace;
 
+mod lazy;
 mod options;
 mod shortcut;
 
@@ -25,12 +26,14 @@ pub struct RrtStats {
     pub restarts: usize,
     /// Validity tests called.
     pub checks: usize,
-    /// Of those, the ones made before shortcutting (the search).
+    /// Of those, the ones made by the search (not by shortening the path it found).
     pub search_checks: usize,
     /// Tree nodes at the end.
     pub nodes: usize,
     /// Tree edges found blocked by the lazy test of a found path (each cut its subtree off).
     pub pruned: usize,
+    /// Shortcuts that passed their coarse test and failed the full one (each cost a retry).
+    pub coarse_misses: usize,
 }
 
 /// What a failed call leaves for the caller to explain.
@@ -115,21 +118,6 @@ impl Tree {
         }
         best.1
     }
-
-    /// Root-to-node path.
-    fn path_to(&self, mut i: usize, dim: usize) -> Vec<Vec<f64>> {
-        let mut out = Vec::new();
-        loop {
-            out.push(self.node(i, dim).to_vec());
-            let p = self.parent[i];
-            if p == u32::MAX {
-                break;
-            }
-            i = p as usize;
-        }
-        out.reverse();
-        out
-    }
 }
 
 /// Extensions between two looks at the cancel flag: a few hundred checks at most, tens of
@@ -146,8 +134,6 @@ pub struct Rrt {
     buf: Vec<f64>,
     invalid: Vec<Vec<f64>>,
     seen_invalid: usize,
-    /// Edges of a found path still to be tested: (in tree `a`, node).
-    pending: Vec<(bool, usize)>,
     /// Per edge of the last returned path: tested on its own lattice.
     own: Vec<bool>,
 }
@@ -156,12 +142,26 @@ pub struct Rrt {
 struct Checker<'v, V> {
     valid: &'v mut V,
     checks: usize,
+    /// Of those, made while shortening a path.
+    shortening: usize,
+    in_shortening: bool,
+    /// Shortcuts that passed their coarse test and failed the full one.
+    coarse_misses: usize,
 }
 
 impl<V: FnMut(&[f64]) -> bool> Checker<'_, V> {
     fn check(&mut self, q: &[f64]) -> bool {
         self.checks += 1;
+        self.shortening += usize::from(self.in_shortening);
         (self.valid)(q)
+    }
+
+    /// Runs `f` counting its checks as shortening ones.
+    fn shortening<R>(&mut self, f: impl FnOnce(&mut Self) -> R) -> R {
+        let was = std::mem::replace(&mut self.in_shortening, true);
+        let r = f(self);
+        self.in_shortening = was;
+        r
     }
 }
 
@@ -198,7 +198,13 @@ impl Rrt {
         if opts.cancelled() {
             return Err(self.failure(stats, true));
         }
-        let mut checker = Checker { valid, checks: 0 };
+        let mut checker = Checker {
+            valid,
+            checks: 0,
+            shortening: 0,
+            in_shortening: false,
+            coarse_misses: 0,
+        };
 
         // The straight line first: many kitchen motions need nothing more.
         if self.edge(space, start, goal, &mut checker, opts, rng) {
@@ -230,31 +236,23 @@ impl Rrt {
                 };
                 self.target = target;
                 // Lazy edges: the path is returned only once its edges are tested in full.
-                let found = found.filter(|&(i, j)| {
-                    let ok = self.finish_path(space, i, j, &mut checker, opts, rng);
-                    stats.pruned += usize::from(!ok);
-                    ok
+                let found = found.and_then(|(i, j)| {
+                    let r = self.lazy_path(space, i, j, &mut checker, opts, rng);
+                    stats.pruned += usize::from(r.is_none());
+                    r
                 });
-                if let Some((i, j)) = found {
-                    let mut from_a = self.a.path_to(i, dim);
-                    let mut from_b = self.b.path_to(j, dim);
-                    from_b.reverse();
-                    // The two ends hold the same configuration: drop one.
-                    from_b.remove(0);
-                    // Tree edges were tested parent to child: tree `a`'s run along the path,
-                    // tree `b`'s against it.
-                    let mut own = vec![true; from_a.len() - 1];
-                    own.resize(from_a.len() - 1 + from_b.len(), false);
-                    from_a.extend(from_b);
+                if let Some((mut path, mut own)) = found {
                     if !a_is_start {
-                        from_a.reverse();
+                        path.reverse();
                         own.reverse();
                         own.iter_mut().for_each(|o| *o = !*o);
                     }
                     stats.nodes = self.a.len() + self.b.len();
-                    stats.search_checks = checker.checks;
-                    let path = self.shortcut(space, from_a, own, &mut checker, opts, rng);
+                    let path =
+                        checker.shortening(|c| self.shortcut(space, path, own, c, opts, rng));
                     stats.checks = checker.checks;
+                    stats.search_checks = checker.checks - checker.shortening;
+                    stats.coarse_misses = checker.coarse_misses;
                     return Ok((path, stats));
                 }
                 std::mem::swap(&mut self.a, &mut self.b);
@@ -367,65 +365,6 @@ impl Rrt {
         };
         self.new = new;
         result
-    }
-
-    /// Tests the untested levels of every edge on the path through node `i` of tree `a` and
-    /// node `j` of tree `b`, one level of every edge at a time (coarse points of all edges
-    /// before fine ones: a blocked edge shows up early). A blocked edge cuts its subtree off;
-    /// true when every edge is valid.
-    fn finish_path<V: FnMut(&[f64]) -> bool>(
-        &mut self,
-        space: &JointSpace,
-        i: usize,
-        j: usize,
-        checker: &mut Checker<'_, V>,
-        opts: &RrtOptions,
-        rng: &mut ChaCha8Rng,
-    ) -> bool {
-        let dim = space.dim();
-        let mut pending = std::mem::take(&mut self.pending);
-        pending.clear();
-        for (in_a, leaf) in [(true, i), (false, j)] {
-            let tree = if in_a { &self.a } else { &self.b };
-            let mut k = leaf;
-            while tree.parent[k] != u32::MAX {
-                if tree.levels[k] != u32::MAX {
-                    pending.push((in_a, k));
-                }
-                k = tree.parent[k] as usize;
-            }
-        }
-        let mut ok = true;
-        let (mut from, mut to) = (vec![0.0; dim], vec![0.0; dim]);
-        while ok && !pending.is_empty() {
-            let mut kept = 0;
-            for e in 0..pending.len() {
-                let (in_a, k) = pending[e];
-                let tree = if in_a { &self.a } else { &self.b };
-                from.copy_from_slice(tree.node(tree.parent[k] as usize, dim));
-                to.copy_from_slice(tree.node(k, dim));
-                let level = tree.levels[k];
-                let all = space.edge_levels(&from, &to);
-                let passed = level >= all
-                    || self.edge_levels(space, &from, &to, level..level + 1, checker, opts, rng);
-                let tree = if in_a { &mut self.a } else { &mut self.b };
-                if !passed {
-                    tree.prune(k);
-                    ok = false;
-                    break;
-                }
-                if level + 1 >= all {
-                    tree.levels[k] = u32::MAX;
-                } else {
-                    tree.levels[k] = level + 1;
-                    pending[kept] = (in_a, k);
-                    kept += 1;
-                }
-            }
-            pending.truncate(kept);
-        }
-        self.pending = pending;
-        ok
     }
 
     /// Grows tree `b` toward `q` until it gets there (returns the node) or is blocked.
