@@ -119,6 +119,9 @@ pub enum IkFailure {
         /// What the solutions hit.
         collided: Collided,
     },
+    /// The call stopped because its cancel flag was raised ([`crate::IkOptions::cancel`]).
+    #[error("IK: cancelled")]
+    Cancelled,
     /// The request itself is wrong.
     #[error(transparent)]
     Invalid(#[from] MotionError),

@@ -8,6 +8,8 @@
 use nalgebra::{Matrix6, Rotation3, SVector, Vector6};
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use world::kinematics::Rt;
 use world::{JointKind, Pose, Robot};
 
@@ -15,7 +17,7 @@ use crate::chain::{Chain, Jacobian, MAX_VARS};
 use crate::failure::{Collided, IkFailure, MotionError};
 
 /// Settings of one IK call.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct IkOptions {
     /// Solve for the torso lift too (else it stays where the state has it).
     pub use_torso: bool,
@@ -29,6 +31,36 @@ pub struct IkOptions {
     pub rotation_tolerance: f64,
     /// Reject solutions in collision (the caller's acceptance test does the checking).
     pub check_collisions: bool,
+    /// Raised by another thread to stop the call early: looked at before every restart; the
+    /// call then fails with [`IkFailure::Cancelled`]. `None`: never cancelled.
+    pub cancel: Option<Arc<AtomicBool>>,
+}
+
+impl IkOptions {
+    /// True when the cancel flag is raised.
+    #[inline]
+    pub fn cancelled(&self) -> bool {
+        self.cancel
+            .as_ref()
+            .is_some_and(|c| c.load(Ordering::Relaxed))
+    }
+}
+
+/// Equal settings; cancel flags are equal when they are the same flag (or both absent).
+impl PartialEq for IkOptions {
+    fn eq(&self, o: &IkOptions) -> bool {
+        self.use_torso == o.use_torso
+            && self.restarts == o.restarts
+            && self.iterations == o.iterations
+            && self.position_tolerance == o.position_tolerance
+            && self.rotation_tolerance == o.rotation_tolerance
+            && self.check_collisions == o.check_collisions
+            && match (&self.cancel, &o.cancel) {
+                (Some(a), Some(b)) => Arc::ptr_eq(a, b),
+                (None, None) => true,
+                _ => false,
+            }
+    }
 }
 
 impl Default for IkOptions {
@@ -40,6 +72,7 @@ impl Default for IkOptions {
             position_tolerance: 1e-4,
             rotation_tolerance: 1e-3,
             check_collisions: true,
+            cancel: None,
         }
     }
 }
@@ -128,6 +161,12 @@ impl IkSolver {
         let mut collided = Collided::new();
         let mut any_in_collision = false;
         for attempt in 0..=opts.restarts {
+            if opts.cancelled() {
+                for i in 0..self.n {
+                    q[vars[i]] = original[i];
+                }
+                return Err(IkFailure::Cancelled);
+            }
             if attempt > 0 {
                 for i in 0..self.n {
                     let v = if self.continuous[i] {
@@ -315,6 +354,41 @@ mod tests {
             }
         }
         assert!(solved >= 19, "solved {solved} of 20");
+    }
+
+    #[test]
+    fn a_raised_flag_stops_the_restarts_and_leaves_q_as_it_was() {
+        let scene = kitchen();
+        let st = scene.state("obstacles-dual", None).expect("state");
+        let solver = IkSolver::new(&scene.robot, 0, false).expect("solver");
+        let target = solver.tool_pose(&st.robot);
+        let flag = Arc::new(AtomicBool::new(false));
+        let opts = IkOptions {
+            restarts: 40,
+            cancel: Some(flag.clone()),
+            ..IkOptions::default()
+        };
+        // Raised by the first solution's vetting, which rejects it: without the flag the
+        // solver would go on through its restarts.
+        let mut vetted = 0;
+        let mut q = st.robot.clone();
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        let r = solver.solve(&mut q, &target, &opts, &mut rng, |_| {
+            vetted += 1;
+            flag.store(true, Ordering::Relaxed);
+            Err(Collided::new())
+        });
+        assert!(matches!(r, Err(IkFailure::Cancelled)), "{r:?}");
+        assert_eq!(vetted, 1);
+        assert_eq!(q, st.robot);
+        assert_eq!(IkFailure::Cancelled.to_string(), "IK: cancelled");
+        // Lowered again, the same call solves.
+        flag.store(false, Ordering::Relaxed);
+        assert!(
+            solver
+                .solve(&mut q, &target, &opts, &mut rng, |_| Ok(()))
+                .is_ok()
+        );
     }
 
     #[test]

@@ -73,7 +73,7 @@ pub use ik::{IkOptions, IkSolver};
 pub use manip::{ManipOptions, Manipulation, pick, place, ready, sprinkle};
 pub use placement::{PlaceKind, Placement, sample_placement, sample_sprinkle_pose};
 pub use plan::{plan_arm, plan_base, plan_base_arm};
-pub use pull::{PullPlan, joint_closed_target, joint_open_target, plan_pull};
+pub use pull::{PullPlan, joint_closed_target, joint_open_target, plan_pull, plan_pull_with};
 pub use reach::{Reach, ik, sample_base_for, sample_base_for_grasp};
 pub use rrt::{Rrt, RrtOptions, RrtStats};
 pub use space::JointSpace;

@@ -17,7 +17,7 @@ use crate::env::Env;
 use crate::failure::{Collided, MotionError, PlanFailure, SampleFailure};
 use crate::grasp::{Grasp, world_from_handle};
 use crate::ik::{IkOptions, IkSolver};
-use crate::manip::{arm_of, set_arm, set_gripper, with_gripper};
+use crate::manip::{ManipOptions, arm_of, set_arm, set_gripper, with_gripper};
 use crate::plan::{attachments, plan_arm};
 use crate::reach::{ik_from, sample_base};
 use crate::trajectory::{DrivenJoint, Sequence, Step, Trajectory, TrajectoryKind};
@@ -142,6 +142,25 @@ pub fn plan_pull(
     grasp: &Grasp,
     rng: &mut ChaCha8Rng,
 ) -> Result<PullPlan, SampleFailure> {
+    let opts = ManipOptions::default();
+    plan_pull_with(env, arm, joint, from, to, grasp, &opts, rng)
+}
+
+/// [`plan_pull`] with the settings of its IK and motions: their cancel flags
+/// ([`crate::RrtOptions::cancel`], [`crate::IkOptions::cancel`]) also stop the pull, looked
+/// at before each stance, each share of the door's rotation the base follows and each step of
+/// the arc (it then fails with [`PlanFailure::Cancelled`]).
+#[allow(clippy::too_many_arguments)] // plan_pull's arguments and the settings
+pub fn plan_pull_with(
+    env: &mut Env,
+    arm: usize,
+    joint: &str,
+    from: f64,
+    to: f64,
+    grasp: &Grasp,
+    opts: &ManipOptions,
+    rng: &mut ChaCha8Rng,
+) -> Result<PullPlan, SampleFailure> {
     let scene = env.scene;
     let o = scene.object(joint)?;
     let role = o.joint.ok_or_else(|| {
@@ -180,15 +199,27 @@ pub fn plan_pull(
         crate::reach::OPEN_BIAS
     };
     for _ in 0..PULL_STANCES {
+        if cancelled(opts) {
+            result = Err(PlanFailure::Cancelled.into());
+            break;
+        }
         env.set_state(&st);
         result = sample_base(env, arm, &pre_pose, &grasp_pose, None, bias, rng).and_then(|reach| {
-            pull_from(env, arm, joint, role.dof, from, to, grasp, &reach.base, rng)
+            let at = Stance {
+                joint,
+                joint_dof: role.dof,
+                from,
+                to,
+                grasp,
+                base: &reach.base,
+            };
+            pull_from(env, arm, &at, opts, rng)
         });
         if let Err(e) = &result {
             tracing::debug!("pull of {joint} by arm {arm}: {e}");
         }
         match &result {
-            Ok(_) => break,
+            Ok(_) | Err(SampleFailure::Plan(PlanFailure::Cancelled)) => break,
             Err(e) => collided.merge(&e.collided()),
         }
     }
@@ -204,18 +235,36 @@ pub fn plan_pull(
     result
 }
 
-#[allow(clippy::too_many_arguments)]
-fn pull_from(
-    env: &mut Env,
-    arm: usize,
-    joint: &str,
+/// True when a cancel flag of the settings is raised.
+fn cancelled(opts: &ManipOptions) -> bool {
+    opts.rrt.cancelled() || opts.ik.cancelled()
+}
+
+/// What a pull from one stance needs to know.
+struct Stance<'a> {
+    joint: &'a str,
     joint_dof: usize,
     from: f64,
     to: f64,
-    grasp: &Grasp,
-    base: &BaseConf,
+    grasp: &'a Grasp,
+    base: &'a BaseConf,
+}
+
+fn pull_from(
+    env: &mut Env,
+    arm: usize,
+    at: &Stance,
+    opts: &ManipOptions,
     rng: &mut ChaCha8Rng,
 ) -> Result<PullPlan, SampleFailure> {
+    let Stance {
+        joint,
+        joint_dof,
+        from,
+        to,
+        grasp,
+        base,
+    } = *at;
     let scene = env.scene;
     let robot = &scene.robot;
     let solver = IkSolver::new(robot, arm, false)?;
@@ -227,7 +276,6 @@ fn pull_from(
     env.set_state(&st);
     let start = st.robot.clone();
     let mut steps = Vec::new();
-    let opts = crate::manip::ManipOptions::default();
     let tool_at = |st: &world::WorldState, v: f64| -> Result<Pose, SampleFailure> {
         Ok(world_from_handle(scene, st, joint, v)? * grasp.hand_from_object.inverse())
     };
@@ -272,6 +320,9 @@ fn pull_from(
     let grasped = st.clone();
     let mut last = None;
     for &share in follow_shares(scene, &st, joint, from, to)? {
+        if cancelled(opts) {
+            return Err(PlanFailure::Cancelled.into());
+        }
         env.set_state(&grasped);
         let arc = Arc {
             arm,
@@ -282,7 +333,7 @@ fn pull_from(
             grasp,
             share,
         };
-        match finish_pull(env, &arc, &solver, &whole, &grasped, rng) {
+        match finish_pull(env, &arc, (&solver, &whole), &grasped, opts, rng) {
             Ok((mut tail, end)) => {
                 steps.append(&mut tail);
                 env.set_state(&end);
@@ -294,6 +345,9 @@ fn pull_from(
                     sequence: Sequence { steps },
                     end,
                 });
+            }
+            Err(SampleFailure::Plan(PlanFailure::Cancelled)) => {
+                return Err(PlanFailure::Cancelled.into());
             }
             Err(e) => {
                 tracing::debug!("pull with the base following {share}: {e}");
@@ -358,9 +412,9 @@ struct Arc<'a> {
 fn finish_pull(
     env: &mut Env,
     arc: &Arc,
-    solver: &IkSolver,
-    whole: &IkSolver,
+    (solver, whole): (&IkSolver, &IkSolver),
     grasped: &world::WorldState,
+    opts: &ManipOptions,
     rng: &mut ChaCha8Rng,
 ) -> Result<(Vec<Step>, world::WorldState), SampleFailure> {
     let scene = env.scene;
@@ -376,7 +430,6 @@ fn finish_pull(
     } = *arc;
     let bdofs = base_dofs(scene);
     let dofs = robot.arms[arm].dofs.clone();
-    let opts = crate::manip::ManipOptions::default();
     let tool_at = |st: &world::WorldState, v: f64| -> Result<Pose, SampleFailure> {
         Ok(world_from_handle(scene, st, joint, v)? * grasp.hand_from_object.inverse())
     };
@@ -393,6 +446,7 @@ fn finish_pull(
         restarts: 0,
         iterations: 150,
         check_collisions: false,
+        cancel: opts.ik.cancel.clone(),
         ..IkOptions::default()
     };
     let limits = *env.base_limits();
@@ -402,6 +456,9 @@ fn finish_pull(
         .axis()
         .map_or(0.0, |a| a.z.signum());
     for k in 1..=n {
+        if cancelled(opts) {
+            return Err(PlanFailure::Cancelled.into());
+        }
         // Exactly `to` at the end (the interpolation may miss it by a rounding step).
         let f = k as f64 / n as f64;
         let v = if k == n { to } else { from + (to - from) * f };

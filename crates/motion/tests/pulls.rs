@@ -4,7 +4,13 @@
 
 use std::path::PathBuf;
 
-use motion::{Env, handle_grasps, joint_open_target, plan_pull};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use motion::{
+    Env, ManipOptions, PlanFailure, SampleFailure, handle_grasps, joint_open_target, plan_pull,
+    plan_pull_with,
+};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use world::Scene;
@@ -86,4 +92,48 @@ fn a_pull_is_the_same_for_the_same_seed() {
     let a = run(&mut env);
     let b = run(&mut env);
     assert_eq!(a, b);
+}
+
+/// A raised cancel flag (of the motions or of the IK) stops a pull before it samples a stance
+/// and leaves the env as it was; lowered, the pull is the one `plan_pull` makes.
+#[test]
+fn a_raised_flag_cancels_a_pull() {
+    let scene = kitchen();
+    let st = scene.state("obstacles-single", None).expect("state");
+    let joint = "fridge-door";
+    let mut env = Env::new(&scene, &st).expect("env");
+    let from = scene.joint_value(&st, joint).expect("joint");
+    let grasps = handle_grasps(&scene, joint).expect("grasps");
+    let flag = Arc::new(AtomicBool::new(true));
+    let mut by_rrt = ManipOptions::default();
+    by_rrt.rrt.cancel = Some(flag.clone());
+    let mut by_ik = ManipOptions::default();
+    by_ik.ik.cancel = Some(flag.clone());
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let to = joint_open_target(&scene, joint, from, &mut rng).expect("target");
+    for opts in [&by_rrt, &by_ik] {
+        let r = plan_pull_with(&mut env, 0, joint, from, to, &grasps[0], opts, &mut rng);
+        assert!(
+            matches!(r, Err(SampleFailure::Plan(PlanFailure::Cancelled))),
+            "{:?}",
+            r.err()
+        );
+        assert_eq!(env.state(), &st);
+    }
+    flag.store(false, Ordering::Relaxed);
+    let run = |opts: Option<&ManipOptions>| {
+        let mut env = Env::new(&scene, &st).expect("env");
+        let mut rng = ChaCha8Rng::seed_from_u64(2);
+        grasps.iter().find_map(|g| {
+            match opts {
+                Some(o) => plan_pull_with(&mut env, 0, joint, from, to, g, o, &mut rng),
+                None => plan_pull(&mut env, 0, joint, from, to, g, &mut rng),
+            }
+            .ok()
+        })
+    };
+    let plain = run(None).expect("a pull");
+    let with = run(Some(&by_rrt)).expect("a pull");
+    assert_eq!(plain.sequence, with.sequence);
+    assert_eq!(plain.end, with.end);
 }
