@@ -82,6 +82,8 @@ pub struct Scratch {
     still: Option<(u64, u64)>,
     /// The configuration they were placed at.
     still_q: Vec<f64>,
+    /// Balls around clusters of the still parts (see [`MovingParts`]), placed with them.
+    clusters: Vec<(Vector3<f64>, f64)>,
 }
 
 /// The compiled collision checker for one scene's robot against its environment.
@@ -418,6 +420,7 @@ impl CollisionWorld {
             placed: vec![false; n],
             still: None,
             still_q: Vec::new(),
+            clusters: Vec::new(),
         }
     }
 

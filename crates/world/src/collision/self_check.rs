@@ -39,7 +39,18 @@ impl CollisionWorld {
         moving: Option<&[bool]>,
         f: &mut dyn FnMut(usize, usize) -> bool,
     ) {
-        let still = |link: usize| moving.is_some_and(|m| !m[link]);
+        if !self.visit_pairs(s, pairs, f) {
+            self.visit_held(s, moving, f);
+        }
+    }
+
+    /// Tests `pairs` of robot parts; true when `f` asked to stop.
+    pub(super) fn visit_pairs(
+        &self,
+        s: &mut Scratch,
+        pairs: &[(u16, u16)],
+        f: &mut dyn FnMut(usize, usize) -> bool,
+    ) -> bool {
         for &(a, b) in pairs {
             let (a, b) = (a as usize, b as usize);
             // The bounding balls here, not behind a call: most pairs are far apart.
@@ -50,9 +61,21 @@ impl CollisionWorld {
             if self.parts_touch(s, a, &self.parts[a], b, &self.parts[b])
                 && f(self.parts[a].link, self.parts[b].link)
             {
-                return;
+                return true;
             }
         }
+        false
+    }
+
+    /// Tests held objects against the robot and each other (when `moving` is given, only
+    /// pairs of which a part can have moved); true when `f` asked to stop.
+    pub(super) fn visit_held(
+        &self,
+        s: &mut Scratch,
+        moving: Option<&[bool]>,
+        f: &mut dyn FnMut(usize, usize) -> bool,
+    ) -> bool {
+        let still = |link: usize| moving.is_some_and(|m| !m[link]);
         let n = self.parts.len();
         let mut k = n;
         for (arm, held) in self.attached.iter().enumerate() {
@@ -62,7 +85,7 @@ impl CollisionWorld {
                     continue;
                 }
                 if self.parts_touch(s, k, h, pi, p) && f(h.link, p.link) {
-                    return;
+                    return true;
                 }
             }
             let mut k2 = n;
@@ -73,13 +96,14 @@ impl CollisionWorld {
                         && self.parts_touch(s, k, h, k2, o)
                         && f(h.link, o.link)
                     {
-                        return;
+                        return true;
                     }
                     k2 += 1;
                 }
             }
             k += 1;
         }
+        false
     }
 
     pub(super) fn parts_touch(

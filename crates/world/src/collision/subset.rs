@@ -16,6 +16,9 @@ use crate::kinematics::CompiledFk;
 use crate::model::LinkId;
 use crate::scene::Scene;
 
+/// Still parts per cluster of [`MovingParts`].
+const CLUSTER: usize = 4;
+
 /// Source of ids that tell a scratch's cached still parts whose they are.
 pub(super) static NEXT_ID: AtomicU64 = AtomicU64::new(1);
 
@@ -30,6 +33,16 @@ pub struct MovingParts {
     fk: CompiledFk,
     /// Configuration indices of the joints that do not move the parts.
     still_dofs: Vec<usize>,
+    /// `pairs` of two moving parts.
+    both: Vec<(u16, u16)>,
+    /// The still parts in clusters of a few (consecutive in link order, so mostly of one
+    /// chain), whose bounding balls the scratch keeps with the still parts.
+    clusters: Vec<Vec<u16>>,
+    /// The other `pairs` (a moving part, a still one) by (moving part, cluster of the still
+    /// one): (moving part, cluster, range of `against`). A moving part far from a cluster's
+    /// ball skips every pair with its members.
+    blocks: Vec<(u16, u16, u32, u32)>,
+    against: Vec<(u16, u16)>,
     /// Unique to this set (clones share it), for the scratch's cache.
     id: u64,
 }
@@ -68,7 +81,7 @@ impl CollisionWorld {
                     .any(|&j| driven(model.joint(j)))
             })
             .collect();
-        let pairs = self
+        let pairs: Vec<(u16, u16)> = self
             .self_pairs
             .iter()
             .copied()
@@ -76,6 +89,36 @@ impl CollisionWorld {
                 links[self.parts[a as usize].link] || links[self.parts[b as usize].link]
             })
             .collect();
+        let moves = |p: u16| links[self.parts[p as usize].link];
+        let both = pairs
+            .iter()
+            .copied()
+            .filter(|&(a, b)| moves(a) && moves(b))
+            .collect();
+        let still: Vec<u16> = (0..self.parts.len() as u16)
+            .filter(|&p| !moves(p))
+            .collect();
+        let clusters: Vec<Vec<u16>> = still.chunks(CLUSTER).map(|c| c.to_vec()).collect();
+        let cluster_of = |p: u16| still.iter().position(|&x| x == p).map(|i| i / CLUSTER);
+        // (moving part, cluster, still part), sorted into blocks.
+        let mut keyed: Vec<(u16, u16, u16)> = pairs
+            .iter()
+            .filter(|&&(a, b)| moves(a) != moves(b))
+            .filter_map(|&(a, b)| {
+                let (m, st) = if moves(a) { (a, b) } else { (b, a) };
+                Some((m, cluster_of(st)? as u16, st))
+            })
+            .collect();
+        keyed.sort_unstable();
+        let mut blocks: Vec<(u16, u16, u32, u32)> = Vec::new();
+        let mut against = Vec::with_capacity(keyed.len());
+        for (i, &(m, c, st)) in keyed.iter().enumerate() {
+            match blocks.last_mut() {
+                Some(b) if (b.0, b.1) == (m, c) => b.3 = i as u32 + 1,
+                _ => blocks.push((m, c, i as u32, i as u32 + 1)),
+            }
+            against.push((m, st));
+        }
         // The same program with only the steps that place moving links: their parents are
         // either moving too (placed earlier in topological order) or still (cached).
         let mut sub = model.clone();
@@ -89,6 +132,10 @@ impl CollisionWorld {
             pairs,
             fk: CompiledFk::new(&sub),
             still_dofs,
+            both,
+            clusters,
+            blocks,
+            against,
             id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
         }
     }
@@ -104,12 +151,30 @@ impl CollisionWorld {
             true
         });
         if !found {
-            self.visit_self(s, &moving.pairs, Some(&moving.links), &mut |_, _| {
-                found = true;
-                true
-            });
+            found = self.moving_self_collides(s, moving);
         }
         found
+    }
+
+    /// The self pairs of `moving` (moving parts against each other, against the clusters of
+    /// still parts their bounding balls reach, then held objects).
+    fn moving_self_collides(&self, s: &mut Scratch, moving: &MovingParts) -> bool {
+        let mut stop = |_: usize, _: usize| true;
+        if self.visit_pairs(s, &moving.both, &mut stop) {
+            return true;
+        }
+        for &(m, c, start, end) in &moving.blocks {
+            let (ball_c, ball_r) = s.clusters[c as usize];
+            let r = self.parts[m as usize].bound.r + ball_r;
+            if (s.centers[m as usize] - ball_c).norm_squared() > r * r {
+                continue;
+            }
+            let pairs = &moving.against[start as usize..end as usize];
+            if self.visit_pairs(s, pairs, &mut stop) {
+                return true;
+            }
+        }
+        self.visit_held(s, Some(&moving.links), &mut stop)
     }
 
     /// Places the moving parts at `q`, the still ones from the scratch's cache when it holds
@@ -130,6 +195,18 @@ impl CollisionWorld {
             s.still = Some(key);
             s.still_q.clear();
             s.still_q.extend_from_slice(q);
+            // The clusters' balls around their members' bounding balls.
+            s.clusters.clear();
+            for members in &moving.clusters {
+                let n = members.len().max(1) as f64;
+                let c = members.iter().fold(nalgebra::Vector3::zeros(), |a, &p| {
+                    a + s.centers[p as usize]
+                }) / n;
+                let r = members.iter().fold(0.0f64, |r, &p| {
+                    r.max((s.centers[p as usize] - c).norm() + self.parts[p as usize].bound.r)
+                });
+                s.clusters.push((c, r));
+            }
         }
         self.place_bounds(s, Some(&moving.links));
     }
