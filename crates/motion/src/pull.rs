@@ -67,9 +67,11 @@ pub fn joint_open_target(
     let (lo, hi): (f64, f64) = match kind {
         // A wide door (the fridge's) half open and more: enough to reach in, and the shorter
         // arc keeps the base and the arm out of its way far more often than a full swing does.
-        // A narrow one (the cabinet's) opens wide: half open, it is in the way of the reach.
+        // A narrow one (the cabinet's) opens wide: half open, it is in the way of the reach,
+        // and at 70 % it still left no stance for a one-armed reach to the salt shaker behind
+        // it (obstacles-single seed 11 of `bench subgoals`).
         JointSemantic::Door if handle_radius(scene, joint) > WIDE_DOOR => (0.5, 0.85),
-        JointSemantic::Door => (0.7, 1.0),
+        JointSemantic::Door => (0.85, 1.0),
         JointSemantic::Knob | JointSemantic::Faucet => (0.26, 0.3),
     };
     let f0 = (from - closed) / (open - closed);
