@@ -10,7 +10,8 @@ from the kernel's accounting of waited-for children).
     python3 scripts/pipeline-bench.py --rounds 5 [--modes in,w1,w1norec,w2,w4] [--nice -10]
 
 Modes: `in` (--in-process), `wN` (N solver workers, the default local pipeline), `w1norec`
-(one worker, recorder off), `w1noviz` (one worker, recorder without the Foxglove channels).
+(one worker, recorder off), `w1noviz` (one worker, recorder without the Foxglove channels),
+`seqN` (N workers, the manager waiting for each execution's check: `--no-overlap`).
 """
 
 import argparse
@@ -51,11 +52,13 @@ def mode_args(mode: str, tmp: Path) -> list:
         return ["--in-process"]
     if mode == "w1norec":
         return ["--workers", "1", "--pipeline", str(pipeline_variant(tmp, mode, False, False))]
+    if mode.startswith("seq") and mode[3:].isdigit():
+        return ["--workers", mode[3:], "--no-overlap"]
     if mode == "w1noviz":
         return ["--workers", "1", "--pipeline", str(pipeline_variant(tmp, mode, True, False))]
     if mode.startswith("w") and mode[1:].isdigit():
         return ["--workers", mode[1:]]
-    sys.exit(f"unknown mode {mode!r}: in, wN, w1norec, w1noviz")
+    sys.exit(f"unknown mode {mode!r}: in, wN, seqN, w1norec, w1noviz")
 
 
 def children_cpu() -> float:

@@ -320,6 +320,7 @@ fn manager(args: &ActorArgs, stop: &Arc<AtomicBool>) -> anyhow::Result<ExitCode>
             timeout: Duration::from_secs(120),
             no_worker_timeout: Duration::from_secs(60),
             jobs_over_zenoh: w.jobs_over_zenoh,
+            overlap: r.overlap,
         },
     )?;
     let mut vlm = prompter::process::Client::new(

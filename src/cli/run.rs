@@ -72,6 +72,14 @@ pub struct RunArgs {
     /// A plain seed portfolio: no splitting of skeletons (overrides `[solver] split`).
     #[arg(long)]
     pub no_split: bool,
+    /// The manager goes on to the next subgoal while the executor checks the last solution
+    /// (overrides the pipeline file's `[manager] overlap`, true by default).
+    #[arg(long, overrides_with = "no_overlap")]
+    pub overlap: bool,
+    /// The manager waits for each execution's check before going on (overrides `[manager]
+    /// overlap`).
+    #[arg(long)]
+    pub no_overlap: bool,
     /// iceoryx2 prefix (overrides the pipeline file's; tests give each run its own).
     #[arg(long)]
     pub iox_prefix: Option<String>,
@@ -275,6 +283,11 @@ fn pipeline_run(args: &RunArgs, out: &Path) -> anyhow::Result<ExitCode> {
         out: out.to_path_buf(),
         workers: args.workers,
         split: match (args.split, args.no_split) {
+            (true, _) => Some(true),
+            (_, true) => Some(false),
+            _ => None,
+        },
+        overlap: match (args.overlap, args.no_overlap) {
             (true, _) => Some(true),
             (_, true) => Some(false),
             _ => None,

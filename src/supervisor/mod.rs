@@ -145,6 +145,8 @@ pub struct Launch {
     pub workers: Option<u32>,
     /// Split the first round of skeletons among the workers (overrides the file when set).
     pub split: Option<bool>,
+    /// `--overlap` / `--no-overlap`, if given (else the pipeline file's `[manager] overlap`).
+    pub overlap: Option<bool>,
     /// iceoryx2 prefix (overrides the file when set).
     pub iox_prefix: Option<String>,
     /// The episode's goal, published once every actor is ready (its `episode` field is
@@ -302,6 +304,9 @@ pub fn run(pipeline: &Pipeline, launch: &Launch) -> anyhow::Result<Outcome> {
         ]);
         if launch.split.unwrap_or(pipeline.solver.split) {
             argv.push("--split".into());
+        }
+        if launch.overlap.unwrap_or(pipeline.manager.overlap) {
+            argv.push("--overlap".into());
         }
         actors.push(spawn(&launch.exe, "manager", "manager", argv)?);
         for a in actors.iter_mut() {

@@ -20,6 +20,23 @@ pub struct Pipeline {
     pub supervisor: Policy,
     /// Episode settings the pipeline fixes.
     pub episode: EpisodeSection,
+    /// The manager.
+    pub manager: ManagerSection,
+}
+
+/// `[manager]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ManagerSection {
+    /// Execute ahead: the next subgoal is observed and solved while the executor still checks
+    /// the last solution (taken back if the check fails); false: each check is waited for.
+    pub overlap: bool,
+}
+
+impl Default for ManagerSection {
+    fn default() -> Self {
+        Self { overlap: true }
+    }
 }
 
 /// `[episode]`.

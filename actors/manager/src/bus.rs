@@ -44,6 +44,9 @@ pub struct BusOptions {
     /// Send jobs to the workers over zenoh (workers on other machines) instead of iceoryx2.
     /// Every job and result is still published on the local bus, so the recorder has it.
     pub jobs_over_zenoh: bool,
+    /// Execute ahead: the executor's check of a solution runs while the next item is solved
+    /// (`crate::ahead`); false: each check is waited for.
+    pub overlap: bool,
 }
 
 /// A worker's message that came over zenoh, to be mirrored onto the local bus.
@@ -114,6 +117,12 @@ pub struct BusEngine<'s> {
     /// plan with), and the scene answers a state request for a given state, so asking again
     /// only costs a round trip.
     last_observed: Option<(WorldState, Observation)>,
+    /// The job executing ahead and the world it is predicted to lead to (`crate::ahead`): the
+    /// scene learns that world only when the executor's check passes, so the manager reads its
+    /// relations itself, with the scene actor's function.
+    ahead: Option<(u64, WorldState)>,
+    /// When the last Execute went out.
+    execute_sent: Option<Instant>,
 }
 
 impl<'s> BusEngine<'s> {
@@ -213,6 +222,8 @@ impl<'s> BusEngine<'s> {
         Ok(Self {
             remote_jobs,
             last_observed: None,
+            ahead: None,
+            execute_sent: None,
             scene,
             kitchen,
             opts,
@@ -487,6 +498,93 @@ impl<'s> BusEngine<'s> {
         }
     }
 
+    /// Sends `solution` to the executor; returns the job id its answer will carry.
+    fn send_execute(
+        &mut self,
+        state: &WorldState,
+        facts: &EpisodeFacts,
+        solution: &schema::Solution,
+    ) -> Result<u64, String> {
+        let req = schema::Execute {
+            job_id: solution.job_id,
+            solution: solution.clone(),
+            world: to_wire(self.scene, state),
+            sprinkled: sprinkled_to_wire(&facts.sprinkled),
+        };
+        self.executes.send(&req).map_err(|e| e.to_string())?;
+        self.execute_sent = Some(Instant::now());
+        Ok(req.job_id)
+    }
+
+    /// Waits for the executor's answer to job `job_id`: the world and facts after it, or why it
+    /// was rejected.
+    fn wait_executed(&mut self, job_id: u64) -> Result<(WorldState, EpisodeFacts), String> {
+        let deadline = Instant::now() + self.opts.timeout;
+        let done = loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                return Err(format!(
+                    "the executor did not answer job {job_id} within {:?}",
+                    self.opts.timeout
+                ));
+            }
+            if let Some(s) = self
+                .executed
+                .recv_timeout(left)
+                .map_err(|e| e.to_string())?
+            {
+                let d = s.decode().map_err(|e| e.to_string())?;
+                if d.job_id == job_id {
+                    break d;
+                }
+            }
+        };
+        if let Some(t) = self.execute_sent.take() {
+            tracing::debug!(
+                "job {job_id}: executed in {:.1} ms",
+                1e3 * t.elapsed().as_secs_f64()
+            );
+        }
+        if !done.ok {
+            let why = done
+                .steps
+                .iter()
+                .find(|s| !s.ok)
+                .map(|s| s.message.clone())
+                .unwrap_or_else(|| "the executor refused the solution".into());
+            return Err(why);
+        }
+        let facts = EpisodeFacts {
+            sprinkled: sprinkled_from_wire(&done.sprinkled),
+        };
+        let world = from_wire(self.scene, &done.world).map_err(|e| e.to_string())?;
+        Ok((world, facts))
+    }
+
+    /// Sends `solution` to the executor and predicts, without the executor's dense check, the
+    /// world and facts it leads to (`crate::ahead`): the motions applied in order, as the
+    /// executor applies them after checking each.
+    fn start_ahead(
+        &mut self,
+        state: &WorldState,
+        facts: &EpisodeFacts,
+        solution: &schema::Solution,
+    ) -> Result<(WorldState, EpisodeFacts), String> {
+        let plan = plan_from_wire(solution).map_err(|e| e.to_string())?;
+        let mut next = state.clone();
+        for step in &plan.steps {
+            motion::apply(self.scene, &mut next, &step.sequence)
+                .map_err(|e| format!("{}: {e}", step.text()))?;
+        }
+        let mut next_facts = facts.clone();
+        next_facts
+            .sprinkled
+            .extend(solver::convert::sprinkles(solution));
+        let job_id = self.send_execute(state, facts, solution)?;
+        self.ahead = Some((job_id, next.clone()));
+        Ok((next, next_facts))
+    }
+
     /// Closes the zenoh session (the workers see the manager leave).
     pub fn close(mut self) {
         if let Some(s) = self.session.take() {
@@ -525,6 +623,20 @@ impl Engine for BusEngine<'_> {
         {
             tracing::debug!("observed (image: false): the same state as last time");
             return obs.clone();
+        }
+        if !render
+            && let Some((_, predicted)) = &self.ahead
+            && predicted == state
+        {
+            let (relations, text) = scene_actor::observe(self.scene, state);
+            tracing::debug!("observed (image: false): the world predicted ahead, read here");
+            let obs = Observation {
+                relations,
+                text,
+                image_png: None,
+            };
+            self.last_observed = Some((state.clone(), obs.clone()));
+            return obs;
         }
         let started = Instant::now();
         let r = self.request_state(render, Some(state));
@@ -635,49 +747,28 @@ impl Engine for BusEngine<'_> {
         facts: &mut EpisodeFacts,
         solution: &schema::Solution,
     ) -> Result<WorldState, String> {
-        let req = schema::Execute {
-            job_id: solution.job_id,
-            solution: solution.clone(),
-            world: to_wire(self.scene, state),
-            sprinkled: sprinkled_to_wire(&facts.sprinkled),
-        };
-        let started = Instant::now();
-        self.executes.send(&req).map_err(|e| e.to_string())?;
-        let deadline = Instant::now() + self.opts.timeout;
-        let done = loop {
-            let left = deadline.saturating_duration_since(Instant::now());
-            if left.is_zero() {
-                return Err(format!(
-                    "the executor did not answer job {} within {:?}",
-                    req.job_id, self.opts.timeout
-                ));
-            }
-            if let Some(s) = self
-                .executed
-                .recv_timeout(left)
-                .map_err(|e| e.to_string())?
-            {
-                let d = s.decode().map_err(|e| e.to_string())?;
-                if d.job_id == req.job_id {
-                    break d;
-                }
-            }
-        };
-        tracing::debug!(
-            "job {}: executed in {:.1} ms",
-            req.job_id,
-            1e3 * started.elapsed().as_secs_f64()
-        );
-        if !done.ok {
-            let why = done
-                .steps
-                .iter()
-                .find(|s| !s.ok)
-                .map(|s| s.message.clone())
-                .unwrap_or_else(|| "the executor refused the solution".into());
-            return Err(why);
+        let job_id = self.send_execute(state, facts, solution)?;
+        let (next, next_facts) = self.wait_executed(job_id)?;
+        *facts = next_facts;
+        Ok(next)
+    }
+
+    fn execute_ahead(
+        &mut self,
+        state: &WorldState,
+        facts: &EpisodeFacts,
+        solution: &schema::Solution,
+    ) -> Option<Result<(WorldState, EpisodeFacts), String>> {
+        if !self.opts.overlap {
+            return None;
         }
-        facts.sprinkled = sprinkled_from_wire(&done.sprinkled);
-        from_wire(self.scene, &done.world).map_err(|e| e.to_string())
+        Some(self.start_ahead(state, facts, solution))
+    }
+
+    fn settle(&mut self) -> Result<(WorldState, EpisodeFacts), String> {
+        let Some((job_id, _)) = self.ahead.take() else {
+            return Err("no execution is pending".into());
+        };
+        self.wait_executed(job_id)
     }
 }

@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 use world::WorldState;
 use world::relations::Relation;
 
+use crate::ahead::{Ahead, Checkpoint, Progress, Settled};
 use crate::goal::{EpisodeFacts, Target, achieved, direct_actions, target};
 use crate::reduce::{planning_objects, significant};
 use crate::report::{EpisodeReport, SubproblemRecord};
@@ -89,6 +90,23 @@ pub trait Engine {
         facts: &mut EpisodeFacts,
         solution: &Self::Solution,
     ) -> Result<WorldState, String>;
+    /// Starts playing `solution` without waiting for its dense check and returns the world
+    /// and facts it leads to if the check passes; the episode goes on from them while the
+    /// check runs and asks [`Engine::settle`] before anything depends on it (`crate::ahead`).
+    /// `None` (the default): this engine plays only synchronously, through `execute`.
+    fn execute_ahead(
+        &mut self,
+        _state: &WorldState,
+        _facts: &EpisodeFacts,
+        _solution: &Self::Solution,
+    ) -> Option<Result<(WorldState, EpisodeFacts), String>> {
+        None
+    }
+    /// Waits for the execution the last `execute_ahead` started: the world and facts after it,
+    /// or why the executor rejected it.
+    fn settle(&mut self) -> Result<(WorldState, EpisodeFacts), String> {
+        Err("no execution is pending".into())
+    }
 }
 
 /// Settings of an episode.
@@ -218,80 +236,172 @@ pub fn run_episode<E: Engine>(
             items: &answer.items,
         });
         let items = answer.items;
+        let mut progress = Progress::new(&mut *on_event);
+        // An item whose solution is still being checked by the executor (see `crate::ahead`).
+        let mut ahead: Option<Ahead> = None;
         let mut k = 0;
-        while k < items.len() {
+        // Why an item could not be achieved: recorded, and the plan ends there.
+        let give_up = |k: usize,
+                       reason: String,
+                       attempts: u32,
+                       hits: BTreeMap<String, u32>,
+                       report: &mut EpisodeReport,
+                       progress: &mut Progress<'_>| {
             let item = &items[k];
-            let obs = engine.observe(&state, false);
-            if achieved(item, config.mode, &obs.relations, &facts) {
-                on_event(Event::Skipped { item });
-                report.record(SubproblemRecord::skipped(item));
-                k += 1;
-                continue;
-            }
-            let outcome = solve_item(
-                config,
-                arms,
-                is_surface,
-                is_space,
-                scene,
-                &state,
-                &facts,
+            progress.emit(Event::Failed {
                 item,
-                engine,
-                &mut report,
-                &mut job_index,
-                on_event,
-            );
-            match outcome {
-                Ok((solution, record)) => match engine.execute(&state, &mut facts, &solution) {
-                    Ok(next) => {
-                        state = next;
-                        on_event(Event::Executed {
-                            item,
-                            actions: &record.actions,
+                reason: &reason,
+            });
+            report.record(SubproblemRecord::failed(item, &reason, attempts, hits));
+            report.last_plan_unfinished = items.len() - k;
+            Failed {
+                item: item.clone(),
+                reason,
+            }
+        };
+        loop {
+            if k < items.len() {
+                let item = &items[k];
+                let obs = engine.observe(&state, false);
+                if achieved(item, config.mode, &obs.relations, &facts) {
+                    progress.emit(Event::Skipped { item });
+                    report.record(SubproblemRecord::skipped(item));
+                    k += 1;
+                    continue;
+                }
+            }
+            let outcome = (k < items.len()).then(|| {
+                solve_item(
+                    config,
+                    arms,
+                    is_surface,
+                    is_space,
+                    scene,
+                    &state,
+                    &facts,
+                    &items[k],
+                    engine,
+                    &mut report,
+                    &mut job_index,
+                    &mut |e| progress.emit(e),
+                )
+            });
+            // Whatever came of this item, the one executed ahead of it must stand first.
+            if let Some(a) = ahead.take() {
+                match Settled::of(engine.settle(), &a.after) {
+                    Settled::Confirmed => progress.release(Event::Executed {
+                        item: &items[a.k],
+                        actions: &a.record.actions,
+                        state: &a.after.0,
+                    }),
+                    Settled::Differs(next, next_facts) => {
+                        tracing::warn!(
+                            "the executor's world after {} differs from the predicted one: \
+                             going on from the executor's",
+                            items[a.k]
+                        );
+                        progress.discard();
+                        (state, facts, report, job_index) =
+                            (next, next_facts, a.before.report, a.before.job_index);
+                        history.truncate(a.before.history);
+                        progress.emit(Event::Executed {
+                            item: &items[a.k],
+                            actions: &a.record.actions,
                             state: &state,
                         });
-                        history.push(item.clone());
-                        report.record(record);
-                        k += 1;
+                        history.push(items[a.k].clone());
+                        report.record(a.record);
+                        k = a.k + 1;
+                        continue;
                     }
-                    Err(e) => {
+                    Settled::Rejected(e) => {
+                        progress.discard();
+                        (state, facts, report, job_index) = (
+                            a.before.state,
+                            a.before.facts,
+                            a.before.report,
+                            a.before.job_index,
+                        );
+                        history.truncate(a.before.history);
                         let reason = format!("the executor rejected the solution: {e}");
-                        on_event(Event::Failed {
-                            item,
-                            reason: &reason,
-                        });
-                        report.record(SubproblemRecord::failed(
-                            item,
-                            &reason,
-                            record.attempts,
-                            BTreeMap::new(),
-                        ));
-                        failed = Some(Failed {
-                            item: item.clone(),
+                        let attempts = a.record.attempts;
+                        failed = Some(give_up(
+                            a.k,
                             reason,
-                        });
-                        report.last_plan_unfinished = items.len() - k;
+                            attempts,
+                            BTreeMap::new(),
+                            &mut report,
+                            &mut progress,
+                        ));
                         break;
                     }
-                },
+                }
+            }
+            let Some(outcome) = outcome else { break };
+            let item = &items[k];
+            match outcome {
+                Ok((solution, record)) => {
+                    let executed = match engine.execute_ahead(&state, &facts, &solution) {
+                        Some(Ok(after)) => {
+                            let before = Checkpoint {
+                                state: state.clone(),
+                                facts: facts.clone(),
+                                report: report.clone(),
+                                job_index,
+                                history: history.len(),
+                            };
+                            (state, facts) = after.clone();
+                            history.push(item.clone());
+                            report.record(record.clone());
+                            ahead = Some(Ahead {
+                                k,
+                                record,
+                                after,
+                                before,
+                            });
+                            progress.hold();
+                            k += 1;
+                            continue;
+                        }
+                        Some(Err(e)) => Err(e),
+                        None => engine.execute(&state, &mut facts, &solution),
+                    };
+                    match executed {
+                        Ok(next) => {
+                            state = next;
+                            progress.emit(Event::Executed {
+                                item,
+                                actions: &record.actions,
+                                state: &state,
+                            });
+                            history.push(item.clone());
+                            report.record(record);
+                            k += 1;
+                        }
+                        Err(e) => {
+                            let reason = format!("the executor rejected the solution: {e}");
+                            failed = Some(give_up(
+                                k,
+                                reason,
+                                record.attempts,
+                                BTreeMap::new(),
+                                &mut report,
+                                &mut progress,
+                            ));
+                            break;
+                        }
+                    }
+                }
                 Err((reason, hits, attempts)) => {
-                    on_event(Event::Failed {
-                        item,
-                        reason: &reason,
-                    });
-                    report.record(SubproblemRecord::failed(
-                        item,
-                        &reason,
-                        attempts,
-                        hits.clone(),
-                    ));
                     collided = significant(&hits);
-                    failed = Some(Failed {
-                        item: item.clone(),
+                    failed = Some(give_up(
+                        k,
                         reason,
-                    });
-                    report.last_plan_unfinished = items.len() - k;
+                        attempts,
+                        hits,
+                        &mut report,
+                        &mut progress,
+                    ));
                     break;
                 }
             }

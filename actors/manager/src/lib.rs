@@ -7,6 +7,7 @@
 //! times. The geometric side is an [`Engine`]: the kitchen's solver and executor in process, or
 //! messages to the solver and executor actors in the pipeline.
 
+mod ahead;
 pub mod bus;
 mod episode;
 pub mod goal;
