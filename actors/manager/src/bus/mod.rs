@@ -13,15 +13,18 @@ use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use bus::BusError;
-use bus::local::{LocalBus, LocalConfig, LocalPublisher, LocalSubscriber, Qos, Waiter};
+use bus::local::{LocalBus, LocalConfig, LocalPublisher, LocalSubscriber, Qos};
 use bus::remote::{Presence, RemoteBus, RemoteConfig};
-use scene_actor::wire::{
-    from_wire, parse_relation, sprinkled_from_wire, sprinkled_to_wire, to_wire,
-};
+use scene_actor::wire::{parse_relation, sprinkled_to_wire, to_wire};
 use solver::convert::{collided_from_wire, patterns_to_wire, plan_from_wire};
-use solver::portfolio::{Action, Decision, Portfolio};
+use solver::portfolio::Decision;
 use tamp::kitchen::Kitchen;
 use world::{Scene, WorldState};
+
+mod execute;
+mod jobs;
+
+use jobs::apply_presence;
 
 use crate::episode::{Engine, Job, JobFailure, Observation, Solved};
 use crate::goal::{EpisodeFacts, Target};
@@ -351,266 +354,12 @@ impl<'s> BusEngine<'s> {
         }
     }
 
-    /// Sends the portfolio's actions for job `base`.
-    fn apply(&self, base: &schema::Subproblem, actions: Vec<Action>) -> Result<(), BusError> {
-        for a in actions {
-            match a {
-                Action::Send { slot, worker } => {
-                    let mut job = base.clone();
-                    job.slot = slot;
-                    job.assignee = worker;
-                    job.sent_unix_ns = solver::process::unix_ns();
-                    if let Some(r) = &self.remote_jobs {
-                        self.rt.block_on(r.jobs.send(&job))?;
-                    }
-                    tolerate_dead(self.jobs.send(&job))?;
-                }
-                Action::Cancel { from_slot } => {
-                    let c = schema::Cancel {
-                        job_id: base.job_id,
-                        reason: "a lower slot succeeded".into(),
-                        from_slot,
-                    };
-                    if let Some(r) = &self.remote_jobs {
-                        self.rt.block_on(r.cancels.send(&c))?;
-                    }
-                    tolerate_dead(self.cancels.send(&c))?;
-                    self.cancelled_at
-                        .borrow_mut()
-                        .insert(base.job_id, solver::process::unix_ns());
-                }
-            }
-        }
-        Ok(())
-    }
-
-    /// Runs one job as a portfolio until its decision.
-    fn portfolio(
-        &mut self,
-        base: &schema::Subproblem,
-    ) -> Result<Decision<schema::Solution, schema::Failure>, String> {
-        // Tokens that came and went between jobs.
-        while let Ok(p) = self.presence.try_recv() {
-            apply_presence(&mut self.workers, p);
-        }
-        let (mut p, actions) = if base.split_slots > 1 {
-            Portfolio::start_split(self.opts.slots, &self.workers)
-        } else {
-            Portfolio::start(self.opts.slots, &self.workers)
-        };
-        self.apply(base, actions).map_err(|e| e.to_string())?;
-        let sent = Instant::now();
-        let mut first_start = None;
-        let mut starved_since = p.starved().then(Instant::now);
-        let waiter = Waiter::new().map_err(|e| e.to_string())?;
-        let _a = waiter.attach(&self.solutions).map_err(|e| e.to_string())?;
-        let _b = waiter.attach(&self.failures).map_err(|e| e.to_string())?;
-        let _c = waiter.attach(&self.status).map_err(|e| e.to_string())?;
-        loop {
-            let mut actions = Vec::new();
-            let e = |e: BusError| e.to_string();
-            // Workers over zenoh: their messages go onto the local bus (and so into the
-            // recording) and are read from there like a local worker's.
-            if let Some(r) = &self.remote_jobs {
-                while let Ok(m) = r.inbox.try_recv() {
-                    tolerate_dead(match m {
-                        Inbound::Solution(s) => r.mirror_solutions.send(&s),
-                        Inbound::Failure(f) => r.mirror_failures.send(&f),
-                        Inbound::Status(b) => r.mirror_status.send(&b),
-                    })
-                    .map_err(e)?;
-                }
-            }
-            self.status.drain_events().map_err(e)?;
-            while let Some(b) = self.status.try_recv().map_err(e)? {
-                let b = b.view().map_err(e)?;
-                // A cancelled slot's beat may come while a later job runs: it carries its
-                // own time, so the latency does not include when the manager reads it.
-                if b.state() == Some("cancelled")
-                    && let Some(t) = self.cancelled_at.borrow().get(&b.job_id())
-                {
-                    self.cancel_s
-                        .push(b.unix_ns().saturating_sub(*t) as f64 * 1e-9);
-                }
-                if b.job_id() != base.job_id {
-                    continue;
-                }
-                match b.state().unwrap_or_default() {
-                    "share-failed" if b.position() > 0 => {
-                        actions.extend(p.share_failed(b.slot(), b.position() as usize - 1));
-                    }
-                    "share-done" => actions.extend(p.share_done(b.slot())),
-                    _ if first_start.is_none() => {
-                        first_start = Some(sent.elapsed().as_secs_f64());
-                    }
-                    _ => {}
-                }
-            }
-            self.solutions.drain_events().map_err(e)?;
-            while let Some(s) = self.solutions.try_recv().map_err(e)? {
-                let s = s.decode().map_err(e)?;
-                if s.job_id == base.job_id {
-                    let at = s.share_position.checked_sub(1).map(|p| p as usize);
-                    actions.extend(p.solved_at(s.slot, at, s));
-                }
-            }
-            self.failures.drain_events().map_err(e)?;
-            while let Some(f) = self.failures.try_recv().map_err(e)? {
-                let f = f.decode().map_err(e)?;
-                if f.job_id == base.job_id {
-                    actions.extend(p.failed(f.slot, f));
-                }
-            }
-            while let Ok(pr) = self.presence.try_recv() {
-                match apply_presence(&mut self.workers, pr) {
-                    Some(Presence::Joined(w)) => actions.extend(p.worker_joined(&w)),
-                    Some(Presence::Left(w)) => actions.extend(p.worker_left(&w)),
-                    None => {}
-                }
-            }
-            self.apply(base, actions).map_err(|e| e.to_string())?;
-            // Decide on what was just read, before waiting again: checked at the top of the
-            // loop instead, every decision waited one more tick (20 ms a job with a 20 ms tick).
-            if let Some(d) = p.decision() {
-                if let Some(t) = first_start {
-                    self.dispatch_s.push(t);
-                }
-                return Ok(d);
-            }
-            if p.starved() {
-                let since = *starved_since.get_or_insert_with(Instant::now);
-                if since.elapsed() > self.opts.no_worker_timeout {
-                    return Err(format!(
-                        "no solver worker alive for {:?}: check the workers' output",
-                        self.opts.no_worker_timeout
-                    ));
-                }
-            } else {
-                starved_since = None;
-            }
-            // Presence and zenoh traffic come through channels, not the wait set: the tick
-            // bounds how late they are seen (a remote worker's Solution: short). Local messages
-            // wake the wait set at once.
-            let tick = if self.remote_jobs.is_some() { 2 } else { 20 };
-            waiter
-                .wait(Duration::from_millis(tick), |_| {})
-                .map_err(|e| e.to_string())?;
-        }
-    }
-
-    /// Sends `solution` to the executor; returns the job id its answer will carry.
-    fn send_execute(
-        &mut self,
-        state: &WorldState,
-        facts: &EpisodeFacts,
-        solution: &schema::Solution,
-    ) -> Result<u64, String> {
-        let req = schema::Execute {
-            job_id: solution.job_id,
-            solution: solution.clone(),
-            world: to_wire(self.scene, state),
-            sprinkled: sprinkled_to_wire(&facts.sprinkled),
-        };
-        self.executes.send(&req).map_err(|e| e.to_string())?;
-        self.execute_sent = Some(Instant::now());
-        Ok(req.job_id)
-    }
-
-    /// Waits for the executor's answer to job `job_id`: the world and facts after it, or why it
-    /// was rejected.
-    fn wait_executed(&mut self, job_id: u64) -> Result<(WorldState, EpisodeFacts), String> {
-        let deadline = Instant::now() + self.opts.timeout;
-        let done = loop {
-            let left = deadline.saturating_duration_since(Instant::now());
-            if left.is_zero() {
-                return Err(format!(
-                    "the executor did not answer job {job_id} within {:?}",
-                    self.opts.timeout
-                ));
-            }
-            if let Some(s) = self
-                .executed
-                .recv_timeout(left)
-                .map_err(|e| e.to_string())?
-            {
-                let d = s.decode().map_err(|e| e.to_string())?;
-                if d.job_id == job_id {
-                    break d;
-                }
-            }
-        };
-        if let Some(t) = self.execute_sent.take() {
-            tracing::debug!(
-                "job {job_id}: executed in {:.1} ms",
-                1e3 * t.elapsed().as_secs_f64()
-            );
-        }
-        if !done.ok {
-            let why = done
-                .steps
-                .iter()
-                .find(|s| !s.ok)
-                .map(|s| s.message.clone())
-                .unwrap_or_else(|| "the executor refused the solution".into());
-            return Err(why);
-        }
-        let facts = EpisodeFacts {
-            sprinkled: sprinkled_from_wire(&done.sprinkled),
-        };
-        let world = from_wire(self.scene, &done.world).map_err(|e| e.to_string())?;
-        Ok((world, facts))
-    }
-
-    /// Sends `solution` to the executor and predicts, without the executor's dense check, the
-    /// world and facts it leads to (`crate::ahead`): the motions applied in order, as the
-    /// executor applies them after checking each.
-    fn start_ahead(
-        &mut self,
-        state: &WorldState,
-        facts: &EpisodeFacts,
-        solution: &schema::Solution,
-    ) -> Result<(WorldState, EpisodeFacts), String> {
-        let plan = plan_from_wire(solution).map_err(|e| e.to_string())?;
-        let mut next = state.clone();
-        for step in &plan.steps {
-            motion::apply(self.scene, &mut next, &step.sequence)
-                .map_err(|e| format!("{}: {e}", step.text()))?;
-        }
-        let mut next_facts = facts.clone();
-        next_facts
-            .sprinkled
-            .extend(solver::convert::sprinkles(solution));
-        let job_id = self.send_execute(state, facts, solution)?;
-        self.ahead = Some((job_id, next.clone()));
-        Ok((next, next_facts))
-    }
-
     /// Closes the zenoh session (the workers see the manager leave).
     pub fn close(mut self) {
         if let Some(s) = self.session.take() {
             let _ = self.rt.block_on(s.close());
         }
     }
-}
-
-/// Keeps the set of live workers (actors named `solver*`) up to date; returns worker events.
-fn apply_presence(workers: &mut BTreeSet<String>, p: Presence) -> Option<Presence> {
-    match &p {
-        Presence::Joined(w) if w.starts_with("solver") => {
-            tracing::info!("worker {w} joined");
-            workers.insert(w.clone());
-        }
-        Presence::Left(w) if w.starts_with("solver") => {
-            tracing::warn!("worker {w} left");
-            workers.remove(w);
-        }
-        _ => return None,
-    }
-    Some(p)
-}
-
-fn tolerate_dead(r: Result<(), BusError>) -> Result<(), BusError> {
-    scene_actor::process::tolerate_dead(r)
 }
 
 impl Engine for BusEngine<'_> {
