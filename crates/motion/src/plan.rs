@@ -81,11 +81,17 @@ pub fn plan_dofs(
     // edge was checked on the old edge's lattice, not its own: so the returned path gets the
     // validator's own check (its points include k / n), and a path that fails is planned
     // again.
-    // A path that grazed something between its tree-resolution points is planned again at
-    // the dense check's resolution, where the same graze cannot hide.
+    // A path that grazed something between its tree-resolution points is planned again: at
+    // the tree resolution first (a fresh search rarely grazes the same spot, and costs half a
+    // search at the dense check's resolution), the last time at the dense check's
+    // resolution, where the same graze cannot hide.
     let fine = space.refined(crate::space::FINAL_REFINEMENT);
     for attempt in 0..FINE_RETRIES {
-        let plan_space = if attempt == 0 { space } else { &fine };
+        let plan_space = if attempt + 1 < FINE_RETRIES {
+            space
+        } else {
+            &fine
+        };
         // The start was checked in full: the tree tests only the parts that move.
         match rrt.plan(plan_space, &start, goal, opts, rng, &mut |x| {
             env.sub_moving_valid(dofs, x)
@@ -196,6 +202,13 @@ pub(crate) fn with(q: &[f64], dofs: &[usize], values: &[f64]) -> Vec<f64> {
     out
 }
 
+/// The configuration indices of arm `arm`'s joints.
+fn arm_dofs(env: &Env, arm: usize) -> Result<Vec<usize>, PlanFailure> {
+    let a = env.scene.robot.arms.get(arm);
+    let a = a.ok_or_else(|| MotionError::Input(format!("arm index {arm} does not exist")))?;
+    Ok(a.dofs.clone())
+}
+
 /// Moves arm `arm` to `goal` (its joint values), the rest of the robot still.
 pub fn plan_arm(
     env: &mut Env,
@@ -204,13 +217,7 @@ pub fn plan_arm(
     opts: &RrtOptions,
     rng: &mut ChaCha8Rng,
 ) -> Result<Trajectory, PlanFailure> {
-    let a = env
-        .scene
-        .robot
-        .arms
-        .get(arm)
-        .ok_or_else(|| MotionError::Input(format!("arm index {arm} does not exist")))?;
-    let dofs = a.dofs.clone();
+    let dofs = arm_dofs(env, arm)?;
     let space = arm_space(env.scene, arm);
     plan_dofs(env, TrajectoryKind::Arm, &dofs, &space, goal, opts, rng).map(|r| r.0)
 }
@@ -240,14 +247,8 @@ pub fn plan_base_arm(
     opts: &RrtOptions,
     rng: &mut ChaCha8Rng,
 ) -> Result<Trajectory, PlanFailure> {
-    let a = env
-        .scene
-        .robot
-        .arms
-        .get(arm)
-        .ok_or_else(|| MotionError::Input(format!("arm index {arm} does not exist")))?;
     let mut dofs = base_dofs(env.scene).to_vec();
-    dofs.extend(&a.dofs);
+    dofs.extend(arm_dofs(env, arm)?);
     let space = base_arm_space(env.scene, arm, env.base_limits());
     let mut goal = goal_base.values().to_vec();
     goal[2] = crate::ik::nearest_angle(goal[2], env.state().robot[dofs[2]]);

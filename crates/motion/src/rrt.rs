@@ -411,6 +411,19 @@ mod tests {
         }
     }
 
+    /// Plans in [`square`] from `a` to `b` with a generator seeded with `seed`.
+    pub(super) fn plan_square(
+        rrt: &mut Rrt,
+        (a, b): ([f64; 2], [f64; 2]),
+        opts: &RrtOptions,
+        seed: u64,
+        valid: &mut dyn FnMut(&[f64]) -> bool,
+    ) -> Result<(Vec<Vec<f64>>, RrtStats), RrtFailure> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut valid = valid;
+        rrt.plan(&square(), &a, &b, opts, &mut rng, &mut valid)
+    }
+
     fn check_path(space: &JointSpace, path: &[Vec<f64>]) {
         let mut buf = vec![0.0; 2];
         for w in path.windows(2) {
@@ -422,18 +435,9 @@ mod tests {
     #[test]
     fn finds_the_gap_and_every_edge_is_valid() {
         let space = square();
-        let mut rrt = Rrt::new();
-        let mut rng = ChaCha8Rng::seed_from_u64(7);
-        let (path, stats) = rrt
-            .plan(
-                &space,
-                &[0.1, 0.1],
-                &[0.9, 0.1],
-                &RrtOptions::default(),
-                &mut rng,
-                &mut wall,
-            )
-            .expect("path");
+        let opts = RrtOptions::default();
+        let ends = ([0.1, 0.1], [0.9, 0.1]);
+        let (path, stats) = plan_square(&mut Rrt::new(), ends, &opts, 7, &mut wall).expect("path");
         assert_eq!(path[0], vec![0.1, 0.1]);
         assert_eq!(path.last(), Some(&vec![0.9, 0.1]));
         check_path(&space, &path);
@@ -445,19 +449,9 @@ mod tests {
 
     #[test]
     fn straight_line_when_free() {
-        let space = square();
-        let mut rrt = Rrt::new();
-        let mut rng = ChaCha8Rng::seed_from_u64(7);
-        let (path, _) = rrt
-            .plan(
-                &space,
-                &[0.1, 0.1],
-                &[0.3, 0.9],
-                &RrtOptions::default(),
-                &mut rng,
-                &mut wall,
-            )
-            .expect("path");
+        let opts = RrtOptions::default();
+        let ends = ([0.1, 0.1], [0.3, 0.9]);
+        let (path, _) = plan_square(&mut Rrt::new(), ends, &opts, 7, &mut wall).expect("path");
         assert_eq!(path.len(), 2);
     }
 
@@ -528,20 +522,12 @@ mod tests {
 
     #[test]
     fn same_seed_same_path() {
-        let space = square();
+        let opts = RrtOptions::default();
         let run = |seed| {
-            let mut rrt = Rrt::new();
-            let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            rrt.plan(
-                &space,
-                &[0.1, 0.1],
-                &[0.9, 0.1],
-                &RrtOptions::default(),
-                &mut rng,
-                &mut wall,
-            )
-            .expect("path")
-            .0
+            let ends = ([0.1, 0.1], [0.9, 0.1]);
+            plan_square(&mut Rrt::new(), ends, &opts, seed, &mut wall)
+                .expect("path")
+                .0
         };
         assert_eq!(run(11), run(11));
     }

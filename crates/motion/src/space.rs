@@ -54,7 +54,14 @@ impl JointSpace {
     pub fn delta(&self, i: usize, a: f64, b: f64) -> f64 {
         let d = b - a;
         if self.wrap[i] {
-            (d + PI).rem_euclid(TAU) - PI
+            // Already the short way (most steps): `rem_euclid` would return `x` as it is, and
+            // its `fmod` costs more than the rest of a nearest-neighbour scan.
+            let x = d + PI;
+            if (0.0..TAU).contains(&x) {
+                x - PI
+            } else {
+                x.rem_euclid(TAU) - PI
+            }
         } else {
             d
         }

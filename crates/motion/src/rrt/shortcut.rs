@@ -180,8 +180,7 @@ impl Rrt {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rrt::tests::square;
-    use rand::SeedableRng;
+    use crate::rrt::tests::{plan_square, square};
 
     #[test]
     fn coarsely_tested_shortcuts_that_graze_a_thin_wall_are_not_returned() {
@@ -190,20 +189,12 @@ mod tests {
         let thin = |q: &[f64]| !((q[0] - 0.5).abs() < 0.008 && q[1] < 0.85);
         let space = square();
         let fine = space.refined(2.0);
+        let opts = RrtOptions::default();
         let mut misses = 0;
         for seed in 0..24 {
-            let mut rrt = Rrt::new();
-            let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            let (path, stats) = rrt
-                .plan(
-                    &space,
-                    &[0.1, 0.1],
-                    &[0.9, 0.1],
-                    &RrtOptions::default(),
-                    &mut rng,
-                    &mut { thin },
-                )
-                .expect("path");
+            let ends = ([0.1, 0.1], [0.9, 0.1]);
+            let (path, stats) =
+                plan_square(&mut Rrt::new(), ends, &opts, seed, &mut { thin }).expect("path");
             misses += stats.coarse_misses;
             let mut buf = vec![0.0; 2];
             for w in path.windows(2) {

@@ -71,12 +71,11 @@ impl EnvPrim {
 /// True when a ball reaches into a box.
 #[inline]
 pub(crate) fn sphere_aabb(c: &Vector3<f64>, r: f64, b: &Aabb) -> bool {
+    // Branch-free: the ball is inside, beside or beyond the box on each axis at random.
     let mut d2 = 0.0;
     for i in 0..3 {
-        let e = (b.min[i] - c[i]).max(c[i] - b.max[i]);
-        if e > 0.0 {
-            d2 += e * e;
-        }
+        let e = (b.min[i] - c[i]).max(c[i] - b.max[i]).max(0.0);
+        d2 += e * e;
     }
     d2 <= r * r
 }

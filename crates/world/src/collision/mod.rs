@@ -19,19 +19,20 @@ mod fit;
 mod narrow;
 mod parry_bridge;
 mod prims;
+mod query;
 mod self_check;
 mod subset;
 
 use nalgebra::Vector3;
 
 use crate::error::Result;
-use crate::geometry::{Aabb, Point, Pose, Shape};
+use crate::geometry::{Aabb, Pose, Shape};
 use crate::kinematics::{CompiledFk, Rt};
 use crate::model::LinkId;
 use crate::scene::{Scene, WorldState};
-use env::{EnvPrim, Grid, sphere_aabb};
+use env::{EnvPrim, Grid};
 use fit::Part;
-use narrow::{elements_hit, link_moves, place_part};
+use narrow::link_moves;
 use prims::{Obb, Sphere};
 pub use subset::MovingParts;
 
@@ -104,7 +105,9 @@ pub struct CollisionWorld {
     static_poses: Vec<Pose>,
     user_ignored: Vec<bool>,
     ignored: Vec<bool>,
-    self_pairs: Vec<(u16, u16)>,
+    self_pairs: Vec<self_check::Pair>,
+    /// Every robot part index, in order (the parts a full query visits).
+    all_parts: Vec<u16>,
     allowed: Vec<(LinkId, LinkId)>,
     names: Vec<(String, bool)>,
     prim_name: Vec<u32>,
@@ -166,6 +169,7 @@ impl CollisionWorld {
                     .collect()
             })
             .collect();
+        let all_parts = (0..parts.len() as u16).collect();
         let mut names: Vec<(String, bool)> = Vec::new();
         let mut world = CollisionWorld {
             fk,
@@ -184,6 +188,7 @@ impl CollisionWorld {
             user_ignored: vec![false; scene.bodies.len()],
             ignored: vec![false; scene.bodies.len()],
             self_pairs: Vec::new(),
+            all_parts,
             allowed: Vec::new(),
             names: Vec::new(),
             prim_name: Vec::new(),
@@ -444,183 +449,5 @@ impl CollisionWorld {
     /// The link pairs whose self-collision is ignored (adjacent, or touching at zero/tuck).
     pub fn allowed_pairs(&self) -> &[(LinkId, LinkId)] {
         &self.allowed
-    }
-
-    /// Places every part at `q`: link transforms, bounds (the elements are placed lazily),
-    /// and the moving groups near the robot.
-    pub(super) fn prepare(&self, q: &[f64], s: &mut Scratch) {
-        s.still = None;
-        if s.links.len() < self.fk.link_count() {
-            s.links.resize(self.fk.link_count(), Rt::identity());
-        }
-        let n = self.parts.len() + self.attached.len();
-        if s.centers.len() < n {
-            s.centers.resize(n, Vector3::zeros());
-            s.spheres.resize(n, Vec::new());
-            s.obbs.resize(n, Vec::new());
-            s.placed.resize(n, false);
-        }
-        self.fk.compute(q, &Rt::identity(), &mut s.links);
-        self.place_bounds(s, None);
-    }
-
-    /// The bounds of the parts of the links in `only` (every part when `None`) from the link
-    /// transforms, their elements marked unplaced, and the moving groups those bounds reach.
-    fn place_bounds(&self, s: &mut Scratch, only: Option<&[bool]>) {
-        let mut bounds = Aabb::empty();
-        for (i, p) in self
-            .parts
-            .iter()
-            .chain(self.attached.iter().flatten())
-            .enumerate()
-        {
-            if only.is_some_and(|m| !m[p.link]) {
-                continue;
-            }
-            let c = s.links[p.link].apply(&p.bound.c);
-            s.centers[i] = c;
-            s.placed[i] = false;
-            let r = Vector3::repeat(p.bound.r);
-            bounds = bounds.merged(&Aabb {
-                min: Point::from(c - r),
-                max: Point::from(c + r),
-            });
-        }
-        s.groups.clear();
-        for (gi, g) in self.groups.iter().enumerate() {
-            if !self.ignored[g.body as usize] && g.aabb.intersects(&bounds) {
-                s.groups.push(gi as u32);
-            }
-        }
-    }
-
-    /// True when the robot at `q` (or an object it holds) touches the environment.
-    pub fn robot_collides(&self, q: &[f64], s: &mut Scratch) -> bool {
-        self.prepare(q, s);
-        let mut found = false;
-        self.visit_env(s, None, &mut |_, _| {
-            found = true;
-            true
-        });
-        found
-    }
-
-    /// True when the robot at `q` touches the environment or itself (allowed pairs aside):
-    /// [`CollisionWorld::robot_collides`] or [`CollisionWorld::self_collides`], with the
-    /// forward kinematics and part placement done once for both.
-    pub fn robot_or_self_collides(&self, q: &[f64], s: &mut Scratch) -> bool {
-        self.prepare(q, s);
-        let mut found = false;
-        self.visit_env(s, None, &mut |_, _| {
-            found = true;
-            true
-        });
-        if !found {
-            self.visit_self(s, &self.self_pairs, None, &mut |_, _| {
-                found = true;
-                true
-            });
-        }
-        found
-    }
-
-    /// Every environment hit of the robot at `q`, with names.
-    pub fn robot_collisions(&self, q: &[f64], s: &mut Scratch) -> Vec<Hit> {
-        self.prepare(q, s);
-        let mut raw: Vec<(usize, usize)> = Vec::new();
-        self.visit_env(s, None, &mut |part, prim| {
-            raw.push((part, prim));
-            false
-        });
-        let mut hits: Vec<Hit> = raw
-            .into_iter()
-            .map(|(part, prim)| {
-                let p = &self.prims[prim];
-                let (name, planning) = &self.names[self.prim_name[prim] as usize];
-                let (link, held) = if part < self.parts.len() {
-                    (self.parts[part].link, false)
-                } else {
-                    let arm_part = self.attached.iter().flatten().nth(part - self.parts.len());
-                    (arm_part.map_or(0, |p| p.link), true)
-                };
-                Hit {
-                    robot_link: LinkId(link),
-                    by_held_object: held,
-                    body: p.body as usize,
-                    link: LinkId(p.link as usize),
-                    name: name.clone(),
-                    planning_object: *planning,
-                }
-            })
-            .collect();
-        hits.sort();
-        hits.dedup();
-        hits
-    }
-
-    /// Calls `f(part, prim)` for each touching pair until it returns true.
-    /// `moving`: per robot link, whether it can have moved (parts of other links are skipped:
-    /// they were checked where they are); `None` visits every part.
-    fn visit_env(
-        &self,
-        s: &mut Scratch,
-        moving: Option<&[bool]>,
-        f: &mut dyn FnMut(usize, usize) -> bool,
-    ) {
-        let Scratch {
-            links,
-            centers,
-            groups,
-            spheres,
-            obbs,
-            placed,
-            ..
-        } = s;
-        for (i, part) in self
-            .parts
-            .iter()
-            .chain(self.attached.iter().flatten())
-            .enumerate()
-        {
-            if moving.is_some_and(|m| !m[part.link]) {
-                continue;
-            }
-            let c = centers[i];
-            let r = part.bound.r;
-            let statics: &[u32] = match self.grids.get(self.part_level[i] as usize) {
-                Some(g) => g.candidates(&c),
-                None => &self.static_members,
-            };
-            let mut test = |pi: usize| -> bool {
-                let prim = &self.prims[pi];
-                if !sphere_aabb(&c, r, &prim.aabb) {
-                    return false;
-                }
-                if !placed[i] {
-                    place_part(part, &links[part.link], &mut spheres[i], &mut obbs[i]);
-                    placed[i] = true;
-                }
-                elements_hit(&spheres[i], &obbs[i], prim)
-            };
-            for &pi in statics {
-                if !self.ignored[self.prims[pi as usize].body as usize]
-                    && test(pi as usize)
-                    && f(i, pi as usize)
-                {
-                    return;
-                }
-            }
-            for &gi in groups.iter() {
-                let g = &self.groups[gi as usize];
-                if !sphere_aabb(&c, r, &g.aabb) {
-                    continue;
-                }
-                for pi in g.start as usize..g.end as usize {
-                    if test(pi) && f(i, pi) {
-                        return;
-                    }
-                }
-            }
-        }
     }
 }

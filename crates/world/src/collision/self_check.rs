@@ -7,6 +7,15 @@ use super::{CollisionWorld, Scratch};
 use crate::model::LinkId;
 use crate::scene::Scene;
 
+/// A pair of robot parts to test, with the sum of their bounding radii (the pair loops run on
+/// every check: the radii are not looked up per pair).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Pair {
+    pub a: u16,
+    pub b: u16,
+    pub reach: f64,
+}
+
 impl CollisionWorld {
     /// True when two robot links (or a held object and the robot) touch, allowed pairs aside.
     pub fn self_collides(&self, q: &[f64], s: &mut Scratch) -> bool {
@@ -35,7 +44,7 @@ impl CollisionWorld {
     pub(super) fn visit_self(
         &self,
         s: &mut Scratch,
-        pairs: &[(u16, u16)],
+        pairs: &[Pair],
         moving: Option<&[bool]>,
         f: &mut dyn FnMut(usize, usize) -> bool,
     ) {
@@ -48,19 +57,26 @@ impl CollisionWorld {
     pub(super) fn visit_pairs(
         &self,
         s: &mut Scratch,
-        pairs: &[(u16, u16)],
+        pairs: &[Pair],
         f: &mut dyn FnMut(usize, usize) -> bool,
     ) -> bool {
-        for &(a, b) in pairs {
-            let (a, b) = (a as usize, b as usize);
+        for p in pairs {
+            let (a, b) = (p.a as usize, p.b as usize);
             // The bounding balls here, not behind a call: most pairs are far apart.
-            let r = self.parts[a].bound.r + self.parts[b].bound.r;
-            if (s.centers[a] - s.centers[b]).norm_squared() > r * r {
+            let (ca, cb) = (s.centers[a], s.centers[b]);
+            if (ca - cb).norm_squared() > p.reach * p.reach {
                 continue;
             }
-            if self.parts_touch(s, a, &self.parts[a], b, &self.parts[b])
-                && f(self.parts[a].link, self.parts[b].link)
-            {
+            let (pa, pb) = (&self.parts[a], &self.parts[b]);
+            let ba = Sphere {
+                c: ca,
+                r: pa.bound.r,
+            };
+            let bb = Sphere {
+                c: cb,
+                r: pb.bound.r,
+            };
+            if self.elements_near(s, (a, pa, &ba), (b, pb, &bb)) && f(pa.link, pb.link) {
                 return true;
             }
         }
@@ -106,6 +122,7 @@ impl CollisionWorld {
         false
     }
 
+    /// Two parts touch (their bounding balls first).
     pub(super) fn parts_touch(
         &self,
         s: &mut Scratch,
@@ -122,9 +139,17 @@ impl CollisionWorld {
             c: s.centers[ib],
             r: b.bound.r,
         };
-        if !sphere_sphere(&ca, &cb) {
-            return false;
-        }
+        sphere_sphere(&ca, &cb) && self.elements_near(s, (ia, a, &ca), (ib, b, &cb))
+    }
+
+    /// The elements of two parts whose bounding balls (`bound_a`, `bound_b`, placed) overlap
+    /// touch; places the parts' elements when they are not yet.
+    fn elements_near(
+        &self,
+        s: &mut Scratch,
+        (ia, a, bound_a): (usize, &Part, &Sphere),
+        (ib, b, bound_b): (usize, &Part, &Sphere),
+    ) -> bool {
         for (i, p) in [(ia, a), (ib, b)] {
             if !s.placed[i] {
                 place_part(p, &s.links[p.link], &mut s.spheres[i], &mut s.obbs[i]);
@@ -132,8 +157,8 @@ impl CollisionWorld {
             }
         }
         elements_touch(
-            (&s.spheres[ia], &s.obbs[ia], &ca),
-            (&s.spheres[ib], &s.obbs[ib], &cb),
+            (&s.spheres[ia], &s.obbs[ia], bound_a),
+            (&s.spheres[ib], &s.obbs[ib], bound_b),
         )
     }
 
@@ -197,7 +222,11 @@ impl CollisionWorld {
                     self.allowed
                         .push((LinkId(self.parts[i].link), LinkId(self.parts[k].link)));
                 } else {
-                    self.self_pairs.push((i as u16, k as u16));
+                    self.self_pairs.push(Pair {
+                        a: i as u16,
+                        b: k as u16,
+                        reach: self.parts[i].bound.r + self.parts[k].bound.r,
+                    });
                 }
             }
         }

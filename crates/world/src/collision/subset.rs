@@ -11,6 +11,7 @@
 
 use std::sync::atomic::{AtomicU64, Ordering};
 
+use super::self_check::Pair;
 use super::{CollisionWorld, Scratch};
 use crate::kinematics::CompiledFk;
 use crate::model::LinkId;
@@ -27,14 +28,16 @@ pub(super) static NEXT_ID: AtomicU64 = AtomicU64::new(1);
 pub struct MovingParts {
     dofs: Vec<usize>,
     /// Per robot link: moved by one of `dofs` (directly or through a joint mimicking one).
-    links: Vec<bool>,
-    pairs: Vec<(u16, u16)>,
+    pub(super) links: Vec<bool>,
+    /// The robot parts of those links.
+    pub(super) parts: Vec<u16>,
+    pairs: Vec<Pair>,
     /// The forward kinematics of the moving links alone.
     fk: CompiledFk,
     /// Configuration indices of the joints that do not move the parts.
     still_dofs: Vec<usize>,
     /// `pairs` of two moving parts.
-    both: Vec<(u16, u16)>,
+    both: Vec<Pair>,
     /// The still parts in clusters of a few (consecutive in link order, so mostly of one
     /// chain), whose bounding balls the scratch keeps with the still parts.
     clusters: Vec<Vec<u16>>,
@@ -42,7 +45,7 @@ pub struct MovingParts {
     /// one): (moving part, cluster, range of `against`). A moving part far from a cluster's
     /// ball skips every pair with its members.
     blocks: Vec<(u16, u16, u32, u32)>,
-    against: Vec<(u16, u16)>,
+    against: Vec<Pair>,
     /// Unique to this set (clones share it), for the scratch's cache.
     id: u64,
 }
@@ -81,31 +84,32 @@ impl CollisionWorld {
                     .any(|&j| driven(model.joint(j)))
             })
             .collect();
-        let pairs: Vec<(u16, u16)> = self
+        let pairs: Vec<Pair> = self
             .self_pairs
             .iter()
             .copied()
-            .filter(|&(a, b)| {
-                links[self.parts[a as usize].link] || links[self.parts[b as usize].link]
+            .filter(|p| {
+                links[self.parts[p.a as usize].link] || links[self.parts[p.b as usize].link]
             })
             .collect();
         let moves = |p: u16| links[self.parts[p as usize].link];
         let both = pairs
             .iter()
             .copied()
-            .filter(|&(a, b)| moves(a) && moves(b))
+            .filter(|p| moves(p.a) && moves(p.b))
             .collect();
         let still: Vec<u16> = (0..self.parts.len() as u16)
             .filter(|&p| !moves(p))
             .collect();
+        let moving: Vec<u16> = (0..self.parts.len() as u16).filter(|&p| moves(p)).collect();
         let clusters: Vec<Vec<u16>> = still.chunks(CLUSTER).map(|c| c.to_vec()).collect();
         let cluster_of = |p: u16| still.iter().position(|&x| x == p).map(|i| i / CLUSTER);
         // (moving part, cluster, still part), sorted into blocks.
         let mut keyed: Vec<(u16, u16, u16)> = pairs
             .iter()
-            .filter(|&&(a, b)| moves(a) != moves(b))
-            .filter_map(|&(a, b)| {
-                let (m, st) = if moves(a) { (a, b) } else { (b, a) };
+            .filter(|p| moves(p.a) != moves(p.b))
+            .filter_map(|p| {
+                let (m, st) = if moves(p.a) { (p.a, p.b) } else { (p.b, p.a) };
                 Some((m, cluster_of(st)? as u16, st))
             })
             .collect();
@@ -117,7 +121,11 @@ impl CollisionWorld {
                 Some(b) if (b.0, b.1) == (m, c) => b.3 = i as u32 + 1,
                 _ => blocks.push((m, c, i as u32, i as u32 + 1)),
             }
-            against.push((m, st));
+            against.push(Pair {
+                a: m,
+                b: st,
+                reach: self.parts[m as usize].bound.r + self.parts[st as usize].bound.r,
+            });
         }
         // The same program with only the steps that place moving links: their parents are
         // either moving too (placed earlier in topological order) or still (cached).
@@ -129,6 +137,7 @@ impl CollisionWorld {
         MovingParts {
             dofs: dofs.to_vec(),
             links,
+            parts: moving,
             pairs,
             fk: CompiledFk::new(&sub),
             still_dofs,
@@ -146,7 +155,7 @@ impl CollisionWorld {
     pub fn moving_collides(&self, q: &[f64], s: &mut Scratch, moving: &MovingParts) -> bool {
         self.prepare_moving(q, s, moving);
         let mut found = false;
-        self.visit_env(s, Some(&moving.links), &mut |_, _| {
+        self.visit_env(s, Some(moving), &mut |_, _| {
             found = true;
             true
         });
@@ -208,7 +217,7 @@ impl CollisionWorld {
                 s.clusters.push((c, r));
             }
         }
-        self.place_bounds(s, Some(&moving.links));
+        self.place_bounds(s, Some(moving));
     }
 }
 

@@ -1,0 +1,197 @@
+//! The compiled checker's queries: placing the robot's parts at a configuration and testing
+//! them against the environment (boolean, first hit, or every hit with names).
+
+use nalgebra::Vector3;
+
+use super::env::sphere_aabb;
+use super::fit::Part;
+use super::narrow::{elements_hit, place_part};
+use super::{CollisionWorld, Hit, MovingParts, Scratch};
+use crate::geometry::{Aabb, Point};
+use crate::kinematics::Rt;
+use crate::model::LinkId;
+
+impl CollisionWorld {
+    /// Places every part at `q`: link transforms, bounds (the elements are placed lazily),
+    /// and the moving groups near the robot.
+    pub(super) fn prepare(&self, q: &[f64], s: &mut Scratch) {
+        s.still = None;
+        if s.links.len() < self.fk.link_count() {
+            s.links.resize(self.fk.link_count(), Rt::identity());
+        }
+        let n = self.parts.len() + self.attached.len();
+        if s.centers.len() < n {
+            s.centers.resize(n, Vector3::zeros());
+            s.spheres.resize(n, Vec::new());
+            s.obbs.resize(n, Vec::new());
+            s.placed.resize(n, false);
+        }
+        self.fk.compute(q, &Rt::identity(), &mut s.links);
+        self.place_bounds(s, None);
+    }
+
+    /// The parts `only` moves (every part when `None`), robot parts first, then held objects:
+    /// (index into the scratch's per-part buffers, part).
+    pub(super) fn each_part<'a>(
+        &'a self,
+        only: Option<&'a MovingParts>,
+    ) -> impl Iterator<Item = (usize, &'a Part)> + 'a {
+        let robot: &[u16] = only.map_or(&self.all_parts, |m| &m.parts);
+        let n = self.parts.len();
+        robot
+            .iter()
+            .map(|&i| (i as usize, &self.parts[i as usize]))
+            .chain(
+                self.attached
+                    .iter()
+                    .flatten()
+                    .enumerate()
+                    .filter(move |(_, p)| only.is_none_or(|m| m.links[p.link]))
+                    .map(move |(k, p)| (n + k, p)),
+            )
+    }
+
+    /// The bounds of the parts `only` moves (every part when `None`) from the link transforms,
+    /// their elements marked unplaced, and the moving groups those bounds reach.
+    pub(super) fn place_bounds(&self, s: &mut Scratch, only: Option<&MovingParts>) {
+        let mut bounds = Aabb::empty();
+        for (i, p) in self.each_part(only) {
+            let c = s.links[p.link].apply(&p.bound.c);
+            s.centers[i] = c;
+            s.placed[i] = false;
+            let r = Vector3::repeat(p.bound.r);
+            bounds = bounds.merged(&Aabb {
+                min: Point::from(c - r),
+                max: Point::from(c + r),
+            });
+        }
+        s.groups.clear();
+        for (gi, g) in self.groups.iter().enumerate() {
+            if !self.ignored[g.body as usize] && g.aabb.intersects(&bounds) {
+                s.groups.push(gi as u32);
+            }
+        }
+    }
+
+    /// True when the robot at `q` (or an object it holds) touches the environment.
+    pub fn robot_collides(&self, q: &[f64], s: &mut Scratch) -> bool {
+        self.prepare(q, s);
+        let mut found = false;
+        self.visit_env(s, None, &mut |_, _| {
+            found = true;
+            true
+        });
+        found
+    }
+
+    /// True when the robot at `q` touches the environment or itself (allowed pairs aside):
+    /// [`CollisionWorld::robot_collides`] or [`CollisionWorld::self_collides`], with the
+    /// forward kinematics and part placement done once for both.
+    pub fn robot_or_self_collides(&self, q: &[f64], s: &mut Scratch) -> bool {
+        self.prepare(q, s);
+        let mut found = false;
+        self.visit_env(s, None, &mut |_, _| {
+            found = true;
+            true
+        });
+        if !found {
+            self.visit_self(s, &self.self_pairs, None, &mut |_, _| {
+                found = true;
+                true
+            });
+        }
+        found
+    }
+
+    /// Every environment hit of the robot at `q`, with names.
+    pub fn robot_collisions(&self, q: &[f64], s: &mut Scratch) -> Vec<Hit> {
+        self.prepare(q, s);
+        let mut raw: Vec<(usize, usize)> = Vec::new();
+        self.visit_env(s, None, &mut |part, prim| {
+            raw.push((part, prim));
+            false
+        });
+        let mut hits: Vec<Hit> = raw
+            .into_iter()
+            .map(|(part, prim)| {
+                let p = &self.prims[prim];
+                let (name, planning) = &self.names[self.prim_name[prim] as usize];
+                let (link, held) = if part < self.parts.len() {
+                    (self.parts[part].link, false)
+                } else {
+                    let arm_part = self.attached.iter().flatten().nth(part - self.parts.len());
+                    (arm_part.map_or(0, |p| p.link), true)
+                };
+                Hit {
+                    robot_link: LinkId(link),
+                    by_held_object: held,
+                    body: p.body as usize,
+                    link: LinkId(p.link as usize),
+                    name: name.clone(),
+                    planning_object: *planning,
+                }
+            })
+            .collect();
+        hits.sort();
+        hits.dedup();
+        hits
+    }
+
+    /// Calls `f(part, prim)` for each touching pair until it returns true.
+    /// `moving`: the parts that can have moved (the others are skipped: they were checked
+    /// where they are); `None` visits every part.
+    pub(super) fn visit_env(
+        &self,
+        s: &mut Scratch,
+        moving: Option<&MovingParts>,
+        f: &mut dyn FnMut(usize, usize) -> bool,
+    ) {
+        let Scratch {
+            links,
+            centers,
+            groups,
+            spheres,
+            obbs,
+            placed,
+            ..
+        } = s;
+        for (i, part) in self.each_part(moving) {
+            let c = centers[i];
+            let r = part.bound.r;
+            let statics: &[u32] = match self.grids.get(self.part_level[i] as usize) {
+                Some(g) => g.candidates(&c),
+                None => &self.static_members,
+            };
+            // The bounding ball against the primitive's box before anything else: most
+            // candidates fail it.
+            let mut hit = |pi: usize| -> bool {
+                if !placed[i] {
+                    place_part(part, &links[part.link], &mut spheres[i], &mut obbs[i]);
+                    placed[i] = true;
+                }
+                elements_hit(&spheres[i], &obbs[i], &self.prims[pi])
+            };
+            for &pi in statics {
+                let prim = &self.prims[pi as usize];
+                if sphere_aabb(&c, r, &prim.aabb)
+                    && !self.ignored[prim.body as usize]
+                    && hit(pi as usize)
+                    && f(i, pi as usize)
+                {
+                    return;
+                }
+            }
+            for &gi in groups.iter() {
+                let g = &self.groups[gi as usize];
+                if !sphere_aabb(&c, r, &g.aabb) {
+                    continue;
+                }
+                for pi in g.start as usize..g.end as usize {
+                    if sphere_aabb(&c, r, &self.prims[pi].aabb) && hit(pi) && f(i, pi) {
+                        return;
+                    }
+                }
+            }
+        }
+    }
+}
