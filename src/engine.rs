@@ -49,13 +49,7 @@ impl Engine for InProcess<'_> {
         facts: &EpisodeFacts,
         target: &Target,
     ) -> Result<(), String> {
-        match self
-            .kitchen
-            .reachable(self.scene, state, &facts.sprinkled, &target.goal)
-        {
-            Ok(r) => r,
-            Err(e) => Err(e.to_string()),
-        }
+        manager::goal::symbolic_check(self.kitchen, self.scene, state, facts, target)
     }
 
     fn solve(&mut self, job: &Job<'_>) -> Result<Solved<KitchenPlan>, JobFailure> {

@@ -422,13 +422,7 @@ impl Engine for BusEngine<'_> {
         facts: &EpisodeFacts,
         target: &Target,
     ) -> Result<(), String> {
-        match self
-            .kitchen
-            .reachable(self.scene, state, &facts.sprinkled, &target.goal)
-        {
-            Ok(r) => r,
-            Err(e) => Err(e.to_string()),
-        }
+        crate::goal::symbolic_check(self.kitchen, self.scene, state, facts, target)
     }
 
     fn solve(&mut self, job: &Job<'_>) -> Result<Solved<schema::Solution>, JobFailure> {
