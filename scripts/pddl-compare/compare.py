@@ -203,6 +203,10 @@ def main():
     ap.add_argument("--venv", default="/tmp/pddl-compare-venv")
     ap.add_argument("--ours", default=str(ROOT / "target" / "release" / "vlm-tamp"))
     ap.add_argument("--skip-topk", action="store_true")
+    ap.add_argument("--topk-only", action="store_true", help="run only SymK and our top-k (no FD, "
+                    "no satisficing run of ours)")
+    ap.add_argument("--reuse-symk", help="take SymK's results from this earlier --json-out file where it "
+                    "has the instance (to time a new build of ours against the same SymK runs)")
     ap.add_argument("--json-out", help="write per-instance results here")
     ap.add_argument("--only", nargs="*", help="run only these DOMAIN/PROBLEM.pddl (within the selection)")
     ap.add_argument("--from-json", nargs="*", help="print the report of earlier --json-out files instead "
@@ -226,19 +230,25 @@ def main():
     if not insts:
         sys.exit("no instances found")
     work = Path(tempfile.mkdtemp(prefix="pddl-compare-"))
+    earlier_symk = {}
+    if a.reuse_symk:
+        earlier_symk = {(r["domain"], r["problem"]): r["symk"] for r in json.loads(Path(a.reuse_symk).read_text())
+                        if "symk" in r}
     rows = []
     for i, (dom, dp, pp) in enumerate(insts, 1):
         r = {"domain": dom, "problem": pp.name, "load": os.getloadavg()[0]}
-        r["fd"] = run_fd(py, fd, dp, pp, a.time_limit, work)
-        r["ours"] = run_ours(ours, dp, pp, a.time_limit, work)
-        if not a.skip_topk:
-            r["symk"] = run_symk(py, symk, dp, pp, a.top_k, a.time_limit, work)
+        if not a.topk_only:
+            r["fd"] = run_fd(py, fd, dp, pp, a.time_limit, work)
+            r["ours"] = run_ours(ours, dp, pp, a.time_limit, work)
+        if a.topk_only or not a.skip_topk:
+            r["symk"] = earlier_symk.get((dom, pp.name)) or run_symk(py, symk, dp, pp, a.top_k, a.time_limit, work)
             r["ours_topk"] = run_ours(ours, dp, pp, a.time_limit, work, k=a.top_k)
         rows.append(r)
-        f, o = r["fd"], r["ours"]
-        line = (f"[{i}/{len(insts)}] {dom}/{pp.name} (load {r['load']:.1f}): fd {'ok' if f['solved'] else '--'}"
-                f" {f['time']:.2f}s ({f['cpu']:.2f} cpu) | ours {'ok' if o['solved'] else '--'}"
-                f" {o['time']:.2f}s ({o['cpu']:.2f} cpu)")
+        line = f"[{i}/{len(insts)}] {dom}/{pp.name} (load {r['load']:.1f}):"
+        if "fd" in r:
+            f, o = r["fd"], r["ours"]
+            line += (f" fd {'ok' if f['solved'] else '--'} {f['time']:.2f}s ({f['cpu']:.2f} cpu)"
+                     f" | ours {'ok' if o['solved'] else '--'} {o['time']:.2f}s ({o['cpu']:.2f} cpu)")
         if "symk" in r:
             line += (f" | symk {r['symk']['plans']}p {r['symk']['time']:.2f}s ({r['symk']['cpu']:.2f} cpu)"
                      f" | ours-k {r['ours_topk'].get('plans', 0)}p {r['ours_topk']['time']:.2f}s"
@@ -256,7 +266,16 @@ def report(rows, a):
     which = f"problems {a.offset + 1}-{a.offset + a.per_domain}" if a.offset else f"first {a.per_domain}"
     loads = [r["load"] for r in rows if "load" in r]
     load = f"load average {min(loads):.1f}-{max(loads):.1f}" if loads else "load not recorded"
-    out = [f"Instances: {which} of each domain, {a.time_limit} s CPU limit, one process at a time, {load}; "
+    out = [f"Instances: {which} of each domain, {a.time_limit} s CPU limit, one process at a time, {load}."]
+    if rows and "fd" in rows[0]:
+        out += satisficing_report(rows)
+    if rows and "symk" in rows[0]:
+        out += topk_report(rows, a)
+    return "\n".join(out)
+
+
+def satisficing_report(rows):
+    out = ["", "Satisficing: "
            "wall and CPU (user + sys of the process and its children) seconds of the whole process "
            "(FD: driver + Python translator + search). Medians over instances both solve; "
            "\"> 2x FD\" counts those FD solves that ours does not solve or solves in more than twice FD's CPU time.",
@@ -286,22 +305,34 @@ def report(rows, a):
     unsolved = [r for r in rows if not r["fd"]["solved"] and not r["ours"]["solved"]]
     if unsolved:
         out += ["", "Neither solves: " + ", ".join(f"{r['domain']}/{r['problem']}" for r in unsolved)]
-    if rows and "symk" in rows[0]:
-        out += ["", f"Top-{a.top_k}: SymK `symk_bd` top-k vs `vlm-tamp pddl solve --top-k {a.top_k}` "
+    return out
+
+
+def topk_report(rows, a):
+    out = ["", f"Top-{a.top_k}: SymK `symk_bd` top-k vs `vlm-tamp pddl solve --top-k {a.top_k}` "
                 "(solved = all k plans, or fewer with the space proven exhausted); \"slower\" by CPU time.", ""]
-        out.append("| domain | n | SymK solved | ours solved | SymK median CPU | ours median CPU | ours slower "
-                   "| cost sequences equal |")
-        out.append("|---|---|---|---|---|---|---|---|")
-        for dom in doms + ["**all**"]:
-            rs = rows if dom == "**all**" else [r for r in rows if r["domain"] == dom]
-            both = [r for r in rs if r["symk"]["solved"] and r["ours_topk"]["solved"]]
-            slower = sum(1 for r in both if r["ours_topk"]["cpu"] > r["symk"]["cpu"])
-            slower += sum(1 for r in rs if r["symk"]["solved"] and not r["ours_topk"]["solved"])
-            eq = sum(1 for r in both if r["symk"]["costs"] == r["ours_topk"]["costs"])
-            out.append(f"| {dom} | {len(rs)} | {sum(r['symk']['solved'] for r in rs)} | {sum(r['ours_topk']['solved'] for r in rs)} "
-                       f"| {med([r['symk']['cpu'] for r in both])} | {med([r['ours_topk']['cpu'] for r in both])} "
-                       f"| {slower} | {eq}/{len(both)} |")
-    return "\n".join(out)
+    doms = list(dict.fromkeys(r["domain"] for r in rows))
+    out.append("| domain | n | SymK solved | ours solved | SymK median CPU | ours median CPU | ours slower "
+               "| cost sequences equal |")
+    out.append("|---|---|---|---|---|---|---|---|")
+    for dom in doms + ["**all**"]:
+        rs = rows if dom == "**all**" else [r for r in rows if r["domain"] == dom]
+        both = [r for r in rs if r["symk"]["solved"] and r["ours_topk"]["solved"]]
+        slower = sum(1 for r in both if r["ours_topk"]["cpu"] > r["symk"]["cpu"])
+        slower += sum(1 for r in rs if r["symk"]["solved"] and not r["ours_topk"]["solved"])
+        eq = sum(1 for r in both if r["symk"]["costs"] == r["ours_topk"]["costs"])
+        out.append(f"| {dom} | {len(rs)} | {sum(r['symk']['solved'] for r in rs)} | {sum(r['ours_topk']['solved'] for r in rs)} "
+                   f"| {med([r['symk']['cpu'] for r in both])} | {med([r['ours_topk']['cpu'] for r in both])} "
+                   f"| {slower} | {eq}/{len(both)} |")
+    slow = [r for r in rows if r["symk"]["solved"]
+            and (not r["ours_topk"]["solved"] or r["ours_topk"]["cpu"] > r["symk"]["cpu"])]
+    if slow:
+        out += ["", "Slower than SymK (CPU seconds):", ""]
+        for r in slow:
+            o = r["ours_topk"]
+            ours = f"{o['cpu']:.2f} ({o['cpu'] / max(r['symk']['cpu'], 1e-9):.2f}x)" if o["solved"] else "unsolved"
+            out.append(f"- {r['domain']}/{r['problem']}: SymK {r['symk']['cpu']:.2f}, ours {ours}")
+    return out
 
 
 if __name__ == "__main__":

@@ -310,6 +310,30 @@ impl Relaxed {
         self.lmcut.as_deref().map(|lm| lm.discount(op))
     }
 
+    /// With LM-cut: the cuts of the last evaluation (see [`crate::lmcut::LmCut::cuts`]).
+    pub fn lmcut_cuts(&self) -> Option<&[u32]> {
+        self.lmcut.as_deref().map(|lm| lm.cuts())
+    }
+
+    /// With LM-cut: the incremental estimate of `state`, reached by `op` from a state whose
+    /// cuts were `parent_cuts` (see [`crate::lmcut::LmCut::eval_from`]); otherwise as
+    /// [`Relaxed::eval`].
+    pub fn eval_from(
+        &mut self,
+        task: &GroundTask,
+        state: &[u64],
+        parent_cuts: &[u32],
+        op: u32,
+    ) -> u32 {
+        if task.goal_unreachable {
+            return INF;
+        }
+        match self.lmcut.as_deref_mut() {
+            Some(lm) => lm.eval_from(state, parent_cuts, op),
+            None => self.eval(task, state, None),
+        }
+    }
+
     /// Estimates the cost to a goal from `state`; [`INF`] for a proven dead end. When
     /// `preferred` is given (h_FF only) it receives the relaxed plan's operators that are
     /// applicable now.

@@ -172,6 +172,7 @@ impl LmCut {
             stack: Vec::new(),
             cut: Vec::new(),
             init: Vec::new(),
+            cuts: Vec::new(),
             eff_mask: Vec::new(),
         };
         if num_props <= super::small::MAX_PROPS {

@@ -10,12 +10,16 @@
 //! h_max exploration after a cut resumes where it first differs from the last one, when that
 //! keeps most of it (`hmax`), and the cut search walks per-supporter lists of operators
 //! instead of every operator of every reached proposition.
+//!
+//! [`LmCut::eval_from`] is the incremental variant: a successor starts from its parent's
+//! cuts that the step taken does not hold (`incremental`).
 
 use crate::heuristic::INF;
 use crate::state::test;
 
 mod build;
 mod hmax;
+mod incremental;
 mod queue;
 mod small;
 
@@ -118,6 +122,8 @@ pub struct LmCut {
     stack: Vec<u32>,
     cut: Vec<u32>,
     init: Vec<u32>,
+    /// The cuts of the last evaluation, each as `[cost, n, op_1 .. op_n]` (LM-cut operators).
+    cuts: Vec<u32>,
 }
 
 impl LmCut {
@@ -139,15 +145,42 @@ impl LmCut {
 
     /// The LM-cut estimate of `state` ([`INF`] for a dead end).
     pub fn eval(&mut self, state: &[u64]) -> u32 {
+        self.start_eval(state);
+        self.cut_rounds(0)
+    }
+
+    /// Resets the costs, discounts and recorded cuts, and reads `state`'s propositions.
+    fn start_eval(&mut self, state: &[u64]) {
         self.cost.copy_from_slice(&self.base);
         for &o in &self.discounted {
             self.discount[o as usize] = 0;
         }
         self.discounted.clear();
+        self.cuts.clear();
         self.state_props(state);
+    }
+
+    /// Takes `m` from the cost of every operator of `cut` and records the cut.
+    fn take_cut(&mut self, m: u32) {
+        self.cuts.push(m);
+        self.cuts.push(self.cut.len() as u32);
+        for i in 0..self.cut.len() {
+            let o = self.cut[i];
+            self.cuts.push(o);
+            self.cost[o as usize] -= m;
+            // The artificial goal operator costs 0, so it is never in a cut.
+            let g = self.op_of[o as usize] as usize;
+            if self.discount[g] == 0 {
+                self.discounted.push(g as u32);
+            }
+            self.discount[g] += m;
+        }
+    }
+
+    /// LM-cut rounds from the current costs, on top of an estimate `h` already found.
+    fn cut_rounds(&mut self, mut h: u32) -> u32 {
         self.compute_hmax();
         self.status.fill(UNREACHED);
-        let mut h = 0u32;
         loop {
             let hg = self.hmax[self.goal as usize];
             if hg == INF {
@@ -178,18 +211,14 @@ impl LmCut {
                 return h;
             }
             h = h.saturating_add(m);
+            self.take_cut(m);
             // Every h_max event below the cheapest new push of a cut operator repeats.
-            let mut from = INF;
-            for &o in &self.cut {
-                self.cost[o as usize] -= m;
-                from = from.min(self.op_h[o as usize].saturating_add(self.cost[o as usize]));
-                // The artificial goal operator costs 0, so it is never in a cut.
-                let g = self.op_of[o as usize] as usize;
-                if self.discount[g] == 0 {
-                    self.discounted.push(g as u32);
-                }
-                self.discount[g] += m;
-            }
+            let from = self
+                .cut
+                .iter()
+                .map(|&o| self.op_h[o as usize].saturating_add(self.cost[o as usize]))
+                .min()
+                .unwrap_or(INF);
             // Not Fast Downward's incremental update: it keeps other supporters on ties,
             // which made LM-cut much weaker here (rovers p05: 1.7M instead of 219k states
             // evaluated for top-12). Resuming gives exactly what recomputing would.

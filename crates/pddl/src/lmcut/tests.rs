@@ -182,3 +182,81 @@ fn resumed_hmax_matches_full_recomputation_on_given_tasks() {
         assert!(multi > 0, "{pair}: no evaluation took two cuts");
     }
 }
+
+/// The total cost of the cuts an evaluation records is its estimate.
+fn cut_sum(cuts: &[u32]) -> u32 {
+    let (mut sum, mut i) = (0, 0);
+    while i < cuts.len() {
+        sum += cuts[i];
+        i += 2 + cuts[i + 1] as usize;
+    }
+    sum
+}
+
+/// Along random walks, the incremental estimate (each state from its predecessor's cuts,
+/// chained from the initial state) is at least what the kept cuts sum to and at most the
+/// optimal cost to a goal; the recorded cuts sum to the estimate.
+#[test]
+fn incremental_lmcut_is_admissible_and_keeps_the_parents_cuts() {
+    use crate::heuristic::HeuristicKind;
+    use crate::search::{Outcome, SearchOptions, Strategy, search};
+    let mut kept_some = 0;
+    for (domain, problem) in [
+        ("gripper", "p01.pddl"),
+        ("logistics", "p01.pddl"),
+        ("blocksworld", "p02.pddl"),
+        ("roads-costs", "p01.pddl"),
+    ] {
+        let task = ground(domain, problem);
+        let mut lm = LmCut::new(&task, |o| task.ops[o as usize].cost).expect("STRIPS task");
+        let succ = Successors::new(&task);
+        let mut axioms = task.axiom_eval.clone();
+        for walk in 0..3u64 {
+            let (mut state, mut next, mut apps) = (task.init.clone(), Vec::new(), Vec::new());
+            let mut x: u64 = 0x2545_f491_4f6c_dd1d ^ walk;
+            let mut h = lm.eval(&state);
+            for step in 0..25 {
+                if h == INF {
+                    break;
+                }
+                assert_eq!(cut_sum(lm.cuts()), h, "{domain}: cuts do not sum to h");
+                succ.applicable(&task, &state, &mut apps);
+                if apps.is_empty() {
+                    break;
+                }
+                x = x
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                let o = apps[(x >> 33) as usize % apps.len()];
+                let bound = h - lm.discount(o);
+                let parent_cuts = lm.cuts().to_vec();
+                apply(&task, o, &state, &mut next, &mut axioms);
+                std::mem::swap(&mut state, &mut next);
+                h = lm.eval_from(&state, &parent_cuts, o);
+                if h == INF {
+                    break;
+                }
+                assert!(
+                    h >= bound,
+                    "{domain}: walk {walk} step {step}: {h} < kept {bound}"
+                );
+                kept_some += usize::from(bound > 0);
+                let mut from_here = task.clone();
+                from_here.init = state.clone();
+                let opts = SearchOptions {
+                    strategy: Strategy::AStar,
+                    heuristic: HeuristicKind::Blind,
+                    ..SearchOptions::optimal()
+                };
+                if let Outcome::Plan(p) = search(&from_here, &opts).outcome {
+                    assert!(
+                        u64::from(h) <= p.cost,
+                        "{domain}: walk {walk} step {step}: incremental {h} > h* {}",
+                        p.cost
+                    );
+                }
+            }
+        }
+    }
+    assert!(kept_some > 0, "no step kept a cut of its parent");
+}

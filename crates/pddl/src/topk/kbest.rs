@@ -4,9 +4,12 @@
 //! 1. A* with an admissible heuristic and reopening expands every state with `g + h ≤ B`.
 //!    The heuristic is computed when a state is taken from the open list; until then the
 //!    parent's value minus the edge cost bounds it from below, so states left in the open
-//!    list at the end are never evaluated. Every state of a plan of cost `c` is pushed with a
-//!    key at most `c` (induction along the plan), so once no key below `T` is left in the
+//!    list at the end are never evaluated. Every state of a plan of cost `c` is pushed with
+//!    a key at most `c` (induction along the plan), so once no key below `T` is left in the
 //!    open list, every plan cheaper than `T` lies wholly among the expanded states.
+//!    LM-cut is incremental: a state starts from the cuts of the state that gave it its g,
+//!    kept for every expanded state ([`crate::lmcut::LmCut::eval_from`]), a few cut rounds
+//!    instead of one per cut (rovers p05 top-12: 3.6 s CPU before, 0.6 s after).
 //! 2. A backward Dijkstra from the goal states over the explored edges gives exact distances
 //!    to a goal *within the explored graph*; best-first search over paths with that perfect
 //!    heuristic then yields the explored graph's cheapest paths in order, each taken path
@@ -24,7 +27,7 @@ use std::collections::BinaryHeap;
 
 use rustc_hash::FxHashSet;
 
-use super::lmcache::LmCache;
+use super::lmcache::CutStore;
 use super::{TopKOptions, TopKResult};
 use crate::axioms::AxiomLayers;
 use crate::ground::GroundTask;
@@ -74,6 +77,12 @@ pub(super) struct Explorer<'t> {
     pub(super) edge_len: Vec<u32>,
     /// (operator, successor state), grouped by source state.
     pub(super) edges: Vec<(u32, u32)>,
+    /// Per edge: the successor is the operator's result itself, not a renaming of it (so the
+    /// source's LM-cut cuts apply to it).
+    plain: Vec<bool>,
+    /// Per state: (source state, operator, plain) of the edge that gave it its g
+    /// (`u32::MAX` source: none).
+    via: Vec<(u32, u32, bool)>,
     /// (f, u64::MAX - g, state): deeper first among equal f.
     pub(super) open: BinaryHeap<Reverse<(u64, u64, u32)>>,
     pub(super) stats: Stats,
@@ -83,7 +92,7 @@ pub(super) struct Explorer<'t> {
     /// estimate.
     lm_state: u32,
     lm_h: u32,
-    lm_cache: LmCache,
+    cuts: CutStore,
 }
 
 impl<'t> Explorer<'t> {
@@ -107,13 +116,15 @@ impl<'t> Explorer<'t> {
             edge_start: Vec::new(),
             edge_len: Vec::new(),
             edges: Vec::new(),
+            plain: Vec::new(),
+            via: Vec::new(),
             open: BinaryHeap::new(),
             stats: Stats::default(),
             apps: Vec::new(),
             names: FxHashSet::default(),
             lm_state: u32::MAX,
             lm_h: 0,
-            lm_cache: LmCache::default(),
+            cuts: CutStore::default(),
         }
     }
 
@@ -131,8 +142,20 @@ impl<'t> Explorer<'t> {
             self.closed_g.push(u64::MAX);
             self.edge_start.push(NO_EDGES);
             self.edge_len.push(0);
+            self.via.push((u32::MAX, 0, false));
         }
         id
+    }
+
+    /// The heuristic estimate of state `id`: with LM-cut, incremental from the cuts of the
+    /// state whose edge gave it its g, when those are kept and the edge is plain.
+    fn estimate(&mut self, id: u32) -> u32 {
+        let (p, o, plain) = self.via[id as usize];
+        let state = self.reg.get(id);
+        match self.cuts.get(p).filter(|_| plain) {
+            Some(cuts) => self.h.eval_from(self.task, state, cuts, o),
+            None => self.h.eval(self.task, state, None),
+        }
     }
 
     /// Smallest key in the open list (`u64::MAX` when empty): every plan cheaper than this
@@ -158,15 +181,19 @@ impl<'t> Explorer<'t> {
         self.succ.applicable(task, &state, &mut apps);
         self.names.clear();
         let start = self.edges.len();
-        let mut buf = Vec::new();
+        let (mut buf, mut before) = (Vec::new(), Vec::new());
         for &o in &apps {
             if !self.names.insert(task.ops[o as usize].name) {
                 continue;
             }
             apply(task, o, &state, &mut buf, &mut self.axioms);
             self.stats.generated += 1;
+            if self.sym.is_some() {
+                before.clone_from(&buf);
+            }
             let child = self.register(&mut buf);
             self.edges.push((o, child));
+            self.plain.push(self.sym.is_none() || before == buf);
         }
         self.apps = apps;
         self.edge_start[id as usize] = start as u64;
@@ -201,7 +228,7 @@ impl<'t> Explorer<'t> {
             if !self.evaluated[i] {
                 self.evaluated[i] = true;
                 self.stats.evaluated += 1;
-                let h = self.h.eval(task, self.reg.get(id), None);
+                let h = self.estimate(id);
                 self.lm_state = id;
                 self.lm_h = h;
                 if h == INF {
@@ -212,14 +239,6 @@ impl<'t> Explorer<'t> {
                 self.hv[i] = self.hv[i].max(h);
                 let nf = g + u64::from(self.hv[i]);
                 if nf > f {
-                    if self.h.kind() == HeuristicKind::LmCut {
-                        // Its landmarks will be overwritten before it is expanded, if ever.
-                        let state = self.reg.get(id);
-                        self.succ.applicable(task, state, &mut self.apps);
-                        let h_ref = &self.h;
-                        self.lm_cache
-                            .insert(id, h, &self.apps, |o| h_ref.lmcut_discount(o).unwrap_or(0));
-                    }
                     self.open.push(Reverse((nf, neg_g, id)));
                     continue;
                 }
@@ -233,19 +252,19 @@ impl<'t> Explorer<'t> {
                 self.generate(id);
             }
             let lmcut = self.h.kind() == HeuristicKind::LmCut;
-            let cached = if lmcut && self.lm_state != id {
-                self.lm_cache.get(id)
-            } else {
-                None
-            };
-            if lmcut && self.lm_state != id && cached.is_none() {
-                // The LM-cut landmarks of this state were overwritten since it was evaluated;
-                // recomputing them costs one evaluation and spares many of its children.
-                self.lm_h = self.h.eval(task, self.reg.get(id), None);
-                self.lm_state = id;
-                self.stats.evaluated += 1;
+            if lmcut {
+                if self.lm_state != id {
+                    // Its cuts were overwritten since it was evaluated; an incremental
+                    // estimate costs a few cut rounds and spares many of its children.
+                    self.lm_h = self.estimate(id);
+                    self.lm_state = id;
+                    self.stats.evaluated += 1;
+                }
+                if let Some(cuts) = self.h.lmcut_cuts() {
+                    self.cuts.insert(id, cuts);
+                }
             }
-            let lm_h = cached.map_or(self.lm_h, |(h, _)| h);
+            let lm_h = self.lm_h;
             let start = self.edge_start[i] as usize;
             let hp = self.hv[i];
             for e in start..start + self.edge_len[i] as usize {
@@ -256,11 +275,7 @@ impl<'t> Explorer<'t> {
                     // Pathmax, or better: the landmarks that do not hold `o` (their cost
                     // partition stays admissible for the child).
                     let mut lb = hp.saturating_sub(cost);
-                    let d = match cached {
-                        Some((_, ds)) => ds.iter().find(|x| x.0 == o).map(|x| x.1).or(Some(0)),
-                        None => self.h.lmcut_discount(o),
-                    };
-                    if let Some(d) = d.filter(|_| lmcut) {
+                    if let Some(d) = self.h.lmcut_discount(o).filter(|_| lmcut) {
                         lb = lb.max(lm_h.saturating_sub(d));
                     }
                     self.hv[c] = self.hv[c].max(lb);
@@ -268,6 +283,7 @@ impl<'t> Explorer<'t> {
                 let cg = g + u64::from(cost);
                 if cg < self.g[c] && self.hv[c] != INF {
                     self.g[c] = cg;
+                    self.via[c] = (id, o, self.plain[e]);
                     self.open.push(Reverse((
                         cg + u64::from(self.hv[c]),
                         u64::MAX - cg,
@@ -499,7 +515,10 @@ pub(super) fn kbest(
         };
         let (paths, enum_stopped) = ex.enumerate(root, k, false, reading);
         let stopped = stopped.or(enum_stopped);
-        // Plans up to the threshold are certain: all cheaper ones are among them.
+        // Plans up to the threshold are certain: all cheaper ones are among them. (Which of
+        // several plans costing exactly the threshold come out depends on what the heuristic
+        // expanded; requiring all of that cost, for an order independent of the heuristic,
+        // cost rovers p05 168k instead of 29k expansions.)
         let certain = paths.iter().take_while(|p| p.cost <= threshold).count();
         let finished = certain >= k || paused == Ok(Pause::Empty);
         if stopped.is_some() || finished {
