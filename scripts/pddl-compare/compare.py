@@ -89,6 +89,24 @@ def children_cpu():
     return u.ru_utime + u.ru_stime
 
 
+def group_cpu(pgid):
+    """CPU seconds of every live process of group `pgid`, with the children each reaped: a
+    time-out kills the group, and processes killed that way are never counted in
+    RUSAGE_CHILDREN (their parent dies with them)."""
+    total = 0
+    tick = os.sysconf("SC_CLK_TCK")
+    for d in Path("/proc").iterdir():
+        if not d.name.isdigit():
+            continue
+        try:
+            fields = (d / "stat").read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[2]) == pgid:
+            total += sum(int(f) for f in fields[11:15]) / tick
+    return total
+
+
 def cpu_limited(seconds):
     """preexec_fn: limit the child (and what it starts) to `seconds` of CPU time."""
     def set_limit():
@@ -108,11 +126,14 @@ def run(cmd, timeout, cwd, cpu=None, cpu_limit=None):
         out, err = proc.communicate(timeout=timeout)
         res = proc.returncode, out, err, time.monotonic() - start
     except subprocess.TimeoutExpired:
+        killed = group_cpu(proc.pid)
         os.killpg(proc.pid, signal.SIGKILL)
         proc.communicate()
         res = None, "", "", time.monotonic() - start
+    else:
+        killed = 0
     if cpu is not None:
-        cpu["cpu"] = children_cpu() - c0
+        cpu["cpu"] = max(children_cpu() - c0, killed)
     return res
 
 
