@@ -192,8 +192,8 @@ impl<'s> Env<'s> {
     pub fn collided(&mut self, q: &[f64]) -> Collided {
         let mut c = Collided::new();
         let mut last = String::new();
-        for h in self.world.robot_collisions(q, &mut self.scratch) {
-            if h.planning_object && h.name != last {
+        for h in self.world.robot_planning_collisions(q, &mut self.scratch) {
+            if h.name != last {
                 c.add(&h.name);
                 last.clone_from(&h.name);
             }

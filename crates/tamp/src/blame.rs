@@ -74,7 +74,11 @@ impl<S: Samplers> Refiner<'_, S> {
 
     /// Whether some call succeeds with `objects` out of the way; `None` when the samplers
     /// cannot take them out.
-    fn unblocks(&mut self, calls: &[FailedCall<S::State>], objects: &[String]) -> Option<bool> {
+    pub(crate) fn unblocks(
+        &mut self,
+        calls: &[FailedCall<S::State>],
+        objects: &[String],
+    ) -> Option<bool> {
         for call in calls {
             let mut state = call.state.clone();
             for o in objects {

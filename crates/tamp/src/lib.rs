@@ -87,6 +87,9 @@ pub struct Settings {
     /// a subgoal whose last step cannot be refined, whatever is moved out of its way first,
     /// fails in a few skeletons instead of its whole time budget.
     pub max_stuck: usize,
+    /// Give a skeleton up as soon as a step's fluent samplers, dry in two states, are confirmed
+    /// blocked by an object no earlier step acts on (see `refine/structural.rs`).
+    pub give_up_blocked: bool,
     /// Split mode: the part of the first round of skeletons this solve refines first.
     pub share: Option<Share>,
 }
@@ -112,6 +115,7 @@ impl Default for Settings {
             skeleton_expansions: 1_000,
             greedy_expansions: 100_000,
             max_stuck: 4,
+            give_up_blocked: true,
             share: None,
         }
     }

@@ -3,7 +3,8 @@
 //!
 //! - `agenda`: what to bind and test before each step of a skeleton, in which order;
 //! - `search`: the depth-first walk of that agenda with conflict-directed backjumping;
-//! - `samples`: the sampler calls behind each binding, cached across skeletons.
+//! - `samples`: the sampler calls behind each binding, cached across skeletons;
+//! - `structural`: giving a skeleton up when a step is blocked by what it never moves.
 //!
 //! Samples are cached per (stream, input values, state digest) across skeletons, so skeletons
 //! sharing a prefix do not pay for it twice, and an instance that ran dry stays dry.
@@ -11,6 +12,7 @@
 mod agenda;
 mod samples;
 mod search;
+mod structural;
 
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::time::Instant;

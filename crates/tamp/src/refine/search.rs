@@ -25,6 +25,12 @@ pub(super) struct Search<'p, St> {
     /// The world before each step, as far as the search got.
     states: Vec<Option<St>>,
     pub deepest: SkeletonFailure,
+    /// Per step, the digests of the states its fluent samplers ran dry in.
+    pub(super) dry_states: HashMap<usize, Vec<u64>>,
+    /// Steps already probed for a blocker the skeleton never moves.
+    pub(super) probed: BTreeSet<usize>,
+    /// Such a blocker was found: the skeleton is given up.
+    pub(super) given_up: bool,
 }
 
 impl<'p, St: Clone> Search<'p, St> {
@@ -47,6 +53,9 @@ impl<'p, St: Clone> Search<'p, St> {
             start_samples: samples,
             states,
             deepest: SkeletonFailure::default(),
+            dry_states: HashMap::new(),
+            probed: BTreeSet::new(),
+            given_up: false,
         }
     }
 }
@@ -243,7 +252,7 @@ impl<S: Samplers> Refiner<'_, S> {
         let mut conflict = self.deps(search, &inst.inputs, fluent, k);
         let mut c = 0usize;
         loop {
-            if self.skeleton_budget_spent(search) {
+            if self.skeleton_budget_spent(search) || search.given_up {
                 return Err(everything(k));
             }
             let Some(outputs) = self.candidate(&key, c, &state) else {
@@ -299,6 +308,10 @@ impl<S: Samplers> Refiner<'_, S> {
                     state: state.clone(),
                     calls,
                 });
+            }
+            if fluent && self.blocked_for_good(ground, search, owner, digest, &merged) {
+                search.given_up = true;
+                return Err(everything(k));
             }
         }
         Err(conflict)

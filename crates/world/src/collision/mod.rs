@@ -13,6 +13,7 @@
 //! parry3d-f64 ([`exact`]) does the exact work: object–object tests, distances, ray casts,
 //! and an exact robot check used to validate the compiled one.
 
+mod base_probe;
 mod env;
 pub mod exact;
 mod fit;

@@ -1,0 +1,97 @@
+//! Giving up a skeleton early when a step is blocked by something the skeleton never moves.
+//!
+//! A skeleton that picks the chicken leg without opening the fridge first is doomed: every
+//! stance search for the pick runs dry, blocked by the closed door. The depth-first search
+//! does not know that: a fluent sampler's failure rests on the whole state before its step, so
+//! it backtracks over every earlier choice (where the lid went, where the robot stood) and
+//! runs the same dry searches again in each new state until the skeleton's sample budget is
+//! spent, which is most of a compound subgoal's time. Yet no earlier choice of this skeleton
+//! can move the door, and the failure's learning (a blocker precondition) removes the skeleton
+//! whatever the search does after.
+//!
+//! So once a step's fluent sampler has run dry in a second state, the objects it collided
+//! with that no earlier step of the skeleton acts on are put to the blame test of
+//! [`Refiner::confirm`]: the failed calls are re-run with the object out of the way (each
+//! alone, then all together). When that unblocks the step, the skeleton is given up at once,
+//! with that failure as its deepest (PDDLStream's adaptive idea: fail a stream fast, learn,
+//! move on). The first state
+//! is always searched in full (every grasp, every stance), so a marginal stance that one grasp
+//! finds is still found.
+
+use std::collections::BTreeSet;
+
+use pddl::GroundTask;
+
+use super::search::Search;
+use super::{FailedCall, Refiner};
+use crate::samplers::{Samplers, StreamFailure};
+
+/// Distinct states a step's fluent samplers must run dry in before the step is probed.
+const DRY_STATES: usize = 2;
+
+impl<S: Samplers> Refiner<'_, S> {
+    /// Notes that a fluent sampler of step `owner` ran dry in the state with `digest`, with
+    /// the objects of `failure` in its way; returns true when the skeleton should be given up:
+    /// an object no step before `owner` acts on is confirmed to block it.
+    pub(super) fn blocked_for_good(
+        &mut self,
+        ground: &GroundTask,
+        search: &mut Search<'_, S::State>,
+        owner: usize,
+        digest: u64,
+        failure: &StreamFailure,
+    ) -> bool {
+        if !self.settings.give_up_blocked || failure.collided.is_empty() {
+            return false;
+        }
+        let seen = search.dry_states.entry(owner).or_default();
+        if !seen.contains(&digest) {
+            seen.push(digest);
+        }
+        tracing::trace!(step = owner, states = seen.len(), "dry fluent sampler");
+        if seen.len() < DRY_STATES || search.probed.contains(&owner) {
+            return false;
+        }
+        let calls: Vec<FailedCall<S::State>> = self
+            .failed_calls
+            .iter()
+            .filter(|c| c.step == owner)
+            .cloned()
+            .collect();
+        search.probed.insert(owner);
+        // What the steps up to and including `owner` act on: an earlier step may move it (a
+        // re-sampled choice could then help), and the step's own objects are not blockers.
+        let acted: BTreeSet<&str> = search.plan[..=owner]
+            .iter()
+            .flat_map(|&op| ground.ops[op as usize].args.iter())
+            .map(|&g| ground.objects[g as usize].as_str())
+            .collect();
+        let candidates: Vec<String> = failure
+            .collided
+            .keys()
+            .filter(|n| !acted.contains(n.as_str()))
+            .cloned()
+            .collect();
+        tracing::trace!(step = owner, calls = calls.len(), ?candidates, "probing");
+        for c in &candidates {
+            if self.unblocks(&calls, std::slice::from_ref(c)) == Some(true) {
+                tracing::debug!(
+                    step = owner,
+                    blocker = %c,
+                    "giving the skeleton up: blocked by an object it does not move"
+                );
+                return true;
+            }
+        }
+        // Two doors of one cabinet may each be enough to block the step (as in `confirm`).
+        if candidates.len() > 1 && self.unblocks(&calls, &candidates) == Some(true) {
+            tracing::debug!(
+                step = owner,
+                blockers = ?candidates,
+                "giving the skeleton up: blocked by objects it does not move"
+            );
+            return true;
+        }
+        false
+    }
+}

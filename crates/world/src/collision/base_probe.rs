@@ -1,0 +1,140 @@
+//! The robot's hits on planning objects only: what a planner blames a rejected sample on.
+//!
+//! A stance search rejects most of its base draws in collision and reports, for each, the
+//! movable and articulated objects touched (the paper's O_c); the furniture it also touches is
+//! dropped. Listing every hit and then dropping the furniture spends most of the work on the
+//! static grid, so this query tests static primitives only when they belong to a planning
+//! object, and gives the same planning hits as [`CollisionWorld::robot_collisions`].
+
+use super::env::sphere_aabb;
+use super::narrow::{elements_hit, place_part};
+use super::{CollisionWorld, Hit, Scratch};
+use crate::model::LinkId;
+
+impl CollisionWorld {
+    /// The hits of [`CollisionWorld::robot_collisions`] whose `planning_object` is true, in
+    /// the same order, at a fraction of the cost when furniture is in the way.
+    pub fn robot_planning_collisions(&self, q: &[f64], s: &mut Scratch) -> Vec<Hit> {
+        self.prepare(q, s);
+        let Scratch {
+            links,
+            centers,
+            groups,
+            spheres,
+            obbs,
+            placed,
+            ..
+        } = s;
+        let planning = |pi: usize| self.names[self.prim_name[pi] as usize].1;
+        let mut raw: Vec<(usize, usize)> = Vec::new();
+        for (i, part) in self
+            .parts
+            .iter()
+            .chain(self.attached.iter().flatten())
+            .enumerate()
+        {
+            let c = centers[i];
+            let r = part.bound.r;
+            let statics: &[u32] = match self.grids.get(self.part_level[i] as usize) {
+                Some(g) => g.candidates(&c),
+                None => &self.static_members,
+            };
+            let mut test = |pi: usize| -> bool {
+                let prim = &self.prims[pi];
+                if !sphere_aabb(&c, r, &prim.aabb) {
+                    return false;
+                }
+                if !placed[i] {
+                    place_part(part, &links[part.link], &mut spheres[i], &mut obbs[i]);
+                    placed[i] = true;
+                }
+                elements_hit(&spheres[i], &obbs[i], prim)
+            };
+            for &pi in statics {
+                let pi = pi as usize;
+                if planning(pi) && !self.ignored[self.prims[pi].body as usize] && test(pi) {
+                    raw.push((i, pi));
+                }
+            }
+            for &gi in groups.iter() {
+                let g = &self.groups[gi as usize];
+                if !sphere_aabb(&c, r, &g.aabb) {
+                    continue;
+                }
+                for pi in g.start as usize..g.end as usize {
+                    if planning(pi) && test(pi) {
+                        raw.push((i, pi));
+                    }
+                }
+            }
+        }
+        let mut hits: Vec<Hit> = raw
+            .into_iter()
+            .map(|(part, prim)| {
+                let p = &self.prims[prim];
+                let (name, planning) = &self.names[self.prim_name[prim] as usize];
+                let (link, held) = if part < self.parts.len() {
+                    (self.parts[part].link, false)
+                } else {
+                    let arm_part = self.attached.iter().flatten().nth(part - self.parts.len());
+                    (arm_part.map_or(0, |p| p.link), true)
+                };
+                Hit {
+                    robot_link: LinkId(link),
+                    by_held_object: held,
+                    body: p.body as usize,
+                    link: LinkId(p.link as usize),
+                    name: name.clone(),
+                    planning_object: *planning,
+                }
+            })
+            .collect();
+        hits.sort();
+        hits.dedup();
+        hits
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn planning_hits_are_the_full_list_without_the_furniture() {
+        let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../../scenes/chicken-soup.toml");
+        let scene = crate::Scene::load(path).expect("scene");
+        let st = scene.state("obstacles-dual", None).expect("state");
+        let world = CollisionWorld::new(&scene, &st).expect("world");
+        let mut s = world.scratch();
+        let mut q = st.robot.clone();
+        let mut seen_planning = 0;
+        let mut seen_furniture = 0;
+        // A sweep of base positions across the kitchen, so that both doors and counters get hit.
+        let mut b = crate::Aabb::empty();
+        for i in 0..scene.bodies.len() {
+            b = b.merged(&scene.body_aabb(&st, i));
+        }
+        let n = 30;
+        for ix in 0..=n {
+            for iy in 0..=n {
+                let x = b.min.x + (b.max.x - b.min.x) * ix as f64 / n as f64;
+                let y = b.min.y + (b.max.y - b.min.y) * iy as f64 / n as f64;
+                scene.robot.set_base(&mut q, x, y, 0.4);
+                let full: Vec<Hit> = world
+                    .robot_collisions(&q, &mut s)
+                    .into_iter()
+                    .filter(|h| h.planning_object)
+                    .collect();
+                let all = world.robot_collisions(&q, &mut s).len();
+                seen_planning += full.len();
+                seen_furniture += all - full.len();
+                assert_eq!(world.robot_planning_collisions(&q, &mut s), full);
+            }
+        }
+        assert!(
+            seen_planning > 0 && seen_furniture > 0,
+            "{seen_planning} planning hits, {seen_furniture} others"
+        );
+    }
+}
