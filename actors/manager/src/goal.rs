@@ -200,6 +200,21 @@ pub fn direct_actions(item: &Item, held: &[String]) -> usize {
     }
 }
 
+/// The symbolic check of a target in the kitchen's discrete-only domain, for every engine:
+/// `Err` says why the target cannot be reached (or why the check could not run).
+pub fn symbolic_check(
+    kitchen: &tamp::kitchen::Kitchen,
+    scene: &world::Scene,
+    state: &world::WorldState,
+    facts: &EpisodeFacts,
+    target: &Target,
+) -> Result<(), String> {
+    match kitchen.reachable(scene, state, &facts.sprinkled, &target.goal) {
+        Ok(r) => r,
+        Err(e) => Err(e.to_string()),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -319,20 +334,5 @@ mod tests {
             direct_actions(&Item::new("In", &["chicken-leg", "pot-body"]), &[]),
             2
         );
-    }
-}
-
-/// The symbolic check of a target in the kitchen's discrete-only domain, for every engine:
-/// `Err` says why the target cannot be reached (or why the check could not run).
-pub fn symbolic_check(
-    kitchen: &tamp::kitchen::Kitchen,
-    scene: &world::Scene,
-    state: &world::WorldState,
-    facts: &EpisodeFacts,
-    target: &Target,
-) -> Result<(), String> {
-    match kitchen.reachable(scene, state, &facts.sprinkled, &target.goal) {
-        Ok(r) => r,
-        Err(e) => Err(e.to_string()),
     }
 }
