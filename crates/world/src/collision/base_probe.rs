@@ -9,7 +9,6 @@
 use super::env::sphere_aabb;
 use super::narrow::{elements_hit, place_part};
 use super::{CollisionWorld, Hit, Scratch};
-use crate::model::LinkId;
 
 impl CollisionWorld {
     /// The hits of [`CollisionWorld::robot_collisions`] whose `planning_object` is true, in
@@ -68,30 +67,7 @@ impl CollisionWorld {
                 }
             }
         }
-        let mut hits: Vec<Hit> = raw
-            .into_iter()
-            .map(|(part, prim)| {
-                let p = &self.prims[prim];
-                let (name, planning) = &self.names[self.prim_name[prim] as usize];
-                let (link, held) = if part < self.parts.len() {
-                    (self.parts[part].link, false)
-                } else {
-                    let arm_part = self.attached.iter().flatten().nth(part - self.parts.len());
-                    (arm_part.map_or(0, |p| p.link), true)
-                };
-                Hit {
-                    robot_link: LinkId(link),
-                    by_held_object: held,
-                    body: p.body as usize,
-                    link: LinkId(p.link as usize),
-                    name: name.clone(),
-                    planning_object: *planning,
-                }
-            })
-            .collect();
-        hits.sort();
-        hits.dedup();
-        hits
+        self.hits_of(raw)
     }
 }
 

@@ -111,6 +111,11 @@ impl CollisionWorld {
             raw.push((part, prim));
             false
         });
+        self.hits_of(raw)
+    }
+
+    /// The named hits of raw `(robot part, primitive)` pairs, sorted, without repeats.
+    pub(super) fn hits_of(&self, raw: Vec<(usize, usize)>) -> Vec<Hit> {
         let mut hits: Vec<Hit> = raw
             .into_iter()
             .map(|(part, prim)| {
