@@ -11,7 +11,8 @@ from the kernel's accounting of waited-for children).
 
 Modes: `in` (--in-process), `wN` (N solver workers, the default local pipeline), `w1norec`
 (one worker, recorder off), `w1noviz` (one worker, recorder without the Foxglove channels),
-`seqN` (N workers, the manager waiting for each execution's check: `--no-overlap`).
+`seqN` (N workers, the manager waiting for each execution's check: `--no-overlap`), `wNhM`
+(N workers, hedging delay M ms: `--hedge-ms M`; 0 starts every slot at once).
 """
 
 import argparse
@@ -56,6 +57,10 @@ def mode_args(mode: str, tmp: Path) -> list:
         return ["--workers", mode[3:], "--no-overlap"]
     if mode == "w1noviz":
         return ["--workers", "1", "--pipeline", str(pipeline_variant(tmp, mode, True, False))]
+    if mode.startswith("w") and "h" in mode:
+        n, h = mode[1:].split("h", 1)
+        if n.isdigit() and h.isdigit():
+            return ["--workers", n, "--hedge-ms", h]
     if mode.startswith("w") and mode[1:].isdigit():
         return ["--workers", mode[1:]]
     sys.exit(f"unknown mode {mode!r}: in, wN, seqN, w1norec, w1noviz")

@@ -317,6 +317,8 @@ fn manager(args: &ActorArgs, stop: &Arc<AtomicBool>) -> anyhow::Result<ExitCode>
             slots: w.slots.max(1),
             // `--split` is `vlm-tamp run`'s flag; the supervisor hands it to the manager.
             split: r.split,
+            // `--hedge-ms` too (none given: every slot at once).
+            hedge: Duration::from_millis(r.hedge_ms.unwrap_or(0)),
             timeout: Duration::from_secs(120),
             no_worker_timeout: Duration::from_secs(60),
             jobs_over_zenoh: w.jobs_over_zenoh,

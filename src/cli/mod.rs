@@ -12,6 +12,7 @@ mod replay;
 mod run;
 mod scene;
 mod solve;
+mod solve_recorded;
 mod worker;
 
 use std::process::ExitCode;
@@ -82,5 +83,18 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Inspect(args) => inspect::run(args),
         Command::Worker(args) => worker::run(args),
         Command::Replay(args) => replay::run(args),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::CommandFactory;
+
+    /// clap checks flag names only in debug builds, when a command is parsed: a clash between
+    /// flattened flag groups (the actor command takes `run`'s flags and its own) would make
+    /// every actor exit at start-up. Checked here for every sub-command at once.
+    #[test]
+    fn the_command_line_has_no_clashing_flags() {
+        super::Cli::command().debug_assert();
     }
 }

@@ -65,13 +65,17 @@ pub struct RunArgs {
     /// Number of solver workers (overrides the pipeline file's `[solver] workers`).
     #[arg(long)]
     pub workers: Option<u32>,
-    /// The workers split each job's first round of skeletons among them, besides running
-    /// their own seeds (overrides the pipeline file's `[solver] split`, true by default).
+    /// The workers split each job's first round of skeletons among them; then worker 0 goes
+    /// on alone (overrides the pipeline file's `[solver] split`, true by default).
     #[arg(long, overrides_with = "no_split")]
     pub split: bool,
     /// A plain seed portfolio: no splitting of skeletons (overrides `[solver] split`).
     #[arg(long)]
     pub no_split: bool,
+    /// Milliseconds a job's slot 0 runs alone before the other workers start on it
+    /// (overrides the pipeline file's `[solver] hedge_ms`, 100 by default; 0: all at once).
+    #[arg(long)]
+    pub hedge_ms: Option<u64>,
     /// The manager goes on to the next subgoal while the executor checks the last solution
     /// (overrides the pipeline file's `[manager] overlap`, true by default).
     #[arg(long, overrides_with = "no_overlap")]
@@ -287,6 +291,7 @@ fn pipeline_run(args: &RunArgs, out: &Path) -> anyhow::Result<ExitCode> {
             (_, true) => Some(false),
             _ => None,
         },
+        hedge_ms: args.hedge_ms,
         overlap: match (args.overlap, args.no_overlap) {
             (true, _) => Some(true),
             (_, true) => Some(false),

@@ -49,6 +49,16 @@ pub struct SolveArgs {
     /// Print the result as JSON.
     #[arg(long)]
     pub json: bool,
+    /// Instead of --goal or --action: re-solve a subproblem recorded in a run's `run.mcap`,
+    /// exactly as its worker did (its world, objects, goal, budget and seed); needs --job.
+    #[arg(long, requires = "job")]
+    pub recording: Option<std::path::PathBuf>,
+    /// The recorded job to re-solve (`job N` in the run's log; a wrong number lists them).
+    #[arg(long, requires = "recording")]
+    pub job: Option<u64>,
+    /// The portfolio slot of the recorded job (slot i has the job's i-th seed).
+    #[arg(long, default_value_t = 0)]
+    pub slot: u32,
 }
 
 /// Splits `And(x, y(z, w), v)` into its top-level arguments.
@@ -81,6 +91,9 @@ fn split_and(text: &str) -> Option<Vec<String>> {
 
 /// Runs `vlm-tamp solve`.
 pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
+    if let (Some(path), Some(job)) = (&args.recording, args.job) {
+        return super::solve_recorded::run(&args, path, job);
+    }
     let s = setup(&args.scene, args.variant.as_deref(), args.seed)?;
     let scene = &s.scene;
     let objects = scene_actor::prompt_objects(scene)?;
@@ -154,6 +167,37 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
         args.objects.clone()
     };
     let mut kitchen = s.kitchen.clone();
+    apply_limits(&args, &mut kitchen)?;
+    let started = Instant::now();
+    let result = kitchen
+        .solve(
+            scene,
+            &s.state,
+            &Default::default(),
+            &planning,
+            &goal,
+            only,
+            args.seed,
+            None,
+        )
+        .context("the solver rejected the problem")?;
+    let wall_s = started.elapsed().as_secs_f64();
+    print_result(
+        &args,
+        scene,
+        &s.state,
+        &goal,
+        Some((mode, &items)),
+        result,
+        wall_s,
+    )
+}
+
+/// The budget flags over the kitchen's settings.
+pub(super) fn apply_limits(
+    args: &SolveArgs,
+    kitchen: &mut tamp::kitchen::Kitchen,
+) -> anyhow::Result<()> {
     if let Some(t) = args.time_limit {
         if !t.is_finite() || t <= 0.0 {
             bail!("--time-limit must be a positive number of seconds, not {t}");
@@ -169,21 +213,22 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
         }
         kitchen.settings_mut().max_skeletons = n;
     }
-    let started = Instant::now();
-    let result = kitchen
-        .solve(
-            scene,
-            &s.state,
-            &Default::default(),
-            &planning,
-            &goal,
-            only,
-            args.seed,
-            None,
-        )
-        .context("the solver rejected the problem")?;
-    let wall_s = started.elapsed().as_secs_f64();
-    let held: Vec<String> = scene_actor::observe(scene, &s.state)
+    Ok(())
+}
+
+/// Prints a solve's result (checked densely first when solved) and gives the exit code: 0
+/// solved, 1 not. `direct`: the mode and items of the goal, to count inserted actions (the
+/// goal's own actions otherwise counted as one).
+pub(super) fn print_result(
+    args: &SolveArgs,
+    scene: &world::Scene,
+    state: &world::WorldState,
+    goal: &str,
+    direct: Option<(Mode, &[Item])>,
+    result: Result<tamp::kitchen::KitchenPlan, tamp::Failure>,
+    wall_s: f64,
+) -> anyhow::Result<ExitCode> {
+    let held: Vec<String> = scene_actor::observe(scene, state)
         .0
         .iter()
         .filter_map(|r| match r {
@@ -193,17 +238,17 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
         .collect();
     match result {
         Ok(plan) => {
-            tamp::kitchen::execute(scene, &s.state, &plan)
+            tamp::kitchen::execute(scene, state, &plan)
                 .context("the solution failed the executor's dense check")?;
             let manipulations = plan.steps.len() - plan.motions();
-            let direct: usize = if mode == Mode::Actions {
-                manipulations
-            } else {
-                items
+            let direct: usize = match direct {
+                Some((Mode::Actions, _)) => manipulations,
+                Some((_, items)) => items
                     .iter()
                     .map(|i| direct_actions(i, &held))
                     .sum::<usize>()
-                    .max(1)
+                    .max(1),
+                None => 1,
             };
             let inserted = manipulations.saturating_sub(direct);
             if args.json {

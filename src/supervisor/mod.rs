@@ -145,6 +145,8 @@ pub struct Launch {
     pub workers: Option<u32>,
     /// Split the first round of skeletons among the workers (overrides the file when set).
     pub split: Option<bool>,
+    /// Hedging delay in milliseconds (overrides `[solver] hedge_ms` when set).
+    pub hedge_ms: Option<u64>,
     /// `--overlap` / `--no-overlap`, if given (else the pipeline file's `[manager] overlap`).
     pub overlap: Option<bool>,
     /// iceoryx2 prefix (overrides the file when set).
@@ -301,6 +303,11 @@ pub fn run(pipeline: &Pipeline, launch: &Launch) -> anyhow::Result<Outcome> {
             (workers + pipeline.solver.remote_workers).to_string(),
             "--wait-subscribers".into(),
             (1 + usize::from(recording.is_some())).to_string(),
+            "--hedge-ms".into(),
+            launch
+                .hedge_ms
+                .unwrap_or(pipeline.solver.hedge_ms)
+                .to_string(),
         ]);
         if launch.split.unwrap_or(pipeline.solver.split) {
             argv.push("--split".into());

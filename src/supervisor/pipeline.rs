@@ -82,6 +82,9 @@ pub struct SolverSection {
     /// The workers also split each job's first round of skeletons among them
     /// (`solver::portfolio` explains the rule); false: a plain seed portfolio.
     pub split: bool,
+    /// Milliseconds slot 0 of a job runs alone before the other workers start on it (they
+    /// start at once when slot 0 fails a skeleton or finishes undecided); 0: all at once.
+    pub hedge_ms: u64,
 }
 
 impl Default for SolverSection {
@@ -92,6 +95,9 @@ impl Default for SolverSection {
             remote_workers: 0,
             // 29 % less episode wall time than the plain portfolio over 10 episodes (BENCHMARKS.md).
             split: true,
+            // Most subgoals are solved by slot 0 within tens of milliseconds; the other slots
+            // would only compete with it for the cores (BENCHMARKS.md, "Pipeline").
+            hedge_ms: 100,
         }
     }
 }

@@ -111,3 +111,46 @@ fn the_shipped_recording_is_inspected_with_its_report() {
         "{v}"
     );
 }
+
+#[test]
+fn a_recorded_job_is_solved_again_with_the_recorded_answer() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let (out, _) = run_ok(
+        dir.path(),
+        "resolve",
+        Episode::Short,
+        &pipeline_flags("resolve", 1),
+    );
+    no_shared_memory_left(&prefix("resolve"));
+    let rec = out.join("run.mcap").display().to_string();
+    let solve = |job: &str| {
+        vlm_tamp(
+            &["solve", "--recording", &rec, "--job", job, "--json"].map(String::from),
+            &[],
+        )
+    };
+    let o = solve("1");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{stderr}");
+    assert!(
+        stderr.contains("the same answer as the recorded run's worker"),
+        "{stderr}"
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    assert_eq!(v["solved"], true, "{v}");
+    let job: schema::Subproblem = last(
+        &Recording::open(&out.join("run.mcap")).expect("reads"),
+        "subproblem",
+    )
+    .expect("a job");
+    assert!(stderr.contains(&job.item), "{stderr}");
+    // A job the run did not have: exit 2, and the jobs it had are listed.
+    let o = solve("99");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("no job 99 slot 0") && stderr.contains("job 1 (attempt 1)"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}

@@ -13,8 +13,10 @@
 //! round of skeletons among the slots (`tamp::Share`): every worker lists the same round, slot
 //! `i` of `n` refines positions `i, i + n, …` first and reports each that fails, and the manager
 //! takes the solution of the lowest first-round position once every lower one has failed
-//! ([`portfolio`] has the rule). After its share a slot goes on alone with what it learned, so
-//! no solution is lost when every share fails; the choice still depends on the seeds only.
+//! ([`portfolio`] has the rule). After its share slot 0 goes on alone with what it learned, so
+//! no solution is lost when every share fails; the other slots stop (`tamp::Share::alone_after`),
+//! so a failure is decided once slot 0 has failed, not after every slot has tried every
+//! skeleton again. The choice still depends on the seeds only.
 
 pub mod convert;
 pub mod portfolio;
@@ -22,4 +24,4 @@ pub mod process;
 pub mod queue;
 mod solve;
 
-pub use solve::{apply_budget, goal_of, solve};
+pub use solve::{apply_budget, goal_of, solve, solve_plan};

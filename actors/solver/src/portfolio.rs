@@ -13,6 +13,16 @@
 //! slots' `share-failed` and `share-done` beats. Still a function of the seeds alone, and a
 //! subgoal whose first skeleton fails gets its second one refined at the same time.
 //!
+//! Hedged mode ([`Portfolio::start_hedged`]) sends slot 0 alone and holds the others back until
+//! the manager releases them ([`Portfolio::release`]): after a delay, or at once when slot 0
+//! stops being on track ([`Portfolio::release_due`]: it finished without deciding, or failed a
+//! skeleton of its share). The rules of the answer are the same, so it is still a function of
+//! the seeds alone; only when the higher slots start changes. Why: with the lowest successful
+//! slot winning, a higher slot changes the answer only when slot 0 fails (or, split, when the
+//! first skeleton fails), yet it runs on every job; where the workers share the machine's cores
+//! with each other and with the manager and executor, that work slows slot 0 (the tail-at-scale
+//! "hedged request": ask a second server only once the first is late).
+//!
 //! [`Portfolio`] is the manager's side as a plain state machine: events in (a result, a worker
 //! joining or leaving), actions out (send a slot to a worker, cancel slots, the decision).
 
@@ -36,6 +46,8 @@ pub fn slot_seed(seed: u64, slot: u32) -> u64 {
 enum Slot<S, F> {
     /// Not sent yet: no worker alive.
     Waiting,
+    /// Not sent yet: held back until slot 0 is late or off track (hedged mode).
+    Held,
     /// Sent to a worker.
     Running(String),
     /// Succeeded, with the solution's rank.
@@ -98,23 +110,76 @@ pub struct Portfolio<S, F> {
 impl<S: Clone, F: Clone> Portfolio<S, F> {
     /// A job of `slots` slots over the live `workers`; returns the sends to make now.
     pub fn start(slots: u32, workers: &BTreeSet<String>) -> (Self, Vec<Action>) {
+        Self::open(slots, workers, false, false)
+    }
+
+    /// A hedged job: like [`Portfolio::start`] (or [`Portfolio::start_split`] when `split`),
+    /// but only slot 0 is sent; the others wait for [`Portfolio::release`].
+    pub fn start_hedged(
+        slots: u32,
+        workers: &BTreeSet<String>,
+        split: bool,
+    ) -> (Self, Vec<Action>) {
+        Self::open(slots, workers, split, true)
+    }
+
+    fn open(
+        slots: u32,
+        workers: &BTreeSet<String>,
+        split: bool,
+        hedged: bool,
+    ) -> (Self, Vec<Action>) {
+        let n = slots.max(1) as usize;
         let mut p = Portfolio {
-            slots: vec![Slot::Waiting; slots.max(1) as usize],
+            slots: (0..n)
+                .map(|i| {
+                    if hedged && i > 0 {
+                        Slot::Held
+                    } else {
+                        Slot::Waiting
+                    }
+                })
+                .collect(),
             workers: workers.clone(),
             cancelled_from: None,
-            shares: None,
+            shares: (split && n > 1).then(|| vec![ShareProgress::default(); n]),
         };
         let actions = p.assign_waiting();
         (p, actions)
     }
 
+    /// Whether some slot is still held back.
+    pub fn has_held(&self) -> bool {
+        self.slots.iter().any(|s| matches!(s, Slot::Held))
+    }
+
+    /// Whether the held slots should start now, before their delay: slot 0 finished without a
+    /// decision, or (split) failed a skeleton of its share, whose next one is another slot's.
+    pub fn release_due(&self) -> bool {
+        if !self.has_held() {
+            return false;
+        }
+        let finished = !matches!(self.slots[0], Slot::Running(_) | Slot::Waiting);
+        let off_track = self
+            .shares
+            .as_ref()
+            .is_some_and(|s| s[0].failed.is_some() || s[0].done);
+        finished || off_track
+    }
+
+    /// Sends the held slots.
+    pub fn release(&mut self) -> Vec<Action> {
+        for s in &mut self.slots {
+            if matches!(s, Slot::Held) {
+                *s = Slot::Waiting;
+            }
+        }
+        self.assign_waiting()
+    }
+
     /// A split job: like [`Portfolio::start`], and the first round of skeletons is shared.
     pub fn start_split(slots: u32, workers: &BTreeSet<String>) -> (Self, Vec<Action>) {
-        let (mut p, actions) = Self::start(slots, workers);
-        if p.slots.len() > 1 {
-            p.shares = Some(vec![ShareProgress::default(); p.slots.len()]);
-        }
-        (p, actions)
+        Self::open(slots, workers, true, false)
     }
 
     /// Whether the first round is shared.
@@ -124,7 +189,7 @@ impl<S: Clone, F: Clone> Portfolio<S, F> {
 
     /// The best rank slot `i` may still produce, if it has not finished.
     fn possible(&self, i: usize) -> Option<Rank> {
-        if !matches!(self.slots[i], Slot::Running(_) | Slot::Waiting) {
+        if !matches!(self.slots[i], Slot::Running(_) | Slot::Waiting | Slot::Held) {
             return None;
         }
         let n = self.slots.len();
@@ -167,10 +232,20 @@ impl<S: Clone, F: Clone> Portfolio<S, F> {
         if self.cancelled_from.is_some_and(|c| c as usize <= from) {
             return Vec::new();
         }
+        // A held slot was never sent: it is dropped without telling any worker.
+        let mut sent = false;
         for s in &mut self.slots[from..] {
-            if matches!(s, Slot::Running(_) | Slot::Waiting) {
-                *s = Slot::Cancelled;
+            match s {
+                Slot::Running(_) | Slot::Waiting => {
+                    sent = true;
+                    *s = Slot::Cancelled;
+                }
+                Slot::Held => *s = Slot::Cancelled,
+                _ => {}
             }
+        }
+        if !sent {
+            return Vec::new();
         }
         self.cancelled_from = Some(from as u32);
         vec![Action::Cancel {
@@ -318,7 +393,7 @@ impl<S: Clone, F: Clone> Portfolio<S, F> {
         for s in &self.slots {
             match s {
                 Slot::Failed(f) => failures.push(f.clone()),
-                Slot::Running(_) | Slot::Waiting => return None,
+                Slot::Running(_) | Slot::Waiting | Slot::Held => return None,
                 // Only slots that cannot beat a success are cancelled.
                 Slot::Solved(..) | Slot::Cancelled => {}
             }
@@ -341,140 +416,4 @@ impl<S: Clone, F: Clone> Portfolio<S, F> {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn workers(names: &[&str]) -> BTreeSet<String> {
-        names.iter().map(|s| s.to_string()).collect()
-    }
-
-    fn sends(a: &[Action]) -> Vec<(u32, String)> {
-        a.iter()
-            .filter_map(|a| match a {
-                Action::Send { slot, worker } => Some((*slot, worker.clone())),
-                _ => None,
-            })
-            .collect()
-    }
-
-    #[test]
-    fn slot_zero_keeps_the_seed_and_others_differ() {
-        assert_eq!(slot_seed(42, 0), 42);
-        let s: BTreeSet<u64> = (0..16).map(|i| slot_seed(42, i)).collect();
-        assert_eq!(s.len(), 16);
-    }
-
-    #[test]
-    fn a_higher_success_waits_for_lower_slots() {
-        let (mut p, a) = Portfolio::<&str, &str>::start(3, &workers(&["a", "b", "c"]));
-        assert_eq!(sends(&a).len(), 3);
-        assert_eq!(p.solved(2, "two"), vec![]);
-        assert_eq!(p.decision(), None, "slots 0 and 1 still run");
-        p.failed(0, "f0");
-        assert_eq!(p.decision(), None);
-        // Nothing above slot 1 runs any more: no cancel to send.
-        assert_eq!(p.solved(1, "one"), vec![]);
-        assert_eq!(p.decision(), Some(Decision::Solved(1, "one")));
-    }
-
-    #[test]
-    fn a_lower_success_cancels_the_rest_and_decides() {
-        let (mut p, _) = Portfolio::<&str, &str>::start(4, &workers(&["a", "b"]));
-        assert_eq!(p.solved(0, "zero"), vec![Action::Cancel { from_slot: 1 }]);
-        assert_eq!(p.decision(), Some(Decision::Solved(0, "zero")));
-        // Late results of cancelled slots change nothing.
-        p.failed(1, "late");
-        assert_eq!(p.solved(3, "late"), vec![]);
-        assert_eq!(p.decision(), Some(Decision::Solved(0, "zero")));
-    }
-
-    #[test]
-    fn all_failures_come_back_in_slot_order() {
-        let (mut p, _) = Portfolio::<&str, &str>::start(2, &workers(&["a"]));
-        p.failed(1, "f1");
-        p.failed(0, "f0");
-        assert_eq!(p.decision(), Some(Decision::Failed(vec!["f0", "f1"])));
-    }
-
-    #[test]
-    fn a_dead_workers_slots_go_to_another_and_the_result_is_the_same() {
-        let (mut p, a) = Portfolio::<&str, &str>::start(2, &workers(&["a", "b"]));
-        assert_eq!(sends(&a), vec![(0, "a".into()), (1, "b".into())]);
-        let again = p.worker_left("a");
-        assert_eq!(sends(&again), vec![(0, "b".into())]);
-        p.failed(1, "f1");
-        p.solved(0, "zero");
-        assert_eq!(p.decision(), Some(Decision::Solved(0, "zero")));
-    }
-
-    #[test]
-    fn split_a_share_success_waits_only_for_lower_first_round_positions() {
-        let (mut p, a) = Portfolio::<&str, &str>::start_split(2, &workers(&["a", "b"]));
-        assert_eq!(sends(&a), vec![(0, "a".into()), (1, "b".into())]);
-        assert!(p.is_split());
-        // Slot 1 refined position 1 while slot 0 still works on position 0.
-        assert_eq!(p.solved_at(1, Some(1), "one"), vec![]);
-        assert_eq!(p.decision(), None);
-        // Position 0 failed: slot 0 can only do worse now, so it is cancelled and 1 wins,
-        // without waiting for slot 0 to try position 2 and what comes after.
-        assert_eq!(p.share_failed(0, 0), vec![Action::Cancel { from_slot: 0 }]);
-        assert_eq!(p.decision(), Some(Decision::Solved(1, "one")));
-    }
-
-    #[test]
-    fn split_position_zero_decides_at_once() {
-        let (mut p, _) = Portfolio::<&str, &str>::start_split(3, &workers(&["a", "b", "c"]));
-        assert_eq!(
-            p.solved_at(0, Some(0), "zero"),
-            vec![Action::Cancel { from_slot: 1 }]
-        );
-        assert_eq!(p.decision(), Some(Decision::Solved(0, "zero")));
-    }
-
-    #[test]
-    fn split_a_later_solution_waits_for_lower_slots_as_in_the_portfolio() {
-        let (mut p, _) = Portfolio::<&str, &str>::start_split(2, &workers(&["a", "b"]));
-        p.share_done(1);
-        assert_eq!(p.solved_at(1, None, "late one"), vec![]);
-        assert_eq!(p.decision(), None, "slot 0 may still refine position 0");
-        p.share_done(0);
-        assert_eq!(
-            p.decision(),
-            None,
-            "slot 0 may still succeed after its share"
-        );
-        p.failed(0, "f0");
-        assert_eq!(p.decision(), Some(Decision::Solved(1, "late one")));
-    }
-
-    #[test]
-    fn split_a_share_solution_beats_a_lower_slots_later_one() {
-        let (mut p, _) = Portfolio::<&str, &str>::start_split(3, &workers(&["a", "b", "c"]));
-        p.share_done(1);
-        p.failed(1, "f1");
-        p.share_done(0);
-        p.solved_at(0, None, "zero, after its share");
-        assert_eq!(p.decision(), None, "slot 2 may still refine position 2");
-        p.solved_at(2, Some(2), "two, in its share");
-        assert_eq!(p.decision(), Some(Decision::Solved(2, "two, in its share")));
-    }
-
-    #[test]
-    fn split_all_failures_come_back_in_slot_order() {
-        let (mut p, _) = Portfolio::<&str, &str>::start_split(2, &workers(&["a", "b"]));
-        p.share_failed(1, 1);
-        p.failed(1, "f1");
-        assert_eq!(p.decision(), None);
-        p.failed(0, "f0");
-        assert_eq!(p.decision(), Some(Decision::Failed(vec!["f0", "f1"])));
-    }
-
-    #[test]
-    fn slots_wait_for_a_worker_when_none_is_alive() {
-        let (mut p, a) = Portfolio::<&str, &str>::start(2, &workers(&[]));
-        assert!(a.is_empty() && p.starved());
-        let a = p.worker_joined("x");
-        assert_eq!(sends(&a), vec![(0, "x".into()), (1, "x".into())]);
-        assert!(!p.starved());
-    }
-}
+mod tests;

@@ -63,8 +63,41 @@ pub fn solve(
         slot: job.slot,
         cancelled,
     };
-    let state = scene_actor::wire::from_wire(scene, &job.world)
-        .map_err(|e| fail(e.to_string(), Vec::new(), false))?;
+    let solving = Instant::now();
+    let r = solve_plan(scene, kitchen, job, Some(cancel.clone()), share);
+    let solve_time = solving.elapsed();
+    let cancelled = cancel.load(Ordering::Relaxed);
+    match r {
+        Ok(Ok(plan)) => {
+            let mut s = plan_to_wire(&plan, job.job_id, worker, job.slot);
+            s.timings.total_s = started.elapsed().as_secs_f64();
+            // Where a worker's step goes besides solving (the pipeline's per-job overhead);
+            // reading the job's world is part of the solve (well under a millisecond).
+            tracing::info!(
+                "{worker}: job {} slot {}: solve {:.1} ms, plan out {:.1} ms",
+                job.job_id,
+                job.slot,
+                1e3 * solve_time.as_secs_f64(),
+                1e3 * (s.timings.total_s - solve_time.as_secs_f64())
+            );
+            Ok(s)
+        }
+        Ok(Err(f)) => Err(fail(f.reason, collided_to_wire(&f.collided), cancelled)),
+        Err(e) => Err(fail(e, Vec::new(), cancelled)),
+    }
+}
+
+/// The TAMP call of slot `job.slot` of a job, as a worker makes it (the job's world, objects,
+/// goal, budget and split, the slot's seed), with the solver's own result; `Err` when the job
+/// cannot be posed (a world the scene does not match, a goal the domain rejects).
+pub fn solve_plan(
+    scene: &Scene,
+    kitchen: &Kitchen,
+    job: &schema::Subproblem,
+    cancel: Option<Arc<AtomicBool>>,
+    share: Option<tamp::ShareSink>,
+) -> Result<Result<tamp::kitchen::KitchenPlan, tamp::Failure>, String> {
+    let state = scene_actor::wire::from_wire(scene, &job.world).map_err(|e| e.to_string())?;
     let sprinkled = scene_actor::wire::sprinkled_from_wire(&job.sprinkled);
     let split = job.split_slots > 1;
     let kitchen = if job.budget == schema::Budget::default() && !split {
@@ -77,40 +110,23 @@ pub fn solve(
                 index: job.slot as usize,
                 of: job.split_slots as usize,
                 sink: share,
+                // Slot 0 tries every skeleton after its share; the other slots only their
+                // share, so a failure does not wait for them to go through all of them too.
+                alone_after: job.slot == 0,
             });
         }
         Cow::Owned(k)
     };
-    let before = started.elapsed();
-    let solving = Instant::now();
-    let r = kitchen.solve(
-        scene,
-        &state,
-        &sprinkled,
-        &job.objects,
-        &goal_of(job),
-        patterns_from_wire(&job.only),
-        slot_seed(job.seed, job.slot),
-        Some(cancel.clone()),
-    );
-    let solve_time = solving.elapsed();
-    let cancelled = cancel.load(Ordering::Relaxed);
-    match r {
-        Ok(Ok(plan)) => {
-            let mut s = plan_to_wire(&plan, job.job_id, worker, job.slot);
-            s.timings.total_s = started.elapsed().as_secs_f64();
-            // Where a worker's step goes besides solving (the pipeline's per-job overhead).
-            tracing::info!(
-                "{worker}: job {} slot {}: state in {:.1} ms, solve {:.1} ms, plan out {:.1} ms",
-                job.job_id,
-                job.slot,
-                1e3 * before.as_secs_f64(),
-                1e3 * solve_time.as_secs_f64(),
-                1e3 * (s.timings.total_s - before.as_secs_f64() - solve_time.as_secs_f64())
-            );
-            Ok(s)
-        }
-        Ok(Err(f)) => Err(fail(f.reason, collided_to_wire(&f.collided), cancelled)),
-        Err(e) => Err(fail(e.to_string(), Vec::new(), cancelled)),
-    }
+    kitchen
+        .solve(
+            scene,
+            &state,
+            &sprinkled,
+            &job.objects,
+            &goal_of(job),
+            patterns_from_wire(&job.only),
+            slot_seed(job.seed, job.slot),
+            cancel,
+        )
+        .map_err(|e| e.to_string())
 }

@@ -4,7 +4,8 @@
 //! listing is deterministic; only sampling depends on the seed). With a [`Share`] `i` of `n`, a
 //! solve refines first the skeletons at positions `p ≡ i (mod n)` of that round, skipping the
 //! others (the other workers take them), then goes on as an ordinary solve with everything it
-//! learned — so each share stays complete on its own. It reports each own first-round skeleton
+//! learned — so each share stays complete on its own — or, without [`Share::alone_after`],
+//! stops there. It reports each own first-round skeleton
 //! that fails and the end of its share through [`ShareSink`], so the manager can take the
 //! solution of the lowest first-round position as soon as every lower position has failed:
 //! a deterministic choice (it depends on the seeds, not on which worker was faster) that does
@@ -47,6 +48,10 @@ pub struct Share {
     pub of: usize,
     /// Who hears about the share's failures.
     pub sink: Option<ShareSink>,
+    /// After its share, go on as an ordinary solve (true), or stop and fail (false). In a
+    /// portfolio only the lowest slot needs to go on: every skeleton is still tried by it, and
+    /// a failure is decided without waiting for the other slots to try them all again.
+    pub alone_after: bool,
 }
 
 impl Share {
@@ -73,6 +78,7 @@ mod tests {
                 index,
                 of: 3,
                 sink: None,
+                alone_after: true,
             })
             .collect();
         for p in 0..12 {
@@ -86,6 +92,7 @@ mod tests {
             index: 0,
             of: 1,
             sink: None,
+            alone_after: true,
         };
         assert!((0..12).all(|p| whole.owns(p)));
     }

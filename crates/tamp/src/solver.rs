@@ -276,6 +276,9 @@ impl Solver {
             }
             if let Some(sh) = share {
                 sh.report(ShareEvent::Done { first_round });
+                if !sh.alone_after {
+                    break;
+                }
             }
         }
         stats.refine = refiner.stats;

@@ -15,6 +15,17 @@ use world::Scene;
 type Outcome = (Result<KitchenPlan, tamp::Failure>, Vec<ShareEvent>);
 
 fn shared_solve(k: &Kitchen, scene: &Scene, s: &Scenario, index: usize, of: usize) -> Outcome {
+    solve_share(k, scene, s, index, of, true)
+}
+
+fn solve_share(
+    k: &Kitchen,
+    scene: &Scene,
+    s: &Scenario,
+    index: usize,
+    of: usize,
+    alone_after: bool,
+) -> Outcome {
     let events = Arc::new(Mutex::new(Vec::new()));
     let sink = events.clone();
     let mut k = k.clone();
@@ -24,6 +35,7 @@ fn shared_solve(k: &Kitchen, scene: &Scene, s: &Scenario, index: usize, of: usiz
         sink: Some(ShareSink(Arc::new(move |e| {
             sink.lock().expect("events").push(e)
         }))),
+        alone_after,
     });
     let r = s.solve(&k, scene, 5).expect("valid input");
     let events = events.lock().expect("events").clone();
@@ -89,4 +101,38 @@ fn each_share_reports_its_own_positions_in_order_and_solves() {
         solved >= 1,
         "at least one share solves what the whole solve solves"
     );
+}
+
+#[test]
+fn a_share_that_does_not_go_on_alone_stops_after_its_share() {
+    let (scene, start, k) = setup("obstacles-dual");
+    let lid = holding_the_lid(&k, &scene, &start, 1).expect("the lid in the left hand");
+    let s = shaker_with_full_hand(&lid);
+    let mut stopped = 0;
+    for index in 0..2 {
+        let (only, events) = solve_share(&k, &scene, &s, index, 2, false);
+        let (alone, _) = solve_share(&k, &scene, &s, index, 2, true);
+        match only {
+            Ok(plan) => {
+                // Found inside the share: the same as when it would have gone on.
+                let p = plan.stats.share_position.expect("found by its own share");
+                assert_eq!(p % 2, index);
+                let alone = alone.unwrap_or_else(|f| panic!("share {index}: {}", f.reason));
+                assert_eq!(steps_text(&plan), steps_text(&alone), "share {index}");
+            }
+            Err(f) => {
+                assert!(
+                    matches!(events.last(), Some(ShareEvent::Done { .. })),
+                    "share {index} stopped at the end of its share: {events:?}"
+                );
+                assert!(!f.aborted, "share {index}: {}", f.reason);
+                // Going on alone, the same share finds a solution after it.
+                let alone = alone.unwrap_or_else(|f| panic!("share {index} alone: {}", f.reason));
+                assert_eq!(alone.stats.share_position, None, "share {index}");
+                stopped += 1;
+            }
+        }
+    }
+    // Here the first round's skeletons all fail and a later round solves: both shares stop.
+    assert!(stopped >= 1, "no share stopped: the case is not exercised");
 }

@@ -54,7 +54,10 @@ impl BusEngine<'_> {
         while let Ok(p) = self.presence.try_recv() {
             apply_presence(&mut self.workers, p);
         }
-        let (mut p, actions) = if base.split_slots > 1 {
+        let split = base.split_slots > 1;
+        let (mut p, actions) = if self.opts.slots > 1 && !self.opts.hedge.is_zero() {
+            Portfolio::start_hedged(self.opts.slots, &self.workers, split)
+        } else if split {
             Portfolio::start_split(self.opts.slots, &self.workers)
         } else {
             Portfolio::start(self.opts.slots, &self.workers)
@@ -129,6 +132,9 @@ impl BusEngine<'_> {
                     None => {}
                 }
             }
+            if p.has_held() && (p.release_due() || sent.elapsed() >= self.opts.hedge) {
+                actions.extend(p.release());
+            }
             self.apply(base, actions).map_err(|e| e.to_string())?;
             // Decide on what was just read, before waiting again: checked at the top of the
             // loop instead, every decision waited one more tick (20 ms a job with a 20 ms tick).
@@ -152,10 +158,11 @@ impl BusEngine<'_> {
             // Presence and zenoh traffic come through channels, not the wait set: the tick
             // bounds how late they are seen (a remote worker's Solution: short). Local messages
             // wake the wait set at once.
-            let tick = if self.remote_jobs.is_some() { 2 } else { 20 };
-            waiter
-                .wait(Duration::from_millis(tick), |_| {})
-                .map_err(|e| e.to_string())?;
+            let mut wait = Duration::from_millis(if self.remote_jobs.is_some() { 2 } else { 20 });
+            if p.has_held() {
+                wait = wait.min(self.opts.hedge.saturating_sub(sent.elapsed()));
+            }
+            waiter.wait(wait, |_| {}).map_err(|e| e.to_string())?;
         }
     }
 }

@@ -40,6 +40,9 @@ pub struct BusOptions {
     pub slots: u32,
     /// Split mode: the slots also share the first round of skeletons (`tamp::Share`).
     pub split: bool,
+    /// Hedging: slots above 0 start only after this delay, or once slot 0 is off track
+    /// (`solver::portfolio`, hedged mode); zero: every slot starts at once.
+    pub hedge: Duration,
     /// How long to wait for the scene or the executor before giving up.
     pub timeout: Duration,
     /// How long a job may wait without any live worker before it fails.
