@@ -22,6 +22,7 @@ mod parry_bridge;
 mod prims;
 mod query;
 mod self_check;
+mod self_prune;
 mod subset;
 
 use nalgebra::Vector3;
@@ -107,6 +108,8 @@ pub struct CollisionWorld {
     user_ignored: Vec<bool>,
     ignored: Vec<bool>,
     self_pairs: Vec<self_check::Pair>,
+    /// Pairs left out of `self_pairs`: proven unable to touch within the joint limits.
+    proven_apart: Vec<(u16, u16)>,
     /// Every robot part index, in order (the parts a full query visits).
     all_parts: Vec<u16>,
     allowed: Vec<(LinkId, LinkId)>,
@@ -189,6 +192,7 @@ impl CollisionWorld {
             user_ignored: vec![false; scene.bodies.len()],
             ignored: vec![false; scene.bodies.len()],
             self_pairs: Vec::new(),
+            proven_apart: Vec::new(),
             all_parts,
             allowed: Vec::new(),
             names: Vec::new(),

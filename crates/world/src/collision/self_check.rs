@@ -214,6 +214,13 @@ impl CollisionWorld {
                 }
             }
         }
+        let candidates: Vec<(u16, u16)> = (0..n)
+            .flat_map(|i| (i + 1..n).map(move |k| (i, k)))
+            .filter(|&(i, k)| !allowed[i][k])
+            .map(|(i, k)| (i as u16, k as u16))
+            .collect();
+        self.proven_apart =
+            super::self_prune::never_touching(model, &self.fk, &self.parts, &candidates);
         self.self_pairs.clear();
         self.allowed.clear();
         for i in 0..n {
@@ -221,7 +228,7 @@ impl CollisionWorld {
                 if allowed[i][k] {
                     self.allowed
                         .push((LinkId(self.parts[i].link), LinkId(self.parts[k].link)));
-                } else {
+                } else if !self.proven_apart.contains(&(i as u16, k as u16)) {
                     self.self_pairs.push(Pair {
                         a: i as u16,
                         b: k as u16,
