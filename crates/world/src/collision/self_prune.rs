@@ -26,7 +26,7 @@ use crate::model::{JointKind, LinkId, Model};
 /// Pairs whose links are more joints apart are not tried (the boxes to prove grow fast).
 const MAX_FREE: usize = 3;
 /// Box evaluations per pair before giving up (and keeping the pair).
-const BUDGET: usize = 2500;
+const BUDGET: usize = 2000;
 /// Distance kept on top of the bound (metres), for rounding.
 const MARGIN: f64 = 1e-4;
 
@@ -52,7 +52,6 @@ pub(super) fn never_touching(
     }
     let mut prover = Prover {
         model,
-        fk,
         parts,
         links: vec![Rt::identity(); fk.link_count()],
         q: model.zero_configuration(),
@@ -111,7 +110,6 @@ fn fingerprint(model: &Model, parts: &[Part], candidates: &[(u16, u16)]) -> u64 
 
 struct Prover<'a> {
     model: &'a Model,
-    fk: &'a CompiledFk,
     parts: &'a [Part],
     links: Vec<Rt>,
     q: Vec<f64>,
@@ -134,6 +132,13 @@ impl Prover<'_> {
         };
         let zero = self.model.zero_configuration();
         self.q.clone_from(&zero);
+        // Only the steps that place the two links.
+        let m = self.model;
+        let mut chains = m.chain_to(LinkId(self.parts[a].link));
+        chains.extend(m.chain_to(LinkId(self.parts[b].link)));
+        let mut sub = m.clone();
+        sub.topological.retain(|j| chains.contains(j));
+        let fk = CompiledFk::new(&sub);
         let mut stack: Vec<Vec<(f64, f64)>> = vec![free.iter().map(|f| (f.lo, f.hi)).collect()];
         let mut evals = 0;
         while let Some(bx) = stack.pop() {
@@ -144,7 +149,7 @@ impl Prover<'_> {
             for (f, &(lo, hi)) in free.iter().zip(&bx) {
                 self.q[f.dof] = 0.5 * (lo + hi);
             }
-            let m = self.gap_at(a, b);
+            let m = self.gap_at(&fk, a, b);
             if m <= MARGIN {
                 return false;
             }
@@ -195,10 +200,7 @@ impl Prover<'_> {
                 };
                 // The farthest element point from this joint's axis: the offsets of the
                 // joints below it on the chain, then the element in its link.
-                let below: f64 = chain[pos + 1..]
-                    .iter()
-                    .map(|&k| m.joint(k).parent_from_joint.translation.vector.norm())
-                    .sum();
+                let below: f64 = chain[pos + 1..].iter().map(|&k| offset_bound(m, k)).sum();
                 let p = &self.parts[part];
                 let reach = p
                     .spheres
@@ -230,13 +232,13 @@ impl Prover<'_> {
                 }
             }
         }
-        (free.len() <= MAX_FREE).then_some(free)
+        (free.len() <= MAX_FREE && free.iter().all(|f| f.weight.is_finite())).then_some(free)
     }
 
     /// A lower bound of the distance between the elements of parts `a` and `b` at `self.q`
     /// (at most 0 when they touch).
-    fn gap_at(&mut self, a: usize, b: usize) -> f64 {
-        self.fk.compute(&self.q, &Rt::identity(), &mut self.links);
+    fn gap_at(&mut self, fk: &CompiledFk, a: usize, b: usize) -> f64 {
+        fk.compute(&self.q, &Rt::identity(), &mut self.links);
         let [(sa, oa), (sb, ob)] = &mut self.buf;
         let (pa, pb) = (&self.parts[a], &self.parts[b]);
         place_part(pa, &self.links[pa.link], sa, oa);
@@ -251,6 +253,23 @@ impl Prover<'_> {
             m = m.min(ob.iter().map(|y| box_gap(x, y)).fold(m, f64::min));
         }
         m
+    }
+}
+
+/// How far joint `j` can put its child link's origin from its parent link's (a prismatic
+/// joint adds its travel; infinite when that is unbounded).
+pub(super) fn offset_bound(model: &Model, j: crate::model::JointId) -> f64 {
+    let j = model.joint(j);
+    let t = j.parent_from_joint.translation.vector.norm();
+    if j.kind == JointKind::Prismatic {
+        let travel = j.lower.abs().max(j.upper.abs());
+        if travel.is_finite() {
+            t + travel
+        } else {
+            f64::INFINITY
+        }
+    } else {
+        t
     }
 }
 
