@@ -88,6 +88,8 @@ pub(crate) struct Grid {
     origin: Vector3<f64>,
     inv_cell: f64,
     dims: [usize; 3],
+    /// `dims` as floats.
+    dims_f: [f64; 3],
     starts: Vec<u32>,
     items: Vec<u32>,
     pub inflate: f64,
@@ -157,6 +159,7 @@ impl Grid {
             origin,
             inv_cell: 1.0 / cell,
             dims,
+            dims_f: dims.map(|d| d as f64),
             starts: counts,
             items,
             inflate,
@@ -169,15 +172,19 @@ impl Grid {
         if self.starts.is_empty() {
             return &[];
         }
-        let mut idx = [0usize; 3];
-        for k in 0..3 {
+        // Runs for every moving part of every check: the bounds as floats (also false for
+        // NaN), the cell as one flat index.
+        let mut c = 0usize;
+        for k in (0..3).rev() {
             let f = (p[k] - self.origin[k]) * self.inv_cell;
-            if f.is_nan() || f < 0.0 || f >= self.dims[k] as f64 {
+            if !(f >= 0.0 && f < self.dims_f[k]) {
                 return &[];
             }
-            idx[k] = f as usize;
+            c = c * self.dims[k] + f as u32 as usize;
         }
-        let c = (idx[2] * self.dims[1] + idx[1]) * self.dims[0] + idx[0];
-        &self.items[self.starts[c] as usize..self.starts[c + 1] as usize]
+        match (self.starts.get(c), self.starts.get(c + 1)) {
+            (Some(&a), Some(&b)) => self.items.get(a as usize..b as usize).unwrap_or(&[]),
+            _ => &[],
+        }
     }
 }
