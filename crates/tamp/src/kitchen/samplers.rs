@@ -255,12 +255,23 @@ impl Samplers for KitchenSamplers<'_> {
                 let body = scene.object(o).map(|x| x.body).ok();
                 // Picking, the hand closes around the object; placing, the object comes to
                 // rest on its support (the pot's bottom under the chicken leg).
-                let ignore = if scene.held_by(state, arm) == Some(o) {
+                let holding = scene.held_by(state, arm) == Some(o);
+                let support = if holding {
                     body.and_then(|b| motion::support_at(scene, state, b, &w))
                 } else {
-                    body
+                    None
                 };
-                let (pre, at) = (g.world_from_pregrasp(&w), g.world_from_tool(&w));
+                let ignore = if holding { support } else { body };
+                let at = g.world_from_tool(&w);
+                // A held object that nothing supports at `w` (a shaker tilted over the pot) is
+                // not set down: the hand goes straight there (`motion::sprinkle`), so there is
+                // no pre-pose. Backed off along the grasp's approach, which the tilt turns
+                // downwards, the shaker would sink into the pot and fail every stance.
+                let pre = if holding && support.is_none() {
+                    at
+                } else {
+                    g.world_from_pregrasp(&w)
+                };
                 let env = self.env(state)?;
                 let r = motion::sample_base_for(env, arm, &pre, &at, ignore, rng);
                 r.map(|r| vec![KValue::Base(r.base)])
