@@ -72,6 +72,9 @@ pub struct SubgoalsArgs {
     /// Solve the subgoal kinds of `tamp::kitchen::scenarios` instead of the recipe's list.
     #[arg(long)]
     pub kinds: bool,
+    /// With `--kinds`: only these kinds (`chicken-into-covered-pot,shaker-with-full-hand`).
+    #[arg(long, value_delimiter = ',')]
+    pub only: Vec<String>,
     /// Print the results as JSON.
     #[arg(long)]
     pub json: bool,
@@ -369,7 +372,10 @@ fn run_kinds(args: &SubgoalsArgs) -> anyhow::Result<ExitCode> {
             let kitchen = with_time_limit(&s.kitchen, args.time_limit);
             let scenarios = tamp::kitchen::scenarios::all(&kitchen, &s.scene, &s.state, seed)
                 .map_err(|e| anyhow::anyhow!("{variant} seed {seed}: posing the kinds: {e}"))?;
-            for sc in scenarios {
+            for sc in scenarios
+                .into_iter()
+                .filter(|sc| args.only.is_empty() || args.only.iter().any(|k| k == sc.kind))
+            {
                 let clock = Clock::start();
                 let result = sc
                     .solve(&kitchen, &s.scene, seed)

@@ -1,6 +1,6 @@
 //! What a failed skeleton teaches the symbolic task before the next skeletons are drawn.
 
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 
 use pddl::GroundTask;
 
@@ -22,12 +22,17 @@ fn optimistic(name: &str) -> bool {
     name.starts_with('#')
 }
 
+/// Keeps, of the candidate blockers, those that block the failed step (with no swaps) or
+/// the step with each `(from, to)` wildcard object substituted (another arm).
+pub(crate) type Confirm<'c> = &'c mut dyn FnMut(&[String], &[(String, String)]) -> Vec<String>;
+
 /// Learns from the failure of `plan` at `failure.step`, in the symbolic states `states`.
 ///
 /// When the samplers at the failing step collided with objects that are in the task, the
 /// failing operator and its siblings (same schema, same non-placeholder arguments) get a
 /// precondition that those objects are no longer where they are now (`not (AtPose o p)`, `not
-/// (AtPosition j x)`); siblings may differ in `wildcards` objects (the arms) too. Objects the
+/// (AtPosition j x)`); siblings may differ in `wildcards` objects (the arms) too, when `confirm`
+/// keeps the blocker for that substitution (see `refine/arms.rs`). Objects the
 /// operator itself acts on are not blockers of it, and only the
 /// objects `confirm` keeps are (it re-tests the step without each, see `blame.rs`). Otherwise,
 /// when a hand held something (`hand_preds` atoms true in that state), the failing operator
@@ -42,7 +47,7 @@ pub(crate) fn learn(
     hand_preds: &[String],
     motion_actions: &[String],
     wildcards: &HashSet<String>,
-    confirm: &mut dyn FnMut(&[String]) -> Vec<String>,
+    confirm: Confirm<'_>,
 ) -> Learned {
     let (Some(&op), Some(state)) = (plan.get(failure.step), states.get(failure.step)) else {
         return Learned::Nothing;
@@ -67,14 +72,8 @@ pub(crate) fn learn(
         .filter(|a| !target.pre_pos.contains(a))
         .collect();
     if !blockers.is_empty() {
-        let mut names: Vec<String> = blockers
-            .iter()
-            .filter_map(|&a| ground.atoms[a as usize].args.first())
-            .map(|&o| ground.objects[o as usize].clone())
-            .collect();
-        names.sort();
-        names.dedup();
-        let confirmed = confirm(&names);
+        let names = blocker_names(ground, &blockers);
+        let confirmed = confirm(&names, &[]);
         blockers.retain(|&a| {
             ground.atoms[a as usize]
                 .args
@@ -96,8 +95,16 @@ pub(crate) fn learn(
                 (!optimistic(name) && !wildcards.contains(name)).then_some(g)
             })
             .collect();
+        let wild: Vec<bool> = target
+            .args
+            .iter()
+            .map(|&g| wildcards.contains(&ground.objects[g as usize]))
+            .collect();
+        // Per substitution of wildcard objects (the other arm), the blockers that hold for it.
+        let mut for_swap: HashMap<Vec<(u32, u32)>, Vec<u32>> = HashMap::new();
         let mut added = 0;
-        for (i, o) in ground.ops.iter_mut().enumerate() {
+        for i in 0..ground.ops.len() {
+            let o = &ground.ops[i];
             let sibling = if !generalise {
                 i == op as usize
             } else {
@@ -111,7 +118,46 @@ pub(crate) fn learn(
             if !sibling {
                 continue;
             }
-            for &b in &blockers {
+            let swap: Vec<(u32, u32)> = target
+                .args
+                .iter()
+                .zip(&o.args)
+                .zip(&wild)
+                .filter(|&((a, b), &w)| w && a != b)
+                .map(|((&a, &b), _)| (a, b))
+                .collect();
+            let mine: Vec<u32> = if swap.is_empty() {
+                blockers.clone()
+            } else {
+                for_swap
+                    .entry(swap)
+                    .or_insert_with_key(|swap| {
+                        let pairs: Vec<(String, String)> = swap
+                            .iter()
+                            .map(|&(a, b)| {
+                                (
+                                    ground.objects[a as usize].clone(),
+                                    ground.objects[b as usize].clone(),
+                                )
+                            })
+                            .collect();
+                        let names = blocker_names(ground, &blockers);
+                        let kept = confirm(&names, &pairs);
+                        blockers
+                            .iter()
+                            .copied()
+                            .filter(|&a| {
+                                ground.atoms[a as usize]
+                                    .args
+                                    .first()
+                                    .is_some_and(|&o| kept.contains(&ground.objects[o as usize]))
+                            })
+                            .collect()
+                    })
+                    .clone()
+            };
+            let o = &mut ground.ops[i];
+            for b in mine {
                 if !o.pre_neg.contains(&b) && !o.pre_pos.contains(&b) {
                     o.pre_neg.push(b);
                     added += 1;
@@ -144,6 +190,18 @@ pub(crate) fn learn(
     } else {
         Learned::Nothing
     }
+}
+
+/// The objects of blocker atoms, sorted, once each.
+fn blocker_names(ground: &GroundTask, blockers: &[u32]) -> Vec<String> {
+    let mut names: Vec<String> = blockers
+        .iter()
+        .filter_map(|&a| ground.atoms[a as usize].args.first())
+        .map(|&o| ground.objects[o as usize].clone())
+        .collect();
+    names.sort();
+    names.dedup();
+    names
 }
 
 /// Makes an operator inapplicable (an atom and its negation as preconditions); false when it

@@ -238,7 +238,13 @@ impl Solver {
                                 &self.settings.hand_fluents,
                                 &self.settings.motion_actions,
                                 &wildcards,
-                                &mut |names| refiner.confirm(&f, names),
+                                &mut |names, swaps| {
+                                    if swaps.is_empty() {
+                                        refiner.confirm(&f, names)
+                                    } else {
+                                        refiner.confirm_swapped(&f, swaps, names)
+                                    }
+                                },
                             ) {
                                 Learned::Blockers(n) => stats.learned += n,
                                 Learned::Disabled => stats.disabled += 1,

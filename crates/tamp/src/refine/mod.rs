@@ -4,12 +4,14 @@
 //! - `agenda`: what to bind and test before each step of a skeleton, in which order;
 //! - `search`: the depth-first walk of that agenda with conflict-directed backjumping;
 //! - `samples`: the sampler calls behind each binding, cached across skeletons;
-//! - `structural`: giving a skeleton up when a step is blocked by what it never moves.
+//! - `structural`: giving a skeleton up when a step is blocked by what it never moves;
+//! - `arms`: whether a blocker of one arm's step blocks the other arm's too.
 //!
 //! Samples are cached per (stream, input values, state digest) across skeletons, so skeletons
 //! sharing a prefix do not pay for it twice, and an instance that ran dry stays dry.
 
 mod agenda;
+mod arms;
 mod samples;
 mod search;
 mod structural;
