@@ -10,17 +10,11 @@
 //! So before a blocker is learned for a sibling with another arm, the step's failed sampler
 //! calls are re-run with that arm, in the same state: the blocker holds for it only when the
 //! swapped calls still run dry with the blocker in place and one succeeds with it out of the
-//! way. Re-runs are seeded and counted as samples, as in `blame.rs`, but each call is re-run
-//! once, and the "still dry" test re-runs the first call only: a stance search is itself hundreds
-//! of base draws, so one dry run is evidence enough, and the test is paid for on every blocker
-//! learned for an arm's step (most of them the door, in the way of both hands).
+//! way. Re-runs are seeded and counted as samples, as in `blame.rs`, and as thorough (every
+//! kept call, twice): with only the first call re-run once, the left arm's chicken pick looked
+//! blocked by the pot too, and easy-dual seed 4 went back to 6 skeletons.
 
-use std::hash::{Hash, Hasher};
-
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
-
-use super::{FailedCall, Ref, Refiner, SkeletonFailure, materialise};
+use super::{FailedCall, Ref, Refiner, SkeletonFailure};
 use crate::samplers::Samplers;
 
 impl<S: Samplers> Refiner<'_, S> {
@@ -57,7 +51,7 @@ impl<S: Samplers> Refiner<'_, S> {
             return blockers.to_vec();
         }
         // The other arm is not blocked at all here.
-        if self.rerun(&calls[..1], &[]) != Some(false) {
+        if self.unblocks(&calls, &[]) != Some(false) {
             tracing::debug!(
                 ?swaps,
                 ?blockers,
@@ -68,51 +62,15 @@ impl<S: Samplers> Refiner<'_, S> {
         let mut keep = Vec::new();
         let mut rest = Vec::new();
         for b in blockers {
-            match self.rerun(&calls, std::slice::from_ref(b)) {
+            match self.unblocks(&calls, std::slice::from_ref(b)) {
                 None | Some(true) => keep.push(b.clone()),
                 Some(false) => rest.push(b.clone()),
             }
         }
-        if keep.is_empty() && rest.len() > 1 && self.rerun(&calls, &rest) == Some(true) {
+        if keep.is_empty() && rest.len() > 1 && self.unblocks(&calls, &rest) == Some(true) {
             keep = rest;
         }
         tracing::debug!(?swaps, ?blockers, generalised = ?keep, "blockers for the other arm");
         keep
-    }
-
-    /// Whether one of `calls`, each re-run once with `objects` out of the way, succeeds;
-    /// `None` when the samplers cannot take them out.
-    fn rerun(&mut self, calls: &[FailedCall<S::State>], objects: &[String]) -> Option<bool> {
-        for call in calls {
-            if self.out_of_budget() {
-                return Some(false);
-            }
-            let mut state = call.state.clone();
-            for o in objects {
-                state = self.samplers.without(&state, o)?;
-            }
-            let name = self.streams[call.stream].name.clone();
-            let mut h = std::collections::hash_map::DefaultHasher::new();
-            (
-                "arm swap",
-                call.stream,
-                &call.args,
-                objects,
-                self.settings.seed,
-            )
-                .hash(&mut h);
-            let mut rng = ChaCha8Rng::seed_from_u64(h.finish());
-            self.stats.samples += 1;
-            self.stats.confirm_samples += 1;
-            let inputs = materialise(self.opt, &self.values, &call.args);
-            if self
-                .samplers
-                .sample(&name, &inputs, &state, 0, &mut rng)
-                .is_ok()
-            {
-                return Some(true);
-            }
-        }
-        Some(false)
     }
 }
