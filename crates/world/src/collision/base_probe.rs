@@ -77,9 +77,7 @@ mod tests {
 
     #[test]
     fn planning_hits_are_the_full_list_without_the_furniture() {
-        let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-            .join("../../scenes/chicken-soup.toml");
-        let scene = crate::Scene::load(path).expect("scene");
+        let scene = super::super::test_kitchen();
         let st = scene.state("obstacles-dual", None).expect("state");
         let world = CollisionWorld::new(&scene, &st).expect("world");
         let mut s = world.scratch();

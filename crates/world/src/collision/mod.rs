@@ -25,6 +25,14 @@ mod self_check;
 mod self_prune;
 mod subset;
 
+/// The repository's kitchen scene, for the tests of this module's parts.
+#[cfg(test)]
+fn test_kitchen() -> crate::Scene {
+    let p =
+        std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenes/chicken-soup.toml");
+    crate::Scene::load(p).expect("the kitchen scene")
+}
+
 use nalgebra::Vector3;
 
 use crate::error::Result;

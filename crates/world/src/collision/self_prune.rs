@@ -314,15 +314,10 @@ fn box_gap(a: &Obb, b: &Obb) -> f64 {
 mod tests {
     use super::super::CollisionWorld;
     use super::*;
-    use crate::scene::Scene;
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
-    fn kitchen() -> Scene {
-        let p = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-            .join("../../scenes/chicken-soup.toml");
-        Scene::load(p).expect("scene")
-    }
+    use super::super::test_kitchen as kitchen;
 
     #[test]
     fn box_gap_is_the_distance_of_axis_aligned_boxes() {

@@ -229,11 +229,7 @@ mod tests {
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
-    fn kitchen() -> Scene {
-        let p = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-            .join("../../scenes/chicken-soup.toml");
-        Scene::load(p).expect("scene")
-    }
+    use super::super::test_kitchen as kitchen;
 
     /// `q` with the values of `dofs` drawn within their limits.
     fn draw(scene: &Scene, q: &[f64], dofs: &[usize], rng: &mut ChaCha8Rng) -> Vec<f64> {
