@@ -178,11 +178,22 @@ pub(crate) fn cpu_seconds() -> Option<(f64, f64)> {
     Some((s(u.user_time()), s(u.system_time())))
 }
 
-/// Solves the robot's carry configurations while the actor starts (in parallel with the
-/// others) rather than in its first job. A failure is only logged: that first job reports it.
+/// Solves the robot's carry configurations and plans once while the actor starts (in parallel
+/// with the others) rather than in its first job. A failure is only logged: that job reports it.
 pub(crate) fn warm(scene: &world::Scene) {
     if let Err(e) = motion::config::prepare_carries(scene) {
         tracing::warn!("carry configurations: {e}");
+    }
+    // A process's first plan also builds what later plans reuse (collision tables, memory
+    // touched for the first time). Done here, before the actor reports ready, the episode's
+    // first subgoal does not pay for it: 24 -> 11 ms in a worker, as in process, where readying
+    // the arms does it before the episode's clock starts.
+    let first = scene
+        .state(&scene.default_variant, Some(0))
+        .map_err(anyhow::Error::from)
+        .and_then(|st| super::episode::ready(scene, st));
+    if let Err(e) = first {
+        tracing::warn!("warming the planners up: {e:#}");
     }
 }
 

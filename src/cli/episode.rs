@@ -114,7 +114,7 @@ fn kitchen_dir(scene_path: &Path) -> PathBuf {
 }
 
 /// Scenes start with the arms tucked; every plan starts from the carry configuration.
-fn ready(scene: &Scene, state: WorldState) -> anyhow::Result<WorldState> {
+pub(crate) fn ready(scene: &Scene, state: WorldState) -> anyhow::Result<WorldState> {
     let mut env = motion::Env::new(scene, &state)?;
     let seq = motion::ready(&mut env, &mut ChaCha8Rng::seed_from_u64(0))
         .context("moving the arms from tucked to their carry configuration")?;
