@@ -14,26 +14,54 @@ fn ground(domain: &str, problem: &str) -> GroundTask {
         .unwrap_or_else(|e| panic!("{domain}: {e}"))
 }
 
+/// The tasks the random-walk tests walk on (each with a known optimum per state).
+const WALK_TASKS: [(&str, &str); 4] = [
+    ("gripper", "p01.pddl"),
+    ("logistics", "p01.pddl"),
+    ("blocksworld", "p02.pddl"),
+    ("roads-costs", "p01.pddl"),
+];
+
+/// The next operator of a walk: a fixed linear congruential step over `x` (deterministic
+/// without a rand dependency), then one of the `apps` applicable ones.
+fn walk_step(x: &mut u64, apps: &[u32]) -> u32 {
+    *x = x
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    apps[(*x >> 33) as usize % apps.len()]
+}
+
+/// The optimal cost from `state` (blind A*); `None` when no plan is found (relaxations need not
+/// see every dead end, so only plans are compared).
+fn optimum_from(task: &GroundTask, state: &crate::state::State) -> Option<u64> {
+    use crate::heuristic::HeuristicKind;
+    use crate::search::{Outcome, SearchOptions, Strategy, search};
+    let mut from_here = task.clone();
+    from_here.init = state.clone();
+    let opts = SearchOptions {
+        strategy: Strategy::AStar,
+        heuristic: HeuristicKind::Blind,
+        ..SearchOptions::optimal()
+    };
+    match search(&from_here, &opts).outcome {
+        Outcome::Plan(p) => Some(p.cost),
+        _ => None,
+    }
+}
+
 /// On states of a random walk, h_max <= LM-cut <= the optimal cost to a goal, and the
 /// parent's landmarks that do not hold the step taken still bound the child's cost.
 #[test]
 fn lmcut_lies_between_hmax_and_the_optimum() {
     use crate::heuristic::{CostType, HeuristicKind, Relaxed};
-    use crate::search::{Outcome, SearchOptions, Strategy, search};
     let mut discounted = 0;
-    for (domain, problem) in [
-        ("gripper", "p01.pddl"),
-        ("logistics", "p01.pddl"),
-        ("blocksworld", "p02.pddl"),
-        ("roads-costs", "p01.pddl"),
-    ] {
+    for (domain, problem) in WALK_TASKS {
         let task = ground(domain, problem);
         let mut lm = LmCut::new(&task, |o| task.ops[o as usize].cost).expect("STRIPS task");
         let mut hmax = Relaxed::new(&task, HeuristicKind::Max, CostType::Normal);
         let succ = Successors::new(&task);
         let mut axioms = task.axiom_eval.clone();
         let (mut state, mut next, mut apps) = (task.init.clone(), Vec::new(), Vec::new());
-        // A fixed linear congruential walk: deterministic without a rand dependency.
         let mut x: u64 = 12345;
         let mut positive = 0;
         // The previous state's estimate minus the discount of the step taken: a lower
@@ -45,24 +73,11 @@ fn lmcut_lies_between_hmax_and_the_optimum() {
                 h >= hmax.eval(&task, &state, None),
                 "{domain}: LM-cut below h_max"
             );
-            let mut from_here = task.clone();
-            from_here.init = state.clone();
-            let opts = SearchOptions {
-                strategy: Strategy::AStar,
-                heuristic: HeuristicKind::Blind,
-                ..SearchOptions::optimal()
-            };
-            // Relaxations need not see every dead end, so only plans are compared.
-            if let Outcome::Plan(p) = search(&from_here, &opts).outcome {
+            if let Some(opt) = optimum_from(&task, &state) {
+                assert!(u64::from(h) <= opt, "{domain}: LM-cut {h} > h* {opt}");
                 assert!(
-                    u64::from(h) <= p.cost,
-                    "{domain}: LM-cut {h} > h* {}",
-                    p.cost
-                );
-                assert!(
-                    u64::from(child_bound) <= p.cost,
-                    "{domain}: parent's landmarks bound {child_bound} > h* {}",
-                    p.cost
+                    u64::from(child_bound) <= opt,
+                    "{domain}: parent's landmarks bound {child_bound} > h* {opt}"
                 );
             }
             positive += usize::from(h > 0 && h != INF);
@@ -70,10 +85,7 @@ fn lmcut_lies_between_hmax_and_the_optimum() {
             if apps.is_empty() {
                 break;
             }
-            x = x
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            let o = apps[(x >> 33) as usize % apps.len()];
+            let o = walk_step(&mut x, &apps);
             child_bound = if h == INF { 0 } else { h - lm.discount(o) };
             let cost = task.ops[o as usize].cost;
             discounted += usize::from(h != INF && lm.discount(o) < cost);
@@ -126,10 +138,7 @@ fn resume_agrees_on_walks(task: &GroundTask, name: &str, walks: u64, steps: usiz
             if apps.is_empty() {
                 break;
             }
-            x = x
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            let o = apps[(x >> 33) as usize % apps.len()];
+            let o = walk_step(&mut x, &apps);
             apply(task, o, &state, &mut next, &mut axioms);
             std::mem::swap(&mut state, &mut next);
         }
@@ -198,15 +207,8 @@ fn cut_sum(cuts: &[u32]) -> u32 {
 /// optimal cost to a goal; the recorded cuts sum to the estimate.
 #[test]
 fn incremental_lmcut_is_admissible_and_keeps_the_parents_cuts() {
-    use crate::heuristic::HeuristicKind;
-    use crate::search::{Outcome, SearchOptions, Strategy, search};
     let mut kept_some = 0;
-    for (domain, problem) in [
-        ("gripper", "p01.pddl"),
-        ("logistics", "p01.pddl"),
-        ("blocksworld", "p02.pddl"),
-        ("roads-costs", "p01.pddl"),
-    ] {
+    for (domain, problem) in WALK_TASKS {
         let task = ground(domain, problem);
         let mut lm = LmCut::new(&task, |o| task.ops[o as usize].cost).expect("STRIPS task");
         let succ = Successors::new(&task);
@@ -224,10 +226,7 @@ fn incremental_lmcut_is_admissible_and_keeps_the_parents_cuts() {
                 if apps.is_empty() {
                     break;
                 }
-                x = x
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                let o = apps[(x >> 33) as usize % apps.len()];
+                let o = walk_step(&mut x, &apps);
                 let bound = h - lm.discount(o);
                 let parent_cuts = lm.cuts().to_vec();
                 apply(&task, o, &state, &mut next, &mut axioms);
@@ -241,18 +240,10 @@ fn incremental_lmcut_is_admissible_and_keeps_the_parents_cuts() {
                     "{domain}: walk {walk} step {step}: {h} < kept {bound}"
                 );
                 kept_some += usize::from(bound > 0);
-                let mut from_here = task.clone();
-                from_here.init = state.clone();
-                let opts = SearchOptions {
-                    strategy: Strategy::AStar,
-                    heuristic: HeuristicKind::Blind,
-                    ..SearchOptions::optimal()
-                };
-                if let Outcome::Plan(p) = search(&from_here, &opts).outcome {
+                if let Some(opt) = optimum_from(&task, &state) {
                     assert!(
-                        u64::from(h) <= p.cost,
-                        "{domain}: walk {walk} step {step}: incremental {h} > h* {}",
-                        p.cost
+                        u64::from(h) <= opt,
+                        "{domain}: walk {walk} step {step}: incremental {h} > h* {opt}"
                     );
                 }
             }

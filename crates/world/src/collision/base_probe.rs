@@ -6,8 +6,6 @@
 //! static grid, so this query tests static primitives only when they belong to a planning
 //! object, and gives the same planning hits as [`CollisionWorld::robot_collisions`].
 
-use super::env::sphere_aabb;
-use super::narrow::{elements_hit, place_part};
 use super::{CollisionWorld, Hit, Scratch};
 
 impl CollisionWorld {
@@ -15,58 +13,12 @@ impl CollisionWorld {
     /// the same order, at a fraction of the cost when furniture is in the way.
     pub fn robot_planning_collisions(&self, q: &[f64], s: &mut Scratch) -> Vec<Hit> {
         self.prepare(q, s);
-        let Scratch {
-            links,
-            centers,
-            groups,
-            spheres,
-            obbs,
-            placed,
-            ..
-        } = s;
         let planning = |pi: usize| self.names[self.prim_name[pi] as usize].1;
         let mut raw: Vec<(usize, usize)> = Vec::new();
-        for (i, part) in self
-            .parts
-            .iter()
-            .chain(self.attached.iter().flatten())
-            .enumerate()
-        {
-            let c = centers[i];
-            let r = part.bound.r;
-            let statics: &[u32] = match self.grids.get(self.part_level[i] as usize) {
-                Some(g) => g.candidates(&c),
-                None => &self.static_members,
-            };
-            let mut test = |pi: usize| -> bool {
-                let prim = &self.prims[pi];
-                if !sphere_aabb(&c, r, &prim.aabb) {
-                    return false;
-                }
-                if !placed[i] {
-                    place_part(part, &links[part.link], &mut spheres[i], &mut obbs[i]);
-                    placed[i] = true;
-                }
-                elements_hit(&spheres[i], &obbs[i], prim)
-            };
-            for &pi in statics {
-                let pi = pi as usize;
-                if planning(pi) && !self.ignored[self.prims[pi].body as usize] && test(pi) {
-                    raw.push((i, pi));
-                }
-            }
-            for &gi in groups.iter() {
-                let g = &self.groups[gi as usize];
-                if !sphere_aabb(&c, r, &g.aabb) {
-                    continue;
-                }
-                for pi in g.start as usize..g.end as usize {
-                    if planning(pi) && test(pi) {
-                        raw.push((i, pi));
-                    }
-                }
-            }
-        }
+        self.visit_env_where(s, None, planning, &mut |part, prim| {
+            raw.push((part, prim));
+            false
+        });
         self.hits_of(raw)
     }
 }

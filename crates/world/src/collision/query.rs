@@ -151,6 +151,20 @@ impl CollisionWorld {
         moving: Option<&MovingParts>,
         f: &mut dyn FnMut(usize, usize) -> bool,
     ) {
+        self.visit_env_where(s, moving, |_| true, f);
+    }
+
+    /// [`CollisionWorld::visit_env`] over the primitives `keep` accepts only; `keep` is tested
+    /// first, so skipping most of the static grid (the furniture) costs almost nothing. Generic
+    /// so that the unfiltered hot path compiles without the test.
+    #[inline]
+    pub(super) fn visit_env_where(
+        &self,
+        s: &mut Scratch,
+        moving: Option<&MovingParts>,
+        keep: impl Fn(usize) -> bool,
+        f: &mut dyn FnMut(usize, usize) -> bool,
+    ) {
         let Scratch {
             links,
             centers,
@@ -178,7 +192,8 @@ impl CollisionWorld {
             };
             for &pi in statics {
                 let prim = &self.prims[pi as usize];
-                if sphere_aabb(&c, r, &prim.aabb)
+                if keep(pi as usize)
+                    && sphere_aabb(&c, r, &prim.aabb)
                     && !self.ignored[prim.body as usize]
                     && hit(pi as usize)
                     && f(i, pi as usize)
@@ -192,7 +207,7 @@ impl CollisionWorld {
                     continue;
                 }
                 for pi in g.start as usize..g.end as usize {
-                    if sphere_aabb(&c, r, &self.prims[pi].aabb) && hit(pi) && f(i, pi) {
+                    if keep(pi) && sphere_aabb(&c, r, &self.prims[pi].aabb) && hit(pi) && f(i, pi) {
                         return;
                     }
                 }
