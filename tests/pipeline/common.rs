@@ -15,6 +15,8 @@ pub enum Episode {
     Whole,
     /// "get the chicken" from tests/data/short-recipes.toml on easy-dual: one subgoal.
     Short,
+    /// "put the pot in itself" from the same file: a subgoal the symbolic check rejects first.
+    Unreachable,
 }
 
 pub fn root() -> PathBuf {
@@ -27,13 +29,18 @@ pub fn episode_args(ep: Episode, out: &Path) -> Vec<String> {
         .iter()
         .map(|s| s.to_string())
         .collect();
-    if ep == Episode::Short {
+    let goal = match ep {
+        Episode::Whole => None,
+        Episode::Short => Some("get the chicken"),
+        Episode::Unreachable => Some("put the pot in itself"),
+    };
+    if let Some(goal) = goal {
         v.extend(
             [
                 "--variant",
                 "easy-dual",
                 "--goal",
-                "get the chicken",
+                goal,
                 "--recipes",
                 "tests/data/short-recipes.toml",
             ]
@@ -129,9 +136,11 @@ pub fn pipeline_flags(name: &str, workers: u32) -> Vec<String> {
 pub fn in_process(ep: Episode) -> &'static serde_json::Value {
     static WHOLE: OnceLock<serde_json::Value> = OnceLock::new();
     static SHORT: OnceLock<serde_json::Value> = OnceLock::new();
+    static UNREACHABLE: OnceLock<serde_json::Value> = OnceLock::new();
     let cell = match ep {
         Episode::Whole => &WHOLE,
         Episode::Short => &SHORT,
+        Episode::Unreachable => &UNREACHABLE,
     };
     cell.get_or_init(|| {
         let dir = tempfile::tempdir().expect("temp dir");
@@ -189,6 +198,15 @@ pub fn counts(rec: &Recording) -> BTreeMap<String, usize> {
                 .to_string();
             (topic, t.count)
         })
+        .collect()
+}
+
+/// Every message of `topic` in a recording, decoded, in order.
+pub fn all<M: schema::Message>(rec: &Recording, topic: &str) -> Vec<M> {
+    rec.messages
+        .iter()
+        .filter(|m| m.topic.ends_with(&format!("/{topic}")))
+        .map(|m| M::decode(&m.data).expect("a recorded message decodes"))
         .collect()
 }
 

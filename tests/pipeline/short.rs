@@ -154,3 +154,46 @@ fn a_recorded_job_is_solved_again_with_the_recorded_answer() {
     );
     assert!(!stderr.contains("panicked"), "{stderr}");
 }
+
+#[test]
+fn a_job_whose_target_the_symbolic_check_rejects_is_withdrawn_as_if_never_sent() {
+    // The manager sends an item's first job before it checks the target symbolically (the check
+    // runs while the worker solves); a rejected target's job is cancelled. The episode must be
+    // the in-process one: same report, and the withdrawn jobs take no job index, so the seeds
+    // of the later jobs are the ones the in-process episode used.
+    let dir = tempfile::tempdir().expect("temp dir");
+    let expected = in_process(Episode::Unreachable);
+    let (out, o) = run_ok(
+        dir.path(),
+        "withdrawn",
+        Episode::Unreachable,
+        &pipeline_flags("withdrawn", 1),
+    );
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(&report(&out), expected, "{stderr}");
+    assert!(
+        stderr.contains("not reachable in the symbolic domain"),
+        "{stderr}"
+    );
+    let rec = Recording::open(&out.join("run.mcap")).expect("reads");
+    let jobs: Vec<(String, u64)> = all::<schema::Subproblem>(&rec, "subproblem")
+        .into_iter()
+        .map(|j| (j.item, j.seed))
+        .collect();
+    // Seed 0: a job's seed is its index among the solved jobs.
+    let expected_jobs = [
+        ("TurnedOn(left-knob)", 1),
+        ("In(pot-body, pot-body)", 2),
+        ("TurnedOff(left-knob)", 2),
+        ("In(pot-body, pot-body)", 3),
+    ]
+    .map(|(i, s)| (i.to_string(), s));
+    assert_eq!(jobs, expected_jobs, "{stderr}");
+    let withdrawn: Vec<u64> = all::<schema::Cancel>(&rec, "cancel")
+        .into_iter()
+        .filter(|c| c.reason.starts_with("withdrawn: "))
+        .map(|c| c.job_id)
+        .collect();
+    assert_eq!(withdrawn, [2, 4], "{stderr}");
+    no_shared_memory_left(&prefix("withdrawn"));
+}

@@ -83,6 +83,20 @@ pub trait Engine {
     ) -> Result<(), String>;
     /// Solves one subproblem.
     fn solve(&mut self, job: &Job<'_>) -> Result<Solved<Self::Solution>, JobFailure>;
+    /// An item's first attempt: [`Engine::check`], then (if the target passes, after calling
+    /// `checked`) [`Engine::solve`]; `Err` is the check's reason. An engine whose solver runs
+    /// elsewhere may start the solve first and check while it runs, cancelling the solve when
+    /// the check fails: the outcome is the same, and the check is off the critical path.
+    #[allow(clippy::type_complexity)]
+    fn check_and_solve(
+        &mut self,
+        job: &Job<'_>,
+        checked: &mut dyn FnMut(),
+    ) -> Result<Result<Solved<Self::Solution>, JobFailure>, String> {
+        self.check(job.state, job.facts, job.target)?;
+        checked();
+        Ok(self.solve(job))
+    }
     /// Plays a solution on the world (checking it densely) and returns the new world.
     fn execute(
         &mut self,
@@ -455,13 +469,6 @@ fn solve_item<E: Engine>(
 ) -> Result<(E::Solution, SubproblemRecord), (String, BTreeMap<String, u32>, u32)> {
     let target = target(item, config.mode, arms, is_surface, is_space)
         .map_err(|e| (e.0, BTreeMap::new(), 0))?;
-    if let Err(reason) = engine.check(state, facts, &target) {
-        return Err((
-            format!("not reachable in the symbolic domain: {reason}"),
-            BTreeMap::new(),
-            0,
-        ));
-    }
     let obs = engine.observe(state, false);
     let held: Vec<String> = obs
         .relations
@@ -475,16 +482,12 @@ fn solve_item<E: Engine>(
     let mut last_reason = String::new();
     for attempt in 1..=config.n_tamp.max(1) {
         let objects = planning_objects(scene, &obs.relations, &target.objects, attempt, &hits);
-        on_event(Event::Attempt {
-            item,
-            attempt,
-            objects: &objects,
-        });
-        *job_index += 1;
+        // The job's index counts only jobs that are solved: a target the symbolic check
+        // rejects takes none, whichever engine checks it when.
         let seed = config
             .seed
             .wrapping_mul(0x9E37_79B9_7F4A_7C15)
-            .wrapping_add(*job_index);
+            .wrapping_add(job_index.wrapping_add(1));
         let job = Job {
             state,
             facts,
@@ -493,7 +496,29 @@ fn solve_item<E: Engine>(
             attempt,
             seed,
         };
-        match engine.solve(&job) {
+        let mut started = || {
+            on_event(Event::Attempt {
+                item,
+                attempt,
+                objects: &objects,
+            })
+        };
+        let solved = if attempt == 1 {
+            engine
+                .check_and_solve(&job, &mut started)
+                .map_err(|reason| {
+                    (
+                        format!("not reachable in the symbolic domain: {reason}"),
+                        BTreeMap::new(),
+                        0,
+                    )
+                })?
+        } else {
+            started();
+            engine.solve(&job)
+        };
+        *job_index += 1;
+        match solved {
             Ok(s) => {
                 report.planning_s += s.planning_s;
                 let manipulations = s.actions.len().saturating_sub(s.motions);

@@ -22,7 +22,13 @@ pub struct Running {
 pub struct Queue {
     pending: VecDeque<schema::Subproblem>,
     running: Option<Running>,
+    /// The latest cancels (job, lowest slot): jobs and cancels come on two topics, so a job
+    /// withdrawn right after it was sent may be read after its cancel and must not start.
+    cancelled: VecDeque<(u64, u32)>,
 }
+
+/// How many cancels a queue remembers (far more than can overtake their jobs).
+const REMEMBERED_CANCELS: usize = 64;
 
 impl Queue {
     /// An empty queue.
@@ -41,7 +47,11 @@ impl Queue {
             .running
             .as_ref()
             .is_some_and(|r| r.job_id == job.job_id && r.slot == job.slot);
-        if running || self.pending.iter().any(dup) {
+        let withdrawn = self
+            .cancelled
+            .iter()
+            .any(|&(id, from)| id == job.job_id && job.slot >= from);
+        if running || withdrawn || self.pending.iter().any(dup) {
             return false;
         }
         self.pending.push_back(job);
@@ -51,6 +61,10 @@ impl Queue {
     /// Applies a Cancel: drops matching queued slots (returned, so the worker can report them)
     /// and flags the running slot if it matches.
     pub fn cancel(&mut self, c: &schema::Cancel) -> Vec<schema::Subproblem> {
+        if self.cancelled.len() == REMEMBERED_CANCELS {
+            self.cancelled.pop_front();
+        }
+        self.cancelled.push_back((c.job_id, c.from_slot));
         let hit = |job_id: u64, slot: u32| job_id == c.job_id && slot >= c.from_slot;
         let (dropped, kept): (Vec<_>, Vec<_>) =
             self.pending.drain(..).partition(|j| hit(j.job_id, j.slot));
@@ -147,5 +161,25 @@ mod tests {
             !flag.load(Ordering::Relaxed),
             "slot 0 is below the cancelled range"
         );
+    }
+
+    #[test]
+    fn a_slot_cancelled_before_it_arrives_is_not_queued() {
+        let mut q = Queue::new();
+        q.cancel(&schema::Cancel {
+            job_id: 3,
+            from_slot: 1,
+            ..Default::default()
+        });
+        assert!(!q.offer("a", job(3, 1, "a")), "withdrawn before it came");
+        assert!(q.offer("a", job(3, 0, "a")), "below the cancelled range");
+        assert!(q.offer("a", job(4, 1, "a")), "another job");
+        for id in 10..10 + REMEMBERED_CANCELS as u64 {
+            q.cancel(&schema::Cancel {
+                job_id: id,
+                ..Default::default()
+            });
+        }
+        assert!(q.offer("a", job(3, 2, "a")), "an old cancel is forgotten");
     }
 }

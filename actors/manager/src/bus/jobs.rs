@@ -11,6 +11,14 @@ use solver::portfolio::{Action, Decision, Portfolio};
 
 use super::{BusEngine, Inbound};
 
+/// How a portfolio run ended.
+pub(super) enum Run {
+    /// The workers' decision.
+    Decided(Decision<schema::Solution, schema::Failure>),
+    /// The veto's reason; the job was cancelled.
+    Vetoed(String),
+}
+
 impl BusEngine<'_> {
     /// Sends the portfolio's actions for job `base`.
     fn apply(&self, base: &schema::Subproblem, actions: Vec<Action>) -> Result<(), BusError> {
@@ -45,11 +53,13 @@ impl BusEngine<'_> {
         Ok(())
     }
 
-    /// Runs one job as a portfolio until its decision.
+    /// Runs one job as a portfolio until its decision. `veto` runs once the job is out (the
+    /// workers solve meanwhile); its `Err` cancels the job and is returned as `Vetoed`.
     pub(super) fn portfolio(
         &mut self,
         base: &schema::Subproblem,
-    ) -> Result<Decision<schema::Solution, schema::Failure>, String> {
+        veto: &mut dyn FnMut() -> Result<(), String>,
+    ) -> Result<Run, String> {
         // Tokens that came and went between jobs.
         while let Ok(p) = self.presence.try_recv() {
             apply_presence(&mut self.workers, p);
@@ -64,6 +74,23 @@ impl BusEngine<'_> {
         };
         self.apply(base, actions).map_err(|e| e.to_string())?;
         let sent = Instant::now();
+        if let Err(reason) = veto() {
+            let c = schema::Cancel {
+                job_id: base.job_id,
+                reason: format!("withdrawn: {reason}"),
+                from_slot: 0,
+            };
+            if let Some(r) = &self.remote_jobs {
+                self.rt
+                    .block_on(r.cancels.send(&c))
+                    .map_err(|e| e.to_string())?;
+            }
+            tolerate_dead(self.cancels.send(&c)).map_err(|e| e.to_string())?;
+            self.cancelled_at
+                .borrow_mut()
+                .insert(base.job_id, solver::process::unix_ns());
+            return Ok(Run::Vetoed(reason));
+        }
         let mut first_start = None;
         let mut starved_since = p.starved().then(Instant::now);
         let waiter = Waiter::new().map_err(|e| e.to_string())?;
@@ -142,7 +169,7 @@ impl BusEngine<'_> {
                 if let Some(t) = first_start {
                     self.dispatch_s.push(t);
                 }
-                return Ok(d);
+                return Ok(Run::Decided(d));
             }
             if p.starved() {
                 let since = *starved_since.get_or_insert_with(Instant::now);

@@ -24,7 +24,7 @@ use world::{Scene, WorldState};
 mod execute;
 mod jobs;
 
-use jobs::apply_presence;
+use jobs::{Run, apply_presence};
 
 use crate::episode::{Engine, Job, JobFailure, Observation, Solved};
 use crate::goal::{EpisodeFacts, Target};
@@ -365,6 +365,77 @@ impl<'s> BusEngine<'s> {
     }
 }
 
+impl BusEngine<'_> {
+    /// Solves `job` on the workers; `veto` runs once it is out, and its `Err` withdraws it.
+    fn solve_vetoed(
+        &mut self,
+        job: &Job<'_>,
+        veto: &mut dyn FnMut() -> Result<(), String>,
+    ) -> Result<Result<Solved<schema::Solution>, JobFailure>, String> {
+        let started = Instant::now();
+
+        self.next_job += 1;
+        let base = schema::Subproblem {
+            job_id: self.next_job,
+            attempt: job.attempt,
+            seed: job.seed,
+            world: to_wire(self.scene, job.state),
+            objects: job.objects.to_vec(),
+            goals: vec![job.target.goal.clone()],
+            action: None,
+            budget: self.budget,
+            slot: 0,
+            assignee: String::new(),
+            sprinkled: sprinkled_to_wire(&job.facts.sprinkled),
+            only: patterns_to_wire(&job.target.only),
+            item: job.target.item.to_string(),
+            sent_unix_ns: 0,
+            split_slots: if self.opts.split { self.opts.slots } else { 0 },
+        };
+        let decision = match self.portfolio(&base, veto) {
+            Ok(Run::Vetoed(reason)) => return Err(reason),
+            Ok(Run::Decided(d)) => Ok(d),
+            Err(e) => Err(e),
+        };
+        let planning_s = started.elapsed().as_secs_f64();
+        tracing::debug!("job {}: planned in {:.1} ms", base.job_id, 1e3 * planning_s);
+        Ok(match decision {
+            Ok(Decision::Solved(_, s)) => match plan_from_wire(&s) {
+                Ok(plan) => Ok(Solved {
+                    actions: plan.steps.iter().map(|s| s.text()).collect(),
+                    motions: plan.motions(),
+                    skeletons: plan.stats.skeletons,
+                    planning_s,
+                    solution: s,
+                }),
+                Err(e) => Err(JobFailure {
+                    reason: e.to_string(),
+                    collided: BTreeMap::new(),
+                    planning_s,
+                }),
+            },
+            Ok(Decision::Failed(fs)) => {
+                let mut collided = BTreeMap::new();
+                for f in &fs {
+                    for (k, v) in collided_from_wire(&f.collided) {
+                        *collided.entry(k).or_insert(0) += v;
+                    }
+                }
+                Err(JobFailure {
+                    reason: fs.first().map(|f| f.reason.clone()).unwrap_or_default(),
+                    collided,
+                    planning_s,
+                })
+            }
+            Err(reason) => Err(JobFailure {
+                reason,
+                collided: BTreeMap::new(),
+                planning_s,
+            }),
+        })
+    }
+}
+
 impl Engine for BusEngine<'_> {
     type Solution = schema::Solution;
 
@@ -429,62 +500,29 @@ impl Engine for BusEngine<'_> {
     }
 
     fn solve(&mut self, job: &Job<'_>) -> Result<Solved<schema::Solution>, JobFailure> {
-        let started = Instant::now();
-        self.next_job += 1;
-        let base = schema::Subproblem {
-            job_id: self.next_job,
-            attempt: job.attempt,
-            seed: job.seed,
-            world: to_wire(self.scene, job.state),
-            objects: job.objects.to_vec(),
-            goals: vec![job.target.goal.clone()],
-            action: None,
-            budget: self.budget,
-            slot: 0,
-            assignee: String::new(),
-            sprinkled: sprinkled_to_wire(&job.facts.sprinkled),
-            only: patterns_to_wire(&job.target.only),
-            item: job.target.item.to_string(),
-            sent_unix_ns: 0,
-            split_slots: if self.opts.split { self.opts.slots } else { 0 },
-        };
-        let decision = self.portfolio(&base);
-        let planning_s = started.elapsed().as_secs_f64();
-        tracing::debug!("job {}: planned in {:.1} ms", base.job_id, 1e3 * planning_s);
-        match decision {
-            Ok(Decision::Solved(_, s)) => match plan_from_wire(&s) {
-                Ok(plan) => Ok(Solved {
-                    actions: plan.steps.iter().map(|s| s.text()).collect(),
-                    motions: plan.motions(),
-                    skeletons: plan.stats.skeletons,
-                    planning_s,
-                    solution: s,
-                }),
-                Err(e) => Err(JobFailure {
-                    reason: e.to_string(),
-                    collided: BTreeMap::new(),
-                    planning_s,
-                }),
-            },
-            Ok(Decision::Failed(fs)) => {
-                let mut collided = BTreeMap::new();
-                for f in &fs {
-                    for (k, v) in collided_from_wire(&f.collided) {
-                        *collided.entry(k).or_insert(0) += v;
-                    }
-                }
+        self.solve_vetoed(job, &mut || Ok(()))
+            .unwrap_or_else(|reason| {
                 Err(JobFailure {
-                    reason: fs.first().map(|f| f.reason.clone()).unwrap_or_default(),
-                    collided,
-                    planning_s,
+                    reason,
+                    ..JobFailure::default()
                 })
-            }
-            Err(reason) => Err(JobFailure {
-                reason,
-                collided: BTreeMap::new(),
-                planning_s,
-            }),
-        }
+            })
+    }
+
+    /// The job goes out first and the check runs while the workers solve (3 ms of grounding
+    /// a subgoal, on the manager's critical path otherwise); a target the check rejects has its
+    /// job cancelled, so the episode goes as if it had been checked first.
+    fn check_and_solve(
+        &mut self,
+        job: &Job<'_>,
+        checked: &mut dyn FnMut(),
+    ) -> Result<Result<Solved<schema::Solution>, JobFailure>, String> {
+        let (kitchen, scene) = (self.kitchen, self.scene);
+        self.solve_vetoed(job, &mut || {
+            crate::goal::symbolic_check(kitchen, scene, job.state, job.facts, job.target)?;
+            checked();
+            Ok(())
+        })
     }
 
     fn execute(
