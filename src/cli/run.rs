@@ -164,22 +164,15 @@ pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
     let out = args.out.clone().unwrap_or_else(default_out);
     std::fs::create_dir_all(&out)
         .with_context(|| format!("cannot create the output folder {}", out.display()))?;
+    if !args.in_process {
+        return pipeline_entry(&args, &out);
+    }
     let setup = setup(&args.scene, args.variant.as_deref(), args.seed)?;
-    eprintln!(
-        "vlm-tamp: {} / {} — goal \"{}\", mode {:?}, output {}",
-        setup.scene.name,
-        setup.variant,
-        args.goal,
-        args.mode,
-        out.display()
-    );
+    header(&args, &setup.scene.name, &setup.variant, &out);
     if !args.no_images
         && let Some(png) = crate::engine::png(&setup.scene, &setup.state)
     {
         std::fs::write(out.join("00-initial.png"), png)?;
-    }
-    if !args.in_process {
-        return pipeline_run(&args, &out);
     }
     let (report, end) = if args.mode == RunMode::Tamp {
         let literals = tamp_goal(&args.vlm, &args.goal)?;
@@ -232,6 +225,50 @@ pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The first line of a run.
+fn header(args: &RunArgs, scene: &str, variant: &str, out: &Path) {
+    eprintln!(
+        "vlm-tamp: {scene} / {variant} — goal \"{}\", mode {:?}, output {}",
+        args.goal,
+        args.mode,
+        out.display()
+    );
+}
+
+/// The supervisor's side of a run: the scene and variant are checked before any actor starts;
+/// the initial image, which needs the arms readied (a motion plan, ~0.1 s with the first
+/// collision tables), is drawn while the actors start rather than before.
+fn pipeline_entry(args: &RunArgs, out: &Path) -> anyhow::Result<ExitCode> {
+    let path = crate::cli::scene::find_scene(&args.scene)?;
+    let scene = world::Scene::load(&path)?;
+    let variant = args
+        .variant
+        .clone()
+        .unwrap_or_else(|| scene.default_variant.clone());
+    let state = scene.state(&variant, Some(args.seed))?;
+    header(args, &scene.name, &variant, out);
+    let image = (!args.no_images).then(|| {
+        let file = out.join("00-initial.png");
+        std::thread::spawn(move || -> anyhow::Result<()> {
+            let state = super::episode::ready(&scene, state)?;
+            if let Some(png) = crate::engine::png(&scene, &state) {
+                std::fs::write(&file, png)
+                    .with_context(|| format!("writing {}", file.display()))?;
+            }
+            Ok(())
+        })
+    });
+    let run = pipeline_run(args, out);
+    if let Some(h) = image {
+        match h.join() {
+            Ok(Ok(())) => {}
+            Ok(Err(e)) => eprintln!("vlm-tamp: no initial image: {e:#}"),
+            Err(_) => eprintln!("vlm-tamp: no initial image: its thread panicked"),
+        }
+    }
+    run
 }
 
 /// `vlm-tamp run` as a pipeline of processes (the supervisor).
