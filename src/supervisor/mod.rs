@@ -32,13 +32,16 @@ struct Actor {
     kind: &'static str,
     argv: Vec<String>,
     child: Child,
-    ready: mpsc::Receiver<()>,
+    /// When each `ready` line came.
+    ready: mpsc::Receiver<Instant>,
+    started: Instant,
     restarts: Vec<Instant>,
     exited: bool,
 }
 
 fn spawn(exe: &Path, name: &str, kind: &'static str, argv: Vec<String>) -> anyhow::Result<Actor> {
     use std::os::unix::process::CommandExt;
+    let started = Instant::now();
     let mut child = Command::new(exe)
         .args(&argv)
         .stdin(Stdio::null())
@@ -56,7 +59,7 @@ fn spawn(exe: &Path, name: &str, kind: &'static str, argv: Vec<String>) -> anyho
             for line in std::io::BufReader::new(out).lines() {
                 let Ok(line) = line else { break };
                 if line.trim() == "ready" {
-                    let _ = tx.send(());
+                    let _ = tx.send(Instant::now());
                 } else {
                     eprintln!("[{tag}] {line}");
                 }
@@ -69,6 +72,7 @@ fn spawn(exe: &Path, name: &str, kind: &'static str, argv: Vec<String>) -> anyho
         argv,
         child,
         ready,
+        started,
         restarts: Vec::new(),
         exited: false,
     })
@@ -79,11 +83,12 @@ impl Actor {
         Pid::from_raw(self.child.id() as i32)
     }
 
-    fn wait_ready(&mut self, timeout: Duration) -> anyhow::Result<()> {
+    /// Waits for the actor's `ready`; returns how long after its start it came.
+    fn wait_ready(&mut self, timeout: Duration) -> anyhow::Result<Duration> {
         let deadline = Instant::now() + timeout;
         loop {
             match self.ready.recv_timeout(Duration::from_millis(50)) {
-                Ok(()) => return Ok(()),
+                Ok(at) => return Ok(at.saturating_duration_since(self.started)),
                 Err(mpsc::RecvTimeoutError::Timeout) => {}
                 Err(mpsc::RecvTimeoutError::Disconnected) => {
                     bail!(
@@ -316,8 +321,13 @@ pub fn run(pipeline: &Pipeline, launch: &Launch) -> anyhow::Result<Outcome> {
             argv.push("--overlap".into());
         }
         actors.push(spawn(&launch.exe, "manager", "manager", argv)?);
+        let mut slowest = (Duration::ZERO, String::new());
         for a in actors.iter_mut() {
-            a.wait_ready(start_timeout)?;
+            let took = a.wait_ready(start_timeout)?;
+            tracing::debug!("{} ready after {:.0} ms", a.name, 1e3 * took.as_secs_f64());
+            if took > slowest.0 {
+                slowest = (took, a.name.clone());
+            }
         }
         // Every subscriber of the goal (the manager, the recorder) exists now.
         let goal = schema::Goal {
@@ -328,8 +338,11 @@ pub fn run(pipeline: &Pipeline, launch: &Launch) -> anyhow::Result<Outcome> {
             .send(&goal)
             .context("publishing the Goal to the manager")?;
         eprintln!(
-            "pipeline: {} actors up ({workers} solver workers{}), run id {run_id}",
+            "pipeline: {} actors up in {:.2} s (the last: {}) ({workers} solver workers{}), \
+             run id {run_id}",
             actors.len(),
+            slowest.0.as_secs_f64(),
+            slowest.1,
             if zenoh_jobs {
                 format!(" over zenoh, manager at {listen}")
             } else {

@@ -170,6 +170,8 @@ pub fn no_shared_memory_left(prefix: &str) {
         "/tmp/iceoryx2",
         "/tmp/iceoryx2/nodes",
         "/tmp/iceoryx2/services",
+        "/dev/shm/iceoryx2/nodes",
+        "/dev/shm/iceoryx2/services",
     ] {
         let Ok(entries) = std::fs::read_dir(dir) else {
             continue;

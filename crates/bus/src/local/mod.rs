@@ -70,9 +70,23 @@ impl LocalConfig {
         let mut config = Config::default();
         config.global.prefix =
             FileName::new(self.prefix.as_bytes()).map_err(local("use prefix", &self.prefix))?;
+        // iceoryx2 keeps a file per service and node under its root folder (/tmp/iceoryx2 by
+        // default) and fsyncs each as it writes it: about a hundred fsyncs to start a pipeline,
+        // which took 0.8-1.9 s on this machine's disk. On tmpfs an fsync costs nothing, and
+        // the files are as volatile as the shared memory they describe anyway. (iceoryx2's own
+        // `iox2` tool then needs this root in its config to list the services.)
+        if Path::new(TMPFS_ROOT_PARENT).is_dir() {
+            let root = iceoryx2_bb_system_types::path::Path::new(TMPFS_ROOT.as_bytes())
+                .map_err(local("use root folder", TMPFS_ROOT))?;
+            config.global.set_root_path(&root);
+        }
         Ok(config)
     }
 }
+
+/// Where iceoryx2's files go when tmpfs is there (Linux): see [`LocalConfig::iceoryx_config`].
+pub const TMPFS_ROOT: &str = "/dev/shm/iceoryx2/";
+const TMPFS_ROOT_PARENT: &str = "/dev/shm";
 
 /// `$TMPDIR/vlm-tamp-schema-<hash>`: content-addressed, so builds with different schemas never
 /// share (and fight over) one file.
