@@ -144,8 +144,13 @@ fn search_by_hand(
         if let Ok((path, stats)) = r {
             search.push(stats.search_checks as f64);
             short.push((stats.checks - stats.search_checks) as f64);
-            // The dense check tests about one new point per interval of the path.
-            let n: usize = path.windows(2).map(|w| space.intervals(&w[0], &w[1])).sum();
+            // The dense check tests one new point per interval of an edge tested on its own
+            // lattice, two per interval of the others (pieces of split edges).
+            let n: usize = path
+                .windows(2)
+                .zip(rrt.own_lattice())
+                .map(|(w, &own)| space.intervals(&w[0], &w[1]) * if own { 1 } else { 2 })
+                .sum();
             dense.push(n as f64);
             length.push(motion::rrt::path_length(&space, &path));
         }

@@ -97,14 +97,21 @@ pub fn plan_dofs(
             env.sub_moving_valid(dofs, x)
         }) {
             Ok((path, stats)) => {
-                let t = Trajectory::new(env.scene, kind, dofs, path.clone(), attachments(env));
-                match dense_check(env, &full, dofs, &t, plan_space, rrt.own_lattice()) {
-                    Ok(()) => {
-                        result = Some(Ok((path, stats)));
-                        break;
-                    }
-                    Err(Some(q)) => blocked.merge(&env.collided(&q)),
-                    Err(None) => tracing::debug!("planned path leaves the joint limits"),
+                let lattice = lattices(plan_space, &path, rrt.own_lattice());
+                let mut ctx = Repair {
+                    env,
+                    full: &full,
+                    dofs,
+                    kind,
+                    rrt: &mut rrt,
+                    opts,
+                    rng,
+                    blocked: &mut blocked,
+                    stats,
+                };
+                if let Some(path) = ctx.checked(path, lattice) {
+                    result = Some(Ok((path, ctx.stats)));
+                    break;
                 }
             }
             Err(f) => {
@@ -143,21 +150,119 @@ pub fn plan_dofs(
     }
 }
 
+/// Per edge of `path` (planned in `space`): the intervals of the lattice it was tested on from
+/// its first vertex to its second (`own`, see [`crate::rrt::Rrt::own_lattice`]), 0 when none.
+fn lattices(space: &JointSpace, path: &[Vec<f64>], own: &[bool]) -> Vec<usize> {
+    path.windows(2)
+        .zip(own)
+        .map(|(w, &o)| if o { space.intervals(&w[0], &w[1]) } else { 0 })
+        .collect()
+}
+
+/// A planned path on its way through the dense check, with what repairing an edge needs.
+struct Repair<'a, 'e> {
+    env: &'a mut Env<'e>,
+    full: &'a [f64],
+    dofs: &'a [usize],
+    kind: TrajectoryKind,
+    rrt: &'a mut crate::rrt::Rrt,
+    opts: &'a RrtOptions,
+    rng: &'a mut ChaCha8Rng,
+    blocked: &'a mut Collided,
+    /// The plan's counters, the repairs' added.
+    stats: RrtStats,
+}
+
+impl Repair<'_, '_> {
+    /// `path` once it passes the dense check: an edge that grazes something between its
+    /// tested points is planned again on its own, between its two vertices, in a space whose
+    /// straight line tests the dense check's very points (so it cannot pass the same graze),
+    /// and spliced in; the edges before it passed already. `None` when the path leaves the
+    /// joint limits or [`REPAIRS`] repairs did not make it pass (the caller plans it again).
+    fn checked(
+        &mut self,
+        mut path: Vec<Vec<f64>>,
+        mut lattice: Vec<usize>,
+    ) -> Option<Vec<Vec<f64>>> {
+        let scene = self.env.scene;
+        let space = crate::config::space_of(scene, self.dofs);
+        let mut first = 0;
+        for repair in 0..=REPAIRS {
+            let t = Trajectory::new(
+                scene,
+                self.kind,
+                self.dofs,
+                path.clone(),
+                attachments(self.env),
+            );
+            let (q, k) = match dense_check(self.env, self.full, self.dofs, &t, &lattice, first) {
+                Ok(()) => return Some(path),
+                Err(None) => {
+                    tracing::debug!("planned path leaves the joint limits");
+                    return None;
+                }
+                Err(Some(bad)) => bad,
+            };
+            self.blocked.merge(&self.env.collided(&q));
+            if repair == REPAIRS || k == 0 {
+                return None;
+            }
+            // Edge k of the trajectory is edge k - 1 of the path.
+            let (a, b) = (path[k - 1].clone(), path[k].clone());
+            let dense = space.refined(dense_factor(&space, &a, &b));
+            let dofs = self.dofs;
+            let env = &mut *self.env;
+            env.set_buffer(self.full);
+            let (sub, st) = self
+                .rrt
+                .plan(&dense, &a, &b, self.opts, self.rng, &mut |x| {
+                    env.sub_moving_valid(dofs, x)
+                })
+                .inspect_err(|f| self.stats.checks += f.stats.checks)
+                .ok()?;
+            self.stats.checks += st.checks;
+            self.stats.repaired += 1;
+            let sub_lattice = lattices(&dense, &sub, self.rrt.own_lattice());
+            tracing::trace!("edge {} repaired with {} edges", k - 1, sub.len() - 1);
+            path.splice(k - 1..=k, sub);
+            lattice.splice(k - 1..k, sub_lattice);
+            first = k;
+        }
+        None
+    }
+}
+
+/// The refinement of `space` whose lattice on the edge `a → b` is the dense check's
+/// ([`crate::space::FINAL_REFINEMENT`] times the edge's intervals in `space`), with half an
+/// interval to spare against rounding.
+fn dense_factor(space: &JointSpace, a: &[f64], b: &[f64]) -> f64 {
+    let steps = (0..a.len())
+        .map(|i| (space.delta(i, a[i], b[i]) / space.resolution[i]).abs())
+        .fold(0.0, f64::max);
+    let n = crate::space::FINAL_REFINEMENT * space.intervals(a, b) as f64;
+    if steps > 0.0 {
+        ((n - 0.5) / steps).max(crate::space::FINAL_REFINEMENT)
+    } else {
+        crate::space::FINAL_REFINEMENT
+    }
+}
+
 /// The executor's dense check ([`crate::validate`]) of a path planned from `full` (valid in
 /// full), at the validator's own points, testing only the parts that `dofs` move: the other
 /// parts have not moved and nothing in the world moves, so the answer is the validator's.
-/// The points of an edge tested on its own lattice in the space it was `planned` in (`own`,
-/// see [`crate::rrt::Rrt::own_lattice`]) that are points of that lattice are skipped: s / n and
-/// m / n_t are the same fraction, so they round to the same value, bit for bit.
-/// `Err` holds the whole configuration found in collision (`None`: a limit is broken).
+/// The points of an edge tested on its own lattice (`lattice`: its intervals, 0 for none, see
+/// [`lattices`]) that are points of that lattice are skipped: s / n and m / n_t are the same
+/// fraction, so they round to the same value, bit for bit; so are the edges before
+/// trajectory edge `first` (passed before). `Err` holds the whole configuration found in
+/// collision and its trajectory edge (`None`: a limit is broken).
 fn dense_check(
     env: &mut Env,
     full: &[f64],
     dofs: &[usize],
     t: &Trajectory,
-    planned: &JointSpace,
-    own: &[bool],
-) -> Result<(), Option<Vec<f64>>> {
+    lattice: &[usize],
+    first: usize,
+) -> Result<(), Option<(Vec<f64>, usize)>> {
     let scene = env.scene;
     if let Err(v) = crate::validate::check_limits(scene, env.state(), t, 0) {
         tracing::debug!("planned path fails the dense check: {v}");
@@ -168,21 +273,17 @@ fn dense_check(
     let mut bad = None;
     env.set_buffer(full);
     // Edge k of the trajectory is edge k - 1 of the path (k = 0 is the start).
-    let lattice: Vec<usize> = t
-        .waypoints
-        .windows(2)
-        .map(|w| planned.intervals(&w[0], &w[1]))
-        .collect();
     let tested = |k: usize, s: usize, n: usize| {
-        k > 0
-            && s < n
-            && own.get(k - 1).copied().unwrap_or(false)
-            && (s * lattice[k - 1]).is_multiple_of(n)
+        k < first
+            || (k > 0 && s < n && {
+                let l = lattice.get(k - 1).copied().unwrap_or(0);
+                l > 0 && (s * l).is_multiple_of(n)
+            })
     };
-    crate::validate::dense_points(&space, &t.waypoints, &mut buf, tested, |_, _, _, x| {
+    crate::validate::dense_points(&space, &t.waypoints, &mut buf, tested, |k, _, _, x| {
         let free = env.sub_moving_valid(dofs, x);
         if !free {
-            bad = Some(with(full, dofs, x));
+            bad = Some((with(full, dofs, x), k));
         }
         free
     });
@@ -192,6 +293,9 @@ fn dense_check(
 
 /// Plans tried when returned paths keep failing the fine check.
 const FINE_RETRIES: usize = 3;
+
+/// Edges of one planned path repaired before it is planned again.
+const REPAIRS: usize = 2;
 
 /// `q` with `dofs` set to `values`.
 pub(crate) fn with(q: &[f64], dofs: &[usize], values: &[f64]) -> Vec<f64> {
@@ -400,6 +504,38 @@ mod tests {
             assert_eq!(env.state(), &back, "the env is left in its state");
             crate::validate::validate_trajectory(&scene, &back, &t).expect("dense check");
         }
+    }
+
+    #[test]
+    fn grazing_edges_are_repaired_and_the_paths_pass_the_full_dense_check() {
+        // Narrow cabinet reaches: a few of the paths the planner returns graze the cabinet
+        // between their tested points; those edges are planned again on their own.
+        let scene = kitchen();
+        let (mut env, goals) = crate::bench::reach_problem(&scene, "cabinet", 40).expect("problem");
+        let start = env.state().clone();
+        let opts = RrtOptions::default();
+        let mut repaired = 0;
+        for seed in 0..40u64 {
+            let (arm, goal) = &goals[seed as usize % goals.len()];
+            let dofs = scene.robot.arms[*arm].dofs.clone();
+            let space = arm_space(&scene, *arm);
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            env.set_state(&start);
+            let (t, stats) = plan_dofs(
+                &mut env,
+                TrajectoryKind::Arm,
+                &dofs,
+                &space,
+                goal,
+                &opts,
+                &mut rng,
+            )
+            .expect("reach");
+            repaired += stats.repaired;
+            assert_eq!(t.end(), goal.as_slice());
+            crate::validate::validate_trajectory(&scene, &start, &t).expect("dense check");
+        }
+        assert!(repaired > 0, "no edge was ever repaired");
     }
 
     #[test]

@@ -34,6 +34,10 @@ pub struct RrtStats {
     pub pruned: usize,
     /// Shortcuts that passed their coarse test and failed the full one (each cost a retry).
     pub coarse_misses: usize,
+    /// Edges of the returned path that grazed something at the dense check's resolution and
+    /// were planned again on their own (see [`crate::plan::plan_dofs`]; their checks are in
+    /// `checks`).
+    pub repaired: usize,
 }
 
 /// What a failed call leaves for the caller to explain.
@@ -56,10 +60,15 @@ struct Tree {
     parent: Vec<u32>,
     levels: Vec<u32>,
     dead: Vec<bool>,
+    /// Edges are tested from the child to its parent: the goal's tree, whose edges a found
+    /// path runs along toward the root. Every edge is then tested in the path's direction, on
+    /// the lattice the dense check shares (its points are not tested again there).
+    toward_root: bool,
 }
 
 impl Tree {
-    fn reset(&mut self, root: &[f64]) {
+    fn reset(&mut self, root: &[f64], toward_root: bool) {
+        self.toward_root = toward_root;
         self.q.clear();
         self.parent.clear();
         self.levels.clear();
@@ -215,8 +224,8 @@ impl Rrt {
         }
         for attempt in 0..opts.restarts.max(1) {
             stats.restarts = attempt + 1;
-            self.a.reset(start);
-            self.b.reset(goal);
+            self.a.reset(start, false);
+            self.b.reset(goal, true);
             let mut a_is_start = true;
             for _ in 0..opts.iterations {
                 if stats.iterations % CANCEL_EVERY == 0 && opts.cancelled() {
@@ -245,7 +254,6 @@ impl Rrt {
                     if !a_is_start {
                         path.reverse();
                         own.reverse();
-                        own.iter_mut().for_each(|o| *o = !*o);
                     }
                     stats.nodes = self.a.len() + self.b.len();
                     let path =
@@ -339,6 +347,7 @@ impl Rrt {
         let tree = if use_a { &self.a } else { &self.b };
         let near = tree.nearest(space, target);
         let from = tree.node(near, dim).to_vec();
+        let toward_root = tree.toward_root;
         let d = space.distance(&from, target);
         let reached = d <= opts.range;
         let mut new = std::mem::take(&mut self.new);
@@ -352,7 +361,12 @@ impl Rrt {
             self.keep_invalid(&new, opts, rng);
         }
         let eager = opts.eager_levels;
-        let result = if ok && self.edge_levels(space, &from, &new, 0..eager, checker, opts, rng) {
+        let (u, v) = if toward_root {
+            (&new, &from)
+        } else {
+            (&from, &new)
+        };
+        let result = if ok && self.edge_levels(space, u, v, 0..eager, checker, opts, rng) {
             let tree = if use_a { &mut self.a } else { &mut self.b };
             let i = tree.push(&new, near, eager);
             if reached {
@@ -518,6 +532,41 @@ mod tests {
             }
             assert!(pruned > 0, "eager levels {eager}: no edge was ever cut");
         }
+    }
+
+    #[test]
+    fn own_lattice_points_were_all_tested_bit_for_bit() {
+        // The dense check skips the lattice points of edges marked own: each of them must
+        // have been tested exactly (same bits), whichever tree the edge came from.
+        let thin = |q: &[f64]| !((q[0] - 0.5).abs() < 0.008 && q[1] < 0.85);
+        let space = square();
+        let mut own_edges = 0;
+        for seed in 0..12 {
+            let mut seen = std::collections::HashSet::new();
+            let mut valid = |q: &[f64]| {
+                seen.insert((q[0].to_bits(), q[1].to_bits()));
+                thin(q)
+            };
+            let mut rrt = Rrt::new();
+            let ends = ([0.1, 0.1], [0.9, 0.1]);
+            let (path, _) = plan_square(&mut rrt, ends, &RrtOptions::default(), seed, &mut valid)
+                .expect("path");
+            let mut buf = vec![0.0; 2];
+            for (w, &own) in path.windows(2).zip(rrt.own_lattice()) {
+                if !own {
+                    continue;
+                }
+                own_edges += 1;
+                space.edge_valid(&w[0], &w[1], &mut buf, &mut |q: &[f64]| {
+                    assert!(
+                        seen.contains(&(q[0].to_bits(), q[1].to_bits())),
+                        "seed {seed}: {q:?} on own edge {w:?} never tested"
+                    );
+                    true
+                });
+            }
+        }
+        assert!(own_edges > 12, "own edges: {own_edges}");
     }
 
     #[test]

@@ -75,8 +75,8 @@ impl Rrt {
     }
 
     /// The path through node `i` of tree `a` and node `j` of tree `b`, greedily shortened and
-    /// tested in full, from `a`'s root to `b`'s, with per edge whether it was tested from its
-    /// first vertex to its second (see [`Rrt::own_lattice`]); `None` when an edge of the
+    /// tested in full, from `a`'s root to `b`'s, with per edge whether it was tested on its
+    /// own lattice from the start's side (all are, see [`Rrt::own_lattice`]); `None` when an edge of the
     /// trees on it is blocked (its subtree is then cut off).
     pub(super) fn lazy_path<V: FnMut(&[f64]) -> bool>(
         &mut self,
@@ -114,13 +114,23 @@ impl Rrt {
                 Ok(()) => {
                     let mut path = vec![tp.q[0].clone()];
                     path.extend(chosen.iter().map(|e| tp.q[e.v].clone()));
-                    // Tree `a`'s edges run along the path, `b`'s against it.
-                    let own = chosen.iter().map(|e| e.tree.is_none_or(|t| t.0)).collect();
-                    return Some((path, own));
+                    // Every edge was tested from the start's side to the goal's (the goal's
+                    // tree toward its root, chords likewise).
+                    return Some((path, vec![true; chosen.len()]));
                 }
                 Err(Blocked::Chord) => checker.coarse_misses += 1,
                 Err(Blocked::Tree) => return None,
             }
+        }
+    }
+
+    /// Chord `(u, v)` of the tree path from the start's side to the goal's (the tree path runs
+    /// from tree `a`'s root to `b`'s), so that it is tested in the returned path's direction.
+    fn along<'q>(&self, q: &'q [Vec<f64>], u: usize, v: usize) -> (&'q [f64], &'q [f64]) {
+        if self.a.toward_root {
+            (&q[v], &q[u])
+        } else {
+            (&q[u], &q[v])
         }
     }
 
@@ -144,8 +154,9 @@ impl Rrt {
         if *status >= coarse {
             return true;
         }
-        let ok = checker
-            .shortening(|c| self.edge_levels(space, &q[u], &q[v], *status..coarse, c, opts, rng));
+        let (x, y) = self.along(q, u, v);
+        let ok =
+            checker.shortening(|c| self.edge_levels(space, x, y, *status..coarse, c, opts, rng));
         *status = if ok { coarse } else { BLOCKED };
         ok
     }
@@ -174,13 +185,20 @@ impl Rrt {
                 let level = match e.tree {
                     Some((in_a, k)) => {
                         let t = if in_a { &self.a } else { &self.b };
-                        from.copy_from_slice(t.node(t.parent[k] as usize, dim));
-                        to.copy_from_slice(t.node(k, dim));
+                        let (child, parent) = (t.node(k, dim), t.node(t.parent[k] as usize, dim));
+                        let (x, y) = if t.toward_root {
+                            (child, parent)
+                        } else {
+                            (parent, child)
+                        };
+                        from.copy_from_slice(x);
+                        to.copy_from_slice(y);
                         t.levels[k]
                     }
                     None => {
-                        from.copy_from_slice(&q[e.u]);
-                        to.copy_from_slice(&q[e.v]);
+                        let (x, y) = self.along(q, e.u, e.v);
+                        from.copy_from_slice(x);
+                        to.copy_from_slice(y);
                         status[e.u * n + e.v]
                     }
                 };
