@@ -1,8 +1,8 @@
 //! Shortening a path the trees found (already greedily shortened, see [`super::lazy`]):
-//! random shortcuts between points on the path, then a greedy pass dropping the vertices a
-//! straight line can skip.
+//! random shortcuts between points on the path. A second greedy pass over the vertices after
+//! them cost ≈ 4 % of a cabinet reach's instructions and shortened nothing measurable.
 //!
-//! Both test their new edges coarsely only, and the edges of the final path are tested in
+//! The shortcuts test their new edges coarsely only, and the edges of the final path are tested in
 //! full at the end: a shortcut later replaced by a better one is never paid for in full. When
 //! that final test finds an edge blocked, the path as it came in (valid in full) is returned.
 
@@ -14,8 +14,8 @@ use super::{Checker, Rrt, RrtOptions};
 use crate::space::JointSpace;
 
 impl Rrt {
-    /// Random shortcuts between points on the path (not only its vertices), then a greedy pass
-    /// that drops every vertex the straight line can skip. `path` is valid in full; `own[k]`:
+    /// Random shortcuts between points on the path (not only its vertices). `path` is valid in
+    /// full; `own[k]`:
     /// edge `k` of `path` was tested on its own lattice (from its first vertex to its second),
     /// kept up to date for the returned path in [`Rrt::own_lattice`].
     pub(super) fn shortcut<V: FnMut(&[f64]) -> bool>(
@@ -35,7 +35,6 @@ impl Rrt {
         let mut levels = vec![FULL; path.len().saturating_sub(1)];
         // The path has few vertices: the random shortcuts need few attempts.
         let attempts = opts.shortcuts.min(3 * path.len());
-        let mut changed = false;
         let (mut p, mut r) = (vec![0.0; dim], vec![0.0; dim]);
         for _ in 0..attempts {
             if path.len() < 3 {
@@ -91,11 +90,7 @@ impl Rrt {
                 own.extend_from_slice(&self.own[j + 1..]);
                 levels = lv;
                 self.own = own;
-                changed = true;
             }
-        }
-        if changed {
-            (path, levels) = self.skip_vertices(space, path, levels, checker, opts, rng);
         }
         if self.finish(space, &path, &mut levels, checker, opts, rng) {
             path
@@ -104,39 +99,6 @@ impl Rrt {
             self.own = safe_own;
             safe
         }
-    }
-
-    /// Greedy: from each kept vertex jump to the farthest one a coarsely tested straight line
-    /// reaches.
-    fn skip_vertices<V: FnMut(&[f64]) -> bool>(
-        &mut self,
-        space: &JointSpace,
-        path: Vec<Vec<f64>>,
-        levels: Vec<u32>,
-        checker: &mut Checker<'_, V>,
-        opts: &RrtOptions,
-        rng: &mut ChaCha8Rng,
-    ) -> (Vec<Vec<f64>>, Vec<u32>) {
-        let mut out = vec![path[0].clone()];
-        let mut own = Vec::with_capacity(self.own.len());
-        let mut lv = Vec::with_capacity(levels.len());
-        let mut at = 0;
-        while at < path.len() - 1 {
-            let (mut next, mut tested, mut level) = (at + 1, self.own[at], levels[at]);
-            for k in (at + 2..path.len()).rev() {
-                let coarse = coarse_levels(space, &path[at], &path[k]);
-                if self.edge_levels(space, &path[at], &path[k], 0..coarse, checker, opts, rng) {
-                    (next, tested, level) = (k, true, coarse);
-                    break;
-                }
-            }
-            out.push(path[next].clone());
-            own.push(tested);
-            lv.push(level);
-            at = next;
-        }
-        self.own = own;
-        (out, lv)
     }
 
     /// Tests the untested levels of the path's edges, one level of every edge at a time;
