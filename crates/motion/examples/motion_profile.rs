@@ -12,7 +12,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use motion::config::arm_space;
-use motion::{BaseConf, Rrt, RrtOptions, plan_arm, plan_base_arm};
+use motion::{BaseConf, Rrt, RrtOptions, plan_base_arm};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -82,14 +82,25 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let start = env.state().clone();
 
     if want("arm") {
+        // `plan_arm` by its parts, for the counters.
+        let (mut checks, mut repaired) = (0, 0);
         let (ok, p50, p90, cpu) = timed_trials(trials, |t| {
             let (arm, goal) = &goals[t % goals.len()];
             let mut rng = ChaCha8Rng::seed_from_u64(t as u64);
-            plan_arm(&mut env, *arm, goal, &opts, &mut rng).is_ok()
+            let dofs = scene.robot.arms[*arm].dofs.clone();
+            let space = arm_space(&scene, *arm);
+            let kind = motion::TrajectoryKind::Arm;
+            let r = motion::plan::plan_dofs(&mut env, kind, &dofs, &space, goal, &opts, &mut rng);
+            if let Ok((_, stats)) = &r {
+                checks += stats.checks;
+                repaired += stats.repaired;
+            }
+            r.is_ok()
         });
         println!(
             "cabinet plan_arm: {ok}/{trials} ok, wall p50 {p50:.3} ms, p90 {p90:.3} ms, CPU \
-             mean {cpu:.3} ms"
+             mean {cpu:.3} ms; planner checks {checks} (of the attempts returned, repairs \
+             included, the dense check aside), edges repaired {repaired}"
         );
     }
     if want("search") {

@@ -17,8 +17,9 @@ use crate::kinematics::CompiledFk;
 use crate::model::LinkId;
 use crate::scene::Scene;
 
-/// Still parts per cluster of [`MovingParts`].
-const CLUSTER: usize = 4;
+/// Still parts per cluster of [`MovingParts`] (8: 1 % fewer instructions per cabinet reach than
+/// 4, 16: 9 % more).
+const CLUSTER: usize = 8;
 
 /// Source of ids that tell a scratch's cached still parts whose they are.
 pub(super) static NEXT_ID: AtomicU64 = AtomicU64::new(1);
