@@ -2,7 +2,7 @@
 //! `cargo run --release -p pddl --example plan -- DOMAIN PROBLEM [K]`.
 //! With K, `PDDL_MODE=exact|satisficing|auto` picks the top-k mode (default auto) and
 //! `PDDL_H=blind|max|lmcut` its heuristic (default LM-cut); `PDDL_PLANS=1` prints the plans. Without K, `PDDL_CFG` (optimal,
-//! eager, nopref), `PDDL_EFFORT`, `PDDL_TIME` (seconds) and `PDDL_EXP`
+//! eager, nopref, notb: no type-based list), `PDDL_SEED`, `PDDL_EFFORT`, `PDDL_TIME` (seconds) and `PDDL_EXP`
 //! (expansions) set the search.
 
 use std::path::Path;
@@ -108,6 +108,11 @@ fn main() {
                 .and_then(|t| t.parse().ok())
                 .map(std::time::Duration::from_secs_f64);
             opts.max_expansions = std::env::var("PDDL_EXP").ok().and_then(|e| e.parse().ok());
+            opts.seed = std::env::var("PDDL_SEED")
+                .ok()
+                .and_then(|e| e.parse().ok())
+                .unwrap_or(0);
+            opts.type_based = !cfg.contains("notb");
             if !cfg.contains("optimal") {
                 opts.lazy = !cfg.contains("eager");
                 opts.preferred = !cfg.contains("nopref");

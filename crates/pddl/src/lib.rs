@@ -77,6 +77,7 @@ pub mod successor;
 mod symmetry;
 mod task;
 pub mod topk;
+mod typed;
 pub mod validate;
 
 pub use error::{ParseError, Span, TaskError};

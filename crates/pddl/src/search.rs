@@ -13,6 +13,7 @@ use crate::heuristic::{CostType, HeuristicKind, INF, Relaxed};
 use crate::landmarks::Landmarks;
 use crate::state::StateRegistry;
 use crate::successor::{Successors, apply};
+use crate::typed::TypeBuckets;
 
 /// How nodes are ordered.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -58,6 +59,11 @@ pub struct SearchOptions {
     /// first search's expansions); 0 turns it off. The time limit and cancel flag still
     /// apply; the best plan found by then is returned.
     pub improve_effort: u64,
+    /// Lazy greedy only: alternate 1:1 with a type-based exploration list ([`crate::typed`]:
+    /// a random entry of a random (h_FF, g) type), so plateaus are left by sampling.
+    pub type_based: bool,
+    /// Seed of the type-based list's random choices (same seed, same search).
+    pub seed: u64,
 }
 
 impl Default for SearchOptions {
@@ -75,6 +81,8 @@ impl Default for SearchOptions {
             landmarks: true,
             eliminate_redundant: true,
             improve_effort: 1,
+            type_based: true,
+            seed: 0,
         }
     }
 }
@@ -241,13 +249,19 @@ const NONE: u32 = u32::MAX;
 /// Open-list entry: (key 1, key 2, insertion order, state or parent, g or operator).
 type Entry = (u64, u64, u64, u32, u32);
 
-/// Two open lists (all successors, preferred successors) with Fast Downward's alternation.
+/// Two open lists (all successors, preferred successors) per heuristic, and optionally a
+/// type-based list, with Fast Downward's alternation.
 struct Open {
     /// Heuristic `j` has a regular list `j` and a preferred-only list `n + j`.
     lists: Vec<BinaryHeap<Reverse<Entry>>>,
+    /// Takes every other pop (as in Xie et al.'s GBFS + type-based 1:1 alternation), the
+    /// other pops go to `lists` by priority; never boosted.
+    typed: Option<TypeBuckets>,
     priority: Vec<i64>,
     n: usize,
     seq: u64,
+    /// Whether the type-based list has the next pop.
+    typed_turn: bool,
 }
 
 impl Open {
@@ -258,9 +272,12 @@ impl Open {
     fn with_heuristics(n: usize) -> Self {
         Open {
             lists: (0..2 * n).map(|_| BinaryHeap::new()).collect(),
+            typed: None,
             priority: vec![0; 2 * n],
             n,
             seq: 0,
+            // Toggled before each pop: the first pop goes to the greedy lists.
+            typed_turn: true,
         }
     }
 
@@ -280,11 +297,34 @@ impl Open {
         }
     }
 
-    /// Takes from the non-empty list with the lowest priority (first on ties).
+    /// Inserts an entry into the type-based list, if there is one.
+    fn push_typed(&mut self, ty: (u32, u32), a: u32, b: u32) {
+        if let Some(t) = &mut self.typed {
+            t.push(ty, a, b);
+        }
+    }
+
+    /// Takes from the type-based list every other time, otherwise from the non-empty list
+    /// with the lowest priority (first on ties). Entries from the type-based list carry key 0.
     fn pop(&mut self) -> Option<(u32, u32, u64)> {
-        let pick = (0..self.lists.len())
-            .filter(|&i| !self.lists[i].is_empty())
-            .min_by_key(|&i| (self.priority[i], i))?;
+        let n = self.lists.len();
+        let typed_open = self.typed.as_ref().is_some_and(|t| !t.is_empty());
+        self.typed_turn = !self.typed_turn;
+        let pick = if typed_open && self.typed_turn {
+            n
+        } else {
+            (0..n)
+                .filter(|&i| !self.lists[i].is_empty())
+                .min_by_key(|&i| (self.priority[i], i))
+                .or(typed_open.then_some(n))?
+        };
+        if pick == n {
+            return self
+                .typed
+                .as_mut()
+                .and_then(TypeBuckets::pop)
+                .map(|(a, b)| (a, b, 0));
+        }
         self.priority[pick] += 1;
         self.lists[pick]
             .pop()
@@ -292,7 +332,8 @@ impl Open {
     }
 
     fn boost(&mut self, amount: i64) {
-        for p in &mut self.priority[self.n..] {
+        let preferred = self.n..2 * self.n;
+        for p in &mut self.priority[preferred] {
             *p -= amount;
         }
     }
@@ -466,6 +507,9 @@ pub(crate) fn lazy(
         l.init(&task.init, &mut reached);
     }
     let mut open = Open::with_heuristics(if lms.is_some() { 2 } else { 1 });
+    if opts.type_based && opts.strategy == Strategy::Greedy {
+        open.typed = Some(TypeBuckets::new(opts.seed));
+    }
     let mut best_lm = INF;
     let (init, _) = reg.insert(&task.init);
     nodes.push(Node {
@@ -508,7 +552,8 @@ pub(crate) fn lazy(
             let (k1, k2) = key(opts.strategy, g, hv);
             for &o in &apps {
                 let is_pref = use_pref && pref.binary_search(&o).is_ok();
-                let cost = u64::from(opts.cost_type.adjust(task.ops[o as usize].cost));
+                let step = opts.cost_type.adjust(task.ops[o as usize].cost);
+                let cost = u64::from(step);
                 // Successor g enters the key for (weighted) A*; greedy ignores it.
                 let k1 = if opts.strategy == Strategy::Greedy {
                     k1
@@ -516,6 +561,7 @@ pub(crate) fn lazy(
                     k1 + cost
                 };
                 open.push_keys(&[(k1, k2), (u64::from(hl), 0)], id, o, is_pref);
+                open.push_typed((hv, g.saturating_add(step)), id, o);
             }
         }
         current = None;

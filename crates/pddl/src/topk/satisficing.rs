@@ -59,6 +59,9 @@ pub(super) fn satisficing(
             cancel: limits.cancel_flag(),
             // The exploration around the plan shortcuts it anyway, at less cost.
             improve_effort: 0,
+            // Random exploration may find a longer first plan, and the skeletons grow around
+            // it: the greedy lists alone keep TAMP's skeletons as they were.
+            type_based: false,
             ..SearchOptions::default()
         },
     );
