@@ -228,6 +228,8 @@ def main():
                     "no satisficing run of ours)")
     ap.add_argument("--reuse-symk", help="take SymK's results from this earlier --json-out file where it "
                     "has the instance (to time a new build of ours against the same SymK runs)")
+    ap.add_argument("--reuse-fd", nargs="*", help="take FD's results from these earlier --json-out files "
+                    "where they have the instance (to time a new build of ours against the same FD runs)")
     ap.add_argument("--json-out", help="write per-instance results here")
     ap.add_argument("--only", nargs="*", help="run only these DOMAIN/PROBLEM.pddl (within the selection)")
     ap.add_argument("--from-json", nargs="*", help="print the report of earlier --json-out files instead "
@@ -255,11 +257,15 @@ def main():
     if a.reuse_symk:
         earlier_symk = {(r["domain"], r["problem"]): r["symk"] for r in json.loads(Path(a.reuse_symk).read_text())
                         if "symk" in r}
+    earlier_fd = {}
+    for f in a.reuse_fd or []:
+        earlier_fd.update({(r["domain"], r["problem"]): r["fd"] for r in json.loads(Path(f).read_text())
+                           if "fd" in r})
     rows = []
     for i, (dom, dp, pp) in enumerate(insts, 1):
         r = {"domain": dom, "problem": pp.name, "load": os.getloadavg()[0]}
         if not a.topk_only:
-            r["fd"] = run_fd(py, fd, dp, pp, a.time_limit, work)
+            r["fd"] = earlier_fd.get((dom, pp.name)) or run_fd(py, fd, dp, pp, a.time_limit, work)
             r["ours"] = run_ours(ours, dp, pp, a.time_limit, work)
         if a.topk_only or not a.skip_topk:
             r["symk"] = earlier_symk.get((dom, pp.name)) or run_symk(py, symk, dp, pp, a.top_k, a.time_limit, work)

@@ -352,10 +352,20 @@ fn key(strategy: Strategy, g: u32, h: u32) -> (u64, u64) {
 pub fn search(task: &GroundTask, opts: &SearchOptions) -> SearchResult {
     let limits = Limits::new(opts.time_limit, opts.cancel.clone(), opts.max_expansions);
     let mut stats = Stats::default();
-    let mut outcome = if opts.lazy {
-        lazy(task, opts, &limits, &mut stats, None)
-    } else {
+    let mut outcome = if !opts.lazy {
         eager(task, opts, &limits, &mut stats)
+    } else if opts.type_based && opts.strategy == Strategy::Greedy {
+        // The greedy lists alone first, as LAMA: most tasks are solved so, and the
+        // type-based list can slow a search that is making progress (depot p12 4.5 s -> over
+        // 60 s CPU with it from the start). When they stall, a fresh search with it.
+        let plain = SearchOptions {
+            type_based: false,
+            ..opts.clone()
+        };
+        lazy_run(task, &plain, &limits, &mut stats, None, true)
+            .unwrap_or_else(|| lazy(task, opts, &limits, &mut stats, None))
+    } else {
+        lazy(task, opts, &limits, &mut stats, None)
     };
     if let (Outcome::Plan(p), true) = (&mut outcome, opts.eliminate_redundant) {
         *p = crate::improve::eliminate_redundant(task, p);
@@ -481,9 +491,13 @@ fn eager(task: &GroundTask, opts: &SearchOptions, limits: &Limits, stats: &mut S
     Outcome::Unsolvable
 }
 
+/// Expansions without a new best h_FF or landmark count after which the greedy lists count as
+/// stalled (at least; also at least as many as it took to reach the last best).
+const STALL_MIN: u64 = 50_000;
+
 /// Lazy search: open entries are (parent, operator) pairs keyed by the parent's value; a
 /// successor is generated and evaluated only when taken from the open list.
-/// Lazy search; with `bound`, successors reached at a cost of `bound` or more are pruned.
+/// With `bound`, successors reached at a cost of `bound` or more are pruned.
 pub(crate) fn lazy(
     task: &GroundTask,
     opts: &SearchOptions,
@@ -491,6 +505,20 @@ pub(crate) fn lazy(
     stats: &mut Stats,
     bound: Option<u64>,
 ) -> Outcome {
+    lazy_run(task, opts, limits, stats, bound, false).unwrap_or(Outcome::TimedOut)
+}
+
+/// [`lazy`]; with `stall`, `None` once the search has stalled (see [`STALL_MIN`]).
+fn lazy_run(
+    task: &GroundTask,
+    opts: &SearchOptions,
+    limits: &Limits,
+    stats: &mut Stats,
+    bound: Option<u64>,
+    stall: bool,
+) -> Option<Outcome> {
+    let start = stats.expanded;
+    let mut last_progress = 0;
     let mut h = Relaxed::new(task, opts.heuristic, opts.cost_type);
     let use_pref = opts.preferred && opts.heuristic == HeuristicKind::Ff;
     let succ = Successors::new(task);
@@ -527,7 +555,7 @@ pub(crate) fn lazy(
     let (mut apps, mut pref, mut buf) = (Vec::new(), Vec::new(), Vec::new());
     while let Some((id, _, _)) = current {
         if let Some(o) = limits.check(stats.expanded) {
-            return o;
+            return Some(o);
         }
         let state = reg.get(id).to_vec();
         stats.evaluated += 1;
@@ -538,12 +566,17 @@ pub(crate) fn lazy(
         });
         if hv != INF {
             if task.is_goal(&state) {
-                return plan_of(task, extract(&nodes, id));
+                return Some(plan_of(task, extract(&nodes, id)));
             }
             if hv < best_h || (lms.is_some() && hl < best_lm) {
                 best_h = best_h.min(hv);
                 best_lm = best_lm.min(hl);
                 open.boost(opts.boost);
+                last_progress = stats.expanded - start;
+            } else if stall
+                && stats.expanded - start - last_progress >= STALL_MIN.max(last_progress)
+            {
+                return None;
             }
             stats.expanded += 1;
             succ.applicable(task, &state, &mut apps);
@@ -607,5 +640,5 @@ pub(crate) fn lazy(
             }
         }
     }
-    Outcome::Unsolvable
+    Some(Outcome::Unsolvable)
 }
