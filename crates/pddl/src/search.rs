@@ -59,8 +59,9 @@ pub struct SearchOptions {
     /// first search's expansions); 0 turns it off. The time limit and cancel flag still
     /// apply; the best plan found by then is returned.
     pub improve_effort: u64,
-    /// Lazy greedy only: alternate 1:1 with a type-based exploration list ([`crate::typed`]:
-    /// a random entry of a random (h_FF, g) type), so plateaus are left by sampling.
+    /// Lazy greedy only: once the greedy lists stall, restart with a type-based exploration
+    /// list ([`crate::typed`]: a random entry of a random (h_FF, g) type) taking every other
+    /// pop, so plateaus are left by sampling.
     pub type_based: bool,
     /// Seed of the type-based list's random choices (same seed, same search).
     pub seed: u64,
