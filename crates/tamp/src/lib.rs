@@ -57,6 +57,9 @@ pub struct Settings {
     pub max_samples: u64,
     /// Sampler calls spent on one skeleton before moving on to the next.
     pub max_samples_per_skeleton: u64,
+    /// Sampler calls of a first, brief try of each skeleton among several of the same length
+    /// before any gets the rest of its [`Settings::max_samples_per_skeleton`] (0: no probe).
+    pub probe_samples: u64,
     /// Actions that only move the robot's base (refined after the step they lead to).
     pub motion_actions: Vec<String>,
     /// Fluent predicates whose atoms may be learned as blockers, `(pred object ...)`.
@@ -90,6 +93,10 @@ pub struct Settings {
     /// Give a skeleton up as soon as a step's fluent samplers, dry in two states, are confirmed
     /// blocked by an object no earlier step acts on (see `refine/structural.rs`).
     pub give_up_blocked: bool,
+    /// Sampler calls for an instance of a fluent stream whose sibling (another grasp of the
+    /// same object, in the same state) ran dry with objects in its way (0: no cap, the
+    /// stream's own count).
+    pub dry_sibling_calls: u32,
     /// Split mode: the part of the first round of skeletons this solve refines first.
     pub share: Option<Share>,
 }
@@ -104,6 +111,7 @@ impl Default for Settings {
             samples: BTreeMap::new(),
             max_samples: 5_000,
             max_samples_per_skeleton: 400,
+            probe_samples: 40,
             motion_actions: vec!["move_base".into()],
             blocker_fluents: vec!["atpose".into(), "atposition".into()],
             blocker_wildcards: vec!["controllable".into()],
@@ -116,6 +124,7 @@ impl Default for Settings {
             greedy_expansions: 100_000,
             max_stuck: 4,
             give_up_blocked: true,
+            dry_sibling_calls: 1,
             share: None,
         }
     }

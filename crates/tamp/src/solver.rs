@@ -4,7 +4,7 @@ use std::collections::{BTreeMap, HashSet};
 use std::time::Instant;
 
 use pddl::ast::{Domain, StreamFile};
-use pddl::{GroundTask, Task};
+use pddl::{GroundTask, Plan, Task};
 
 use crate::error::TampError;
 use crate::learn::{Learned, learn};
@@ -176,107 +176,172 @@ impl Solver {
                 no_skeleton_reason = round.why_none;
                 break;
             }
-            for (position, plan) in fresh.into_iter().enumerate() {
-                if stats.skeletons >= self.settings.max_skeletons {
-                    break 'rounds;
-                }
-                // Another share's: not tried here, so a later round may list it again.
-                if share.is_some_and(|sh| !sh.owns(position)) {
-                    continue;
-                }
-                // Learned constraints may have made a later skeleton of this batch invalid.
-                let Ok(states) = ground.replay(&plan.ops) else {
-                    if let Some(sh) = share {
-                        sh.report(ShareEvent::Failed { position });
-                    }
-                    continue;
+            // Skeletons of one length are tried briefly in turn before any gets its full
+            // budget (PDDLStream's adaptive idea): among equal-length skeletons that differ in
+            // which arm does what, the one whose arm reaches is found without first spending a
+            // full budget on the one whose arm barely does. A paused skeleton resumes where it
+            // stopped: its samples are cached.
+            let plans: Vec<(usize, Plan)> = fresh.into_iter().enumerate().collect();
+            let full = self.settings.max_samples_per_skeleton;
+            let mut g = 0;
+            while g < plans.len() {
+                let len = plans[g].1.ops.len();
+                let end = plans[g..]
+                    .iter()
+                    .position(|(_, p)| p.ops.len() != len)
+                    .map_or(plans.len(), |e| g + e);
+                // Not in a shared round: its failures are reported in position order, and the
+                // manager takes the lowest position's solution.
+                let probe = if share.is_some() {
+                    0
+                } else {
+                    self.settings.probe_samples
                 };
-                tried.insert(plan.steps(&ground));
-                stats.skeletons += 1;
-                match refiner.refine(&ground, &plan.ops) {
-                    Ok(steps) => {
-                        stats.share_position = share.map(|_| position);
-                        stats.refine = refiner.stats;
-                        stats.wall_s = started.elapsed().as_secs_f64();
-                        return Ok(Ok(Solution {
-                            steps,
-                            stats,
-                            collided: refiner.collided.clone(),
-                        }));
+                // Only skeletons with an arm variant in the group are probed: the others are
+                // refined in full, in order, as before.
+                let signatures: Vec<Vec<String>> = plans[g..end]
+                    .iter()
+                    .map(|(_, p)| arms_erased(&p.steps(&ground), &wildcards))
+                    .collect();
+                let mut jobs: Vec<(usize, u64, bool)> = (g..end)
+                    .map(|i| {
+                        let sig = &signatures[i - g];
+                        let variants = signatures.iter().filter(|s| *s == sig).count();
+                        let budget = if variants > 1 && probe > 0 && probe < full {
+                            probe
+                        } else {
+                            full
+                        };
+                        (i, budget, false)
+                    })
+                    .collect();
+                g = end;
+                let mut j = 0;
+                while j < jobs.len() {
+                    let (i, budget, resumed) = jobs[j];
+                    j += 1;
+                    let (position, plan) = &plans[i];
+                    let position = *position;
+                    if !resumed {
+                        // Paused skeletons of this group still resume.
+                        if stats.skeletons >= self.settings.max_skeletons {
+                            continue;
+                        }
+                        // Another share's: not tried here, so a later round may list it again.
+                        if share.is_some_and(|sh| !sh.owns(position)) {
+                            continue;
+                        }
                     }
-                    Err(f) => {
+                    // Learned constraints may have made a later skeleton of this batch invalid.
+                    let Ok(states) = ground.replay(&plan.ops) else {
                         if let Some(sh) = share {
                             sh.report(ShareEvent::Failed { position });
                         }
-                        tracing::debug!(
-                            skeleton = stats.skeletons,
-                            steps = ?plan.steps(&ground),
-                            step = f.step,
-                            stream = %f.stream,
-                            reason = %f.reason,
-                            collided = ?f.collided,
-                            "skeleton failed"
-                        );
-                        let aborted = f.aborted;
-                        progress.tick(|| {
-                            format!(
-                                "skeleton {} ({} steps{}) failed at step {}; {} samples drawn",
-                                stats.skeletons,
-                                plan.ops.len(),
-                                if satisficing { ", satisficing" } else { "" },
-                                f.step + 1,
-                                refiner.stats.samples
-                            )
-                        });
-                        if !aborted {
-                            match learn(
-                                &mut ground,
-                                &plan.ops,
-                                &states,
-                                &f,
-                                &self.settings.blocker_fluents,
-                                &self.settings.hand_fluents,
-                                &self.settings.motion_actions,
-                                &wildcards,
-                                &mut |names, swaps| {
-                                    if swaps.is_empty() {
-                                        refiner.confirm(&f, names)
-                                    } else {
-                                        refiner.confirm_swapped(&f, swaps, names)
-                                    }
-                                },
-                            ) {
-                                Learned::Blockers(n) => stats.learned += n,
-                                Learned::Disabled => stats.disabled += 1,
-                                Learned::Nothing => {}
-                            }
+                        continue;
+                    };
+                    if !resumed {
+                        tried.insert(plan.steps(&ground));
+                        stats.skeletons += 1;
+                    }
+                    let f = match refiner.refine(
+                        &ground,
+                        &plan.ops,
+                        &states,
+                        budget,
+                        !resumed && budget < full,
+                    ) {
+                        Ok(steps) => {
+                            stats.share_position = share.map(|_| position);
+                            stats.refine = refiner.stats;
+                            stats.wall_s = started.elapsed().as_secs_f64();
+                            return Ok(Ok(Solution {
+                                steps,
+                                stats,
+                                collided: refiner.collided.clone(),
+                            }));
                         }
-                        let deeper = best.as_ref().is_none_or(|b| f.step >= b.step);
-                        let skeleton = plan.steps(&ground);
-                        let at = skeleton
-                            .get(f.step)
-                            .map(|s| discrete(s))
-                            .unwrap_or_default();
-                        let n = stuck.entry(at.clone()).or_insert(0);
-                        if !aborted && !at.is_empty() {
-                            *n += 1;
+                        Err(f) if f.paused => {
+                            tracing::debug!(
+                                skeleton = ?plan.steps(&ground),
+                                samples = f.samples,
+                                "skeleton paused"
+                            );
+                            jobs.push((i, full.saturating_sub(f.samples), true));
+                            continue;
                         }
-                        if self.settings.max_stuck > 0 && *n >= self.settings.max_stuck {
-                            hopeless = Some(format!(
-                                "{at} failed in {n} skeletons, whatever came before it: {}",
-                                f.reason
-                            ));
+                        Err(f) => f,
+                    };
+                    if let Some(sh) = share {
+                        sh.report(ShareEvent::Failed { position });
+                    }
+                    tracing::debug!(
+                        skeleton = stats.skeletons,
+                        steps = ?plan.steps(&ground),
+                        step = f.step,
+                        stream = %f.stream,
+                        reason = %f.reason,
+                        collided = ?f.collided,
+                        "skeleton failed"
+                    );
+                    let aborted = f.aborted;
+                    progress.tick(|| {
+                        format!(
+                            "skeleton {} ({} steps{}) failed at step {}; {} samples drawn",
+                            stats.skeletons,
+                            plan.ops.len(),
+                            if satisficing { ", satisficing" } else { "" },
+                            f.step + 1,
+                            refiner.stats.samples
+                        )
+                    });
+                    if !aborted {
+                        match learn(
+                            &mut ground,
+                            &plan.ops,
+                            &states,
+                            &f,
+                            &self.settings.blocker_fluents,
+                            &self.settings.hand_fluents,
+                            &self.settings.motion_actions,
+                            &wildcards,
+                            &mut |names, swaps| {
+                                if swaps.is_empty() {
+                                    refiner.confirm(&f, names)
+                                } else {
+                                    refiner.confirm_swapped(&f, swaps, names)
+                                }
+                            },
+                        ) {
+                            Learned::Blockers(n) => stats.learned += n,
+                            Learned::Disabled => stats.disabled += 1,
+                            Learned::Nothing => {}
                         }
-                        if deeper {
-                            let mut f = f;
-                            if let Some(step) = skeleton.get(f.step) {
-                                f.reason = format!("{step}: {}", f.reason);
-                            }
-                            best = Some(f);
+                    }
+                    let deeper = best.as_ref().is_none_or(|b| f.step >= b.step);
+                    let skeleton = plan.steps(&ground);
+                    let at = skeleton
+                        .get(f.step)
+                        .map(|s| discrete(s))
+                        .unwrap_or_default();
+                    let n = stuck.entry(at.clone()).or_insert(0);
+                    if !aborted && !at.is_empty() {
+                        *n += 1;
+                    }
+                    if self.settings.max_stuck > 0 && *n >= self.settings.max_stuck {
+                        hopeless = Some(format!(
+                            "{at} failed in {n} skeletons, whatever came before it: {}",
+                            f.reason
+                        ));
+                    }
+                    if deeper {
+                        let mut f = f;
+                        if let Some(step) = skeleton.get(f.step) {
+                            f.reason = format!("{step}: {}", f.reason);
                         }
-                        if aborted || hopeless.is_some() {
-                            break 'rounds;
-                        }
+                        best = Some(f);
+                    }
+                    if aborted || hopeless.is_some() {
+                        break 'rounds;
                     }
                 }
             }
@@ -339,6 +404,28 @@ fn discrete(step: &str) -> String {
         .filter(|w| !w.starts_with('#'))
         .collect();
     format!("({})", kept.join(" "))
+}
+
+/// A skeleton's discrete steps with the wildcard objects (the arms) blanked out: skeletons that
+/// differ only in which arm does what have the same.
+fn arms_erased(steps: &[String], wildcards: &HashSet<String>) -> Vec<String> {
+    steps
+        .iter()
+        .map(|s| {
+            discrete(s)
+                .split(' ')
+                .map(|w| {
+                    let bare = w.trim_start_matches('(').trim_end_matches(')');
+                    if wildcards.contains(bare) {
+                        w.replace(bare, "*")
+                    } else {
+                        w.to_string()
+                    }
+                })
+                .collect::<Vec<_>>()
+                .join(" ")
+        })
+        .collect()
 }
 
 /// Action-refinement mode: only motion actions and operators matching a pattern remain.

@@ -8,7 +8,10 @@
 //! - `arms`: whether a blocker of one arm's step blocks the other arm's too.
 //!
 //! Samples are cached per (stream, input values, state digest) across skeletons, so skeletons
-//! sharing a prefix do not pay for it twice, and an instance that ran dry stays dry.
+//! sharing a prefix do not pay for it twice, and an instance that ran dry stays dry. The cache
+//! also lets a skeleton be refined in two goes: a probe with a small budget, stopped
+//! (`SkeletonFailure::paused`), then a resumed search that re-walks the cached samples for free
+//! (see the solve loop in `solver.rs`).
 
 mod agenda;
 mod arms;
@@ -51,6 +54,10 @@ pub(crate) struct SkeletonFailure {
     pub tested: BTreeSet<String>,
     /// Budget, deadline or cancel flag stopped the search.
     pub aborted: bool,
+    /// A probe's sample budget stopped the search: the skeleton may be resumed.
+    pub paused: bool,
+    /// Sampler calls the refinement made.
+    pub samples: u64,
 }
 
 /// Counters of the refinement work.
@@ -103,6 +110,11 @@ pub(crate) struct Refiner<'a, S: Samplers> {
     /// Sampler calls that ran dry at the current skeleton's deepest failing step.
     pub(crate) failed_calls: Vec<FailedCall<S::State>>,
     pub(crate) cache: HashMap<(usize, Vec<Ref>, u64), Samples>,
+    /// Per (fluent stream, state digest), the inputs of instances that ran dry with objects in
+    /// their way (see `samples.rs`).
+    blocked_dry: HashMap<(usize, u64), Vec<Vec<Ref>>>,
+    /// The current skeleton is being probed (a brief first try).
+    probing: bool,
     test_cache: HashMap<(usize, Vec<Ref>, u64), TestOutcome>,
 }
 
@@ -160,6 +172,8 @@ impl<'a, S: Samplers> Refiner<'a, S> {
             collided: BTreeMap::new(),
             failed_calls: Vec::new(),
             cache: HashMap::new(),
+            blocked_dry: HashMap::new(),
+            probing: false,
             test_cache: HashMap::new(),
         }
     }
@@ -175,32 +189,36 @@ impl<'a, S: Samplers> Refiner<'a, S> {
                 .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed))
     }
 
-    /// Refines one skeleton (operator indices of `ground`).
+    /// Refines one skeleton (operator indices of `ground`, passing through the symbolic
+    /// states `symbolic`) with at most `budget` sampler calls; in a `probe`, a search the
+    /// budget stops is `paused` (to be resumed), not failed.
     pub fn refine(
         &mut self,
         ground: &GroundTask,
         plan: &[u32],
+        symbolic: &[Vec<u64>],
+        budget: u64,
+        probe: bool,
     ) -> Result<Vec<Step<S::Value>>, SkeletonFailure> {
-        let symbolic = ground.replay(plan).map_err(|i| SkeletonFailure {
-            step: i,
-            reason: "the skeleton is not applicable in the symbolic task".into(),
-            ..Default::default()
-        })?;
         let agenda = self
-            .agenda(ground, plan, &symbolic)
+            .agenda(ground, plan, symbolic)
             .ok_or_else(|| SkeletonFailure {
                 reason: "a step rests on facts no stream certifies".into(),
                 ..Default::default()
             })?;
         self.trace_agenda(&agenda);
         self.failed_calls.clear();
-        let mut search = Search::new(plan, agenda, self.initial.clone(), self.stats.samples);
+        self.probing = probe;
+        let start = self.stats.samples;
+        let mut search = Search::new(plan, agenda, self.initial.clone(), start, budget);
         if self.dfs(ground, &mut search, 0).is_ok() {
             return Ok(self.steps(ground, &search));
         }
         if self.out_of_budget() {
             search.deepest.aborted = true;
         }
+        search.deepest.paused = probe && search.budget_hit && !search.deepest.aborted;
+        search.deepest.samples = self.stats.samples - start;
         Err(search.deepest)
     }
 

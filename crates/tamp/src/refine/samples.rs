@@ -20,6 +20,9 @@ pub(crate) struct Samples {
     outputs: Vec<Vec<u32>>,
     /// Calls made.
     pub calls: u32,
+    /// Calls allowed (fewer than the stream's when a sibling ran dry, see
+    /// [`Refiner::calls_allowed`]).
+    pub max: u32,
     /// It said it can produce nothing more.
     exhausted: bool,
     /// Why its calls failed.
@@ -27,6 +30,29 @@ pub(crate) struct Samples {
 }
 
 impl<S: Samplers> Refiner<'_, S> {
+    /// Calls allowed for a new instance of a fluent stream: `max`, or, while a skeleton is
+    /// probed, [`Settings::dry_sibling_calls`] when a sibling (the same stream in the same state, its
+    /// inputs differing in one value: another grasp of the same object) ran dry with objects in
+    /// its way. Its sampler will most likely be blocked by the same objects, and what a dry step
+    /// teaches (a blocker, then a skeleton that moves it) does not need every sibling to run
+    /// dry in full; one call each still tries every sibling, so a grasp that alone reaches past
+    /// the blocker is still found.
+    fn calls_allowed(&self, key: &(usize, Vec<Ref>, u64), max: u32) -> u32 {
+        let cap = self.settings.dry_sibling_calls;
+        if !self.probing || cap == 0 || cap >= max {
+            return max;
+        }
+        let sibling = |other: &Vec<Ref>| {
+            other.len() == key.1.len()
+                && other.iter().zip(&key.1).filter(|(a, b)| a != b).count() <= 1
+        };
+        let dry = self
+            .blocked_dry
+            .get(&(key.0, key.2))
+            .is_some_and(|v| v.iter().any(sibling));
+        if dry { cap } else { max }
+    }
+
     /// The `c`-th candidate output of an instance, sampling more if needed.
     pub(super) fn candidate(
         &mut self,
@@ -34,7 +60,10 @@ impl<S: Samplers> Refiner<'_, S> {
         c: usize,
         state: &S::State,
     ) -> Option<Vec<u32>> {
+        let stream = key.0;
+        let name = self.streams[stream].name.clone();
         if !self.cache.contains_key(key) {
+            let max = self.calls_allowed(key, self.settings.samples_for(&name));
             let mut h = std::collections::hash_map::DefaultHasher::new();
             key.hash(&mut h);
             self.settings.seed.hash(&mut h);
@@ -44,20 +73,27 @@ impl<S: Samplers> Refiner<'_, S> {
                     rng: ChaCha8Rng::seed_from_u64(h.finish()),
                     outputs: Vec::new(),
                     calls: 0,
+                    max,
                     exhausted: false,
                     failures: Vec::new(),
                 },
             );
         }
-        let stream = key.0;
-        let name = self.streams[stream].name.clone();
-        let max = self.settings.samples_for(&name);
         loop {
             let entry = self.cache.get(key)?;
             if let Some(o) = entry.outputs.get(c) {
                 return Some(o.clone());
             }
-            if entry.exhausted || entry.calls >= max || self.out_of_budget() {
+            if entry.exhausted || entry.calls >= entry.max || self.out_of_budget() {
+                let blocked = entry.outputs.is_empty()
+                    && !entry.failures.is_empty()
+                    && entry.failures.iter().all(|f| !f.collided.is_empty());
+                if blocked && self.streams[stream].fluent {
+                    let dry = self.blocked_dry.entry((stream, key.2)).or_default();
+                    if !dry.contains(&key.1) {
+                        dry.push(key.1.clone());
+                    }
+                }
                 return None;
             }
             let mut rng = entry.rng.clone();

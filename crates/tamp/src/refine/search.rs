@@ -22,6 +22,10 @@ pub(super) struct Search<'p, St> {
     /// The agenda position that bound each optimistic object.
     bound_at: HashMap<ObjId, usize>,
     start_samples: u64,
+    /// Sampler calls this search may make.
+    budget: u64,
+    /// The budget stopped the search (rather than every choice failing).
+    pub(super) budget_hit: bool,
     /// The world before each step, as far as the search got.
     states: Vec<Option<St>>,
     pub deepest: SkeletonFailure,
@@ -34,8 +38,9 @@ pub(super) struct Search<'p, St> {
 }
 
 impl<'p, St: Clone> Search<'p, St> {
-    /// A search of `agenda` for `plan` from `initial`, `samples` drawn by the solve so far.
-    pub fn new(plan: &'p [u32], agenda: Vec<Task>, initial: St, samples: u64) -> Self {
+    /// A search of `agenda` for `plan` from `initial`, `samples` drawn by the solve so far,
+    /// `budget` more allowed.
+    pub fn new(plan: &'p [u32], agenda: Vec<Task>, initial: St, samples: u64, budget: u64) -> Self {
         let mut states = vec![None; plan.len() + 1];
         states[0] = Some(initial);
         let binds = agenda
@@ -51,6 +56,8 @@ impl<'p, St: Clone> Search<'p, St> {
             binding: HashMap::new(),
             bound_at: HashMap::new(),
             start_samples: samples,
+            budget,
+            budget_hit: false,
             states,
             deepest: SkeletonFailure::default(),
             dry_states: HashMap::new(),
@@ -109,8 +116,10 @@ impl<S: Samplers> Refiner<'_, S> {
     }
 
     /// This skeleton has drawn its share of samples.
-    fn skeleton_budget_spent(&self, search: &Search<'_, S::State>) -> bool {
-        self.stats.samples - search.start_samples >= self.settings.max_samples_per_skeleton
+    fn skeleton_budget_spent(&self, search: &mut Search<'_, S::State>) -> bool {
+        let spent = self.stats.samples - search.start_samples >= search.budget;
+        search.budget_hit |= spent;
+        spent
     }
 
     /// Depth-first refinement of the agenda from position `k`, with conflict-directed
@@ -300,7 +309,14 @@ impl<S: Samplers> Refiner<'_, S> {
         if c == 0 || !failures.is_empty() {
             self.note_failure(search, owner, &name, &merged, false);
             if fluent && !merged.collided.is_empty() && owner == search.deepest.step {
-                let calls = self.cache.get(&key).map_or(0, |s| s.calls);
+                // A call capped after a blocked sibling (see `samples.rs`) is re-tested
+                // with the stream's usual effort, so whether a blocker is confirmed does not
+                // depend on the cap.
+                let nominal = self.settings.samples_for(&name);
+                let calls = self
+                    .cache
+                    .get(&key)
+                    .map_or(0, |s| if s.max < nominal { nominal } else { s.calls });
                 self.keep_failed_call(FailedCall {
                     step: owner,
                     stream: key.0,
