@@ -451,3 +451,38 @@ fn restrict(ground: &mut GroundTask, patterns: &[ActionPattern], motion: &[Strin
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn arm_variants_share_a_signature_and_other_skeletons_do_not() {
+        let arms: HashSet<String> = ["left", "right"].map(String::from).into_iter().collect();
+        let steps = |s: &[&str]| -> Vec<String> { s.iter().map(|x| x.to_string()).collect() };
+        let a = arms_erased(
+            &steps(&[
+                "(move_base q-now #q1 #t1)",
+                "(pick left chicken-leg p0 #g1 #q1 #t2)",
+            ]),
+            &arms,
+        );
+        let b = arms_erased(
+            &steps(&[
+                "(move_base q-now #q7 #t3)",
+                "(pick right chicken-leg p0 #g1 #q7 #t4)",
+            ]),
+            &arms,
+        );
+        let c = arms_erased(
+            &steps(&[
+                "(move_base q-now #q7 #t3)",
+                "(pick right pot-lid p1 #g2 #q7 #t4)",
+            ]),
+            &arms,
+        );
+        assert_eq!(a, b);
+        assert_eq!(a[1], "(pick * chicken-leg p0)");
+        assert_ne!(a, c);
+    }
+}
