@@ -3,12 +3,13 @@
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use world::Pose;
+use world::collision::exact::{Placed, body_shapes, overlap};
+use world::{LinkId, Pose};
 
 use crate::config::BaseConf;
 use crate::env::Env;
 use crate::failure::{Collided, IkFailure, MotionError, SampleFailure};
-use crate::grasp::Grasp;
+use crate::grasp::{Grasp, hand_shapes};
 use crate::ik::{IkOptions, IkSolver};
 
 /// Inner and outer radius of the annulus the shoulder is placed in, around the grasp, metres
@@ -106,6 +107,13 @@ pub fn sample_base_for(
     ignore: Option<usize>,
     rng: &mut ChaCha8Rng,
 ) -> Result<Reach, SampleFailure> {
+    if let Some(collided) = hand_blocked(env, arm, world_from_pregrasp, world_from_grasp, ignore) {
+        return Err(SampleFailure::Exhausted {
+            what: "base pose reaching the grasp (the open hand alone is in collision)".into(),
+            attempts: 0,
+            collided,
+        });
+    }
     sample_base(
         env,
         arm,
@@ -115,6 +123,65 @@ pub fn sample_base_for(
         OPEN_BIAS,
         rng,
     )
+}
+
+/// What the open hand of `arm` alone touches at the pre-grasp or the grasp (`ignore` left
+/// out at the grasp, as in [`sample_base_for`]), or `None` when it touches nothing.
+///
+/// The arm's IK checks the whole robot there with the same open hand, so a hand in
+/// collision at either pose fails every base draw: a grasp approaching from a wall, or
+/// through a neighbour, is then answered at once instead of after a full stance search.
+/// What is touched is named as a stance search would name it (planning objects only).
+fn hand_blocked(
+    env: &Env,
+    arm: usize,
+    world_from_pregrasp: &Pose,
+    world_from_grasp: &Pose,
+    ignore: Option<usize>,
+) -> Option<Collided> {
+    let scene = env.scene;
+    let st = env.state();
+    let hand = hand_shapes(scene, arm);
+    if hand.is_empty() {
+        return None;
+    }
+    let carried = scene.carried_bodies(st);
+    let mut collided = Collided::new();
+    let mut hit = false;
+    for (pose, skip) in [(world_from_pregrasp, None), (world_from_grasp, ignore)] {
+        let placed: Vec<Placed> = hand.iter().map(|(l, s, p)| (*l, *s, pose * p)).collect();
+        let mut bound = world::Aabb::empty();
+        for (_, s, p) in &placed {
+            bound = bound.merged(&s.aabb(p));
+        }
+        for body in 0..scene.bodies.len() {
+            if Some(body) == skip
+                || carried.contains(&body)
+                || !scene.body_aabb(st, body).intersects(&bound)
+            {
+                continue;
+            }
+            let shapes = body_shapes(scene, st, body);
+            let mut links: Vec<LinkId> = overlap(&placed, &shapes)
+                .into_iter()
+                .map(|(_, l)| l)
+                .collect();
+            links.sort();
+            links.dedup();
+            for l in links {
+                hit = true;
+                let name = scene.collision_name(body, l);
+                let planning = scene
+                    .objects
+                    .iter()
+                    .any(|o| o.name == name && (o.roles.movable || o.joint.is_some()));
+                if planning {
+                    collided.add(name);
+                }
+            }
+        }
+    }
+    hit.then_some(collided)
 }
 
 /// [`sample_base_for`] with the share of draws made in the open directions (`open_bias`, 0
@@ -286,4 +353,51 @@ pub(crate) fn sample_base(
         attempts: tried,
         collided,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::SeedableRng;
+
+    use super::*;
+    use crate::grasp::grasps;
+    use crate::testutil::kitchen;
+
+    #[test]
+    fn a_hand_in_collision_fails_at_once_and_no_stance_would_have_reached() {
+        let scene = kitchen();
+        let st = scene.state("easy-single", Some(1)).expect("state");
+        let mut env = Env::new(&scene, &st).expect("env");
+        let shaker = scene.body_index("salt-shaker").expect("shaker");
+        let w = scene.body_pose(&st, shaker);
+        let mut blocked = 0;
+        let mut clear = 0;
+        for (i, g) in grasps(&scene, "salt-shaker")
+            .expect("grasps")
+            .iter()
+            .enumerate()
+        {
+            let (pre, at) = (g.world_from_pregrasp(&w), g.world_from_tool(&w));
+            if hand_blocked(&env, 0, &pre, &at, Some(shaker)).is_none() {
+                clear += 1;
+                continue;
+            }
+            blocked += 1;
+            let mut rng = ChaCha8Rng::seed_from_u64(i as u64);
+            let r = sample_base_for_grasp(&mut env, 0, &w, g, &mut rng);
+            assert!(
+                matches!(r, Err(SampleFailure::Exhausted { attempts: 0, .. })),
+                "{r:?}"
+            );
+            // The full search (without the hand check) finds no stance either.
+            let full = sample_base(&mut env, 0, &pre, &at, Some(shaker), OPEN_BIAS, &mut rng);
+            assert!(
+                full.is_err(),
+                "grasp {i}: the hand check rejected a reachable grasp"
+            );
+        }
+        // The shaker stands in the cabinet: grasps from the back wall or through the pepper
+        // shaker beside it are blocked, grasps from the open front are not.
+        assert!(blocked > 0 && clear > 0, "{blocked} blocked, {clear} clear");
+    }
 }

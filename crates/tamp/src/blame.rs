@@ -6,7 +6,9 @@
 //! the test: the step's failed sampler calls are re-run in the same state with the candidate
 //! out of the way (see [`Samplers::without`]); only a candidate whose removal lets one of them
 //! succeed is a blocker. Objects a collision test named are certain and not re-tested. When no
-//! single removal helps, all candidates are removed together (a door and a lid both in the way).
+//! single removal helps, all candidates are removed together (a door and a lid both in the way),
+//! and when that fails too, the candidates among a set the give-up probe of
+//! `refine/structural.rs` saw unblock the step are taken.
 //!
 //! Re-runs are seeded from the call and the candidate, and counted as samples, so confirming
 //! blockers is part of the solve's work budget and as reproducible as the rest.
@@ -67,6 +69,28 @@ impl<S: Samplers> Refiner<'_, S> {
         }
         if keep.is_empty() && retested.len() > 1 && self.unblocks(&calls, &retested) == Some(true) {
             return retested;
+        }
+        if keep.is_empty() {
+            // The give-up probe (`refine/structural.rs`) already saw this step succeed with a
+            // set of objects out of the way, some of which cannot be learned here (objects
+            // outside the planning set, such as the stove's knobs or the other shaker): the
+            // candidates among that set are the blockers. With the rest of it back in place
+            // the few re-runs, at low success rates, fail by bad luck alone, and learning
+            // nothing would disable the step.
+            if let Some((step, set)) = &self.probe_unblocked
+                && *step == failure.step
+            {
+                let from_probe: Vec<String> = retested
+                    .iter()
+                    .filter(|c| set.contains(c))
+                    .cloned()
+                    .collect();
+                if !from_probe.is_empty() {
+                    tracing::debug!(?candidates, confirmed = ?from_probe, step = failure.step,
+                        "blockers (from the give-up probe)");
+                    return from_probe;
+                }
+            }
         }
         tracing::debug!(?candidates, confirmed = ?keep, step = failure.step, "blockers");
         keep

@@ -102,6 +102,9 @@ pub(crate) struct Refiner<'a, S: Samplers> {
     pub collided: BTreeMap<String, u32>,
     /// Sampler calls that ran dry at the current skeleton's deepest failing step.
     pub(crate) failed_calls: Vec<FailedCall<S::State>>,
+    /// The step of the current skeleton that `refine/structural.rs` found blocked, and the
+    /// objects whose removal (together) unblocked it.
+    pub(crate) probe_unblocked: Option<(usize, Vec<String>)>,
     pub(crate) cache: HashMap<(usize, Vec<Ref>, u64), Samples>,
     test_cache: HashMap<(usize, Vec<Ref>, u64), TestOutcome>,
 }
@@ -159,6 +162,7 @@ impl<'a, S: Samplers> Refiner<'a, S> {
             stats: RefineStats::default(),
             collided: BTreeMap::new(),
             failed_calls: Vec::new(),
+            probe_unblocked: None,
             cache: HashMap::new(),
             test_cache: HashMap::new(),
         }
@@ -194,6 +198,7 @@ impl<'a, S: Samplers> Refiner<'a, S> {
             })?;
         self.trace_agenda(&agenda);
         self.failed_calls.clear();
+        self.probe_unblocked = None;
         let mut search = Search::new(plan, agenda, self.initial.clone(), self.stats.samples);
         if self.dfs(ground, &mut search, 0).is_ok() {
             return Ok(self.steps(ground, &search));

@@ -14,7 +14,8 @@
 //! [`Refiner::confirm`]: the failed calls are re-run with the object out of the way (each
 //! alone, then all together). When that unblocks the step, the skeleton is given up at once,
 //! with that failure as its deepest (PDDLStream's adaptive idea: fail a stream fast, learn,
-//! move on). The first state
+//! move on), and the unblocking set is kept for the blame test that follows
+//! ([`Refiner::confirm`]). The first state
 //! is always searched in full (every grasp, every stance), so a marginal stance that one grasp
 //! finds is still found.
 
@@ -75,6 +76,7 @@ impl<S: Samplers> Refiner<'_, S> {
         tracing::trace!(step = owner, calls = calls.len(), ?candidates, "probing");
         for c in &candidates {
             if self.unblocks(&calls, std::slice::from_ref(c)) == Some(true) {
+                self.probe_unblocked = Some((owner, vec![c.clone()]));
                 tracing::debug!(
                     step = owner,
                     blocker = %c,
@@ -85,6 +87,7 @@ impl<S: Samplers> Refiner<'_, S> {
         }
         // Two doors of one cabinet may each be enough to block the step (as in `confirm`).
         if candidates.len() > 1 && self.unblocks(&calls, &candidates) == Some(true) {
+            self.probe_unblocked = Some((owner, candidates.clone()));
             tracing::debug!(
                 step = owner,
                 blockers = ?candidates,
