@@ -148,6 +148,11 @@ fn hand_blocked(
     let carried = scene.carried_bodies(st);
     let mut collided = Collided::new();
     let mut hit = false;
+    // What rides on the grasped object (a leg in the pot) is not tested at the grasp: the
+    // planners decide about it with the whole arm.
+    let riders: Vec<usize> = ignore
+        .map(|b| scene.riders_of(st, b).into_iter().map(|r| r.body).collect())
+        .unwrap_or_default();
     for (pose, skip) in [(world_from_pregrasp, None), (world_from_grasp, ignore)] {
         let placed: Vec<Placed> = hand.iter().map(|(l, s, p)| (*l, *s, pose * p)).collect();
         let mut bound = world::Aabb::empty();
@@ -156,6 +161,7 @@ fn hand_blocked(
         }
         for body in 0..scene.bodies.len() {
             if Some(body) == skip
+                || (skip.is_some() && riders.contains(&body))
                 || carried.contains(&body)
                 || !scene.body_aabb(st, body).intersects(&bound)
             {
