@@ -109,6 +109,9 @@ pub(crate) struct Refiner<'a, S: Samplers> {
     pub collided: BTreeMap<String, u32>,
     /// Sampler calls that ran dry at the current skeleton's deepest failing step.
     pub(crate) failed_calls: Vec<FailedCall<S::State>>,
+    /// The step of the current skeleton that `refine/structural.rs` found blocked, and the
+    /// objects whose removal (together) unblocked it.
+    pub(crate) probe_unblocked: Option<(usize, Vec<String>)>,
     pub(crate) cache: HashMap<(usize, Vec<Ref>, u64), Samples>,
     /// Per (fluent stream, state digest), the inputs of instances that ran dry with objects in
     /// their way (see `samples.rs`).
@@ -171,6 +174,7 @@ impl<'a, S: Samplers> Refiner<'a, S> {
             stats: RefineStats::default(),
             collided: BTreeMap::new(),
             failed_calls: Vec::new(),
+            probe_unblocked: None,
             cache: HashMap::new(),
             blocked_dry: HashMap::new(),
             probing: false,
@@ -209,6 +213,7 @@ impl<'a, S: Samplers> Refiner<'a, S> {
         self.trace_agenda(&agenda);
         self.failed_calls.clear();
         self.probing = probe;
+        self.probe_unblocked = None;
         let start = self.stats.samples;
         let mut search = Search::new(plan, agenda, self.initial.clone(), start, budget);
         if self.dfs(ground, &mut search, 0).is_ok() {
