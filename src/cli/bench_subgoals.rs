@@ -209,18 +209,6 @@ fn progress(what: &str, o: &Outcome) {
     );
 }
 
-/// CPU seconds this thread has run (Linux; 0 elsewhere, where only wall time is reported).
-fn thread_cpu_s() -> f64 {
-    std::fs::read_to_string("/proc/thread-self/schedstat")
-        .ok()
-        .and_then(|s| {
-            s.split_whitespace()
-                .next()
-                .and_then(|t| t.parse::<u64>().ok())
-        })
-        .map_or(0.0, |ns| ns as f64 * 1e-9)
-}
-
 /// A clock over wall and CPU time.
 struct Clock {
     wall: Instant,
@@ -231,13 +219,16 @@ impl Clock {
     fn start() -> Self {
         Clock {
             wall: Instant::now(),
-            cpu: thread_cpu_s(),
+            cpu: tamp::clock::thread_cpu_seconds(),
         }
     }
 
     /// Wall and CPU seconds since the start.
     fn read(&self) -> (f64, f64) {
-        (self.wall.elapsed().as_secs_f64(), thread_cpu_s() - self.cpu)
+        (
+            self.wall.elapsed().as_secs_f64(),
+            tamp::clock::thread_cpu_seconds() - self.cpu,
+        )
     }
 }
 

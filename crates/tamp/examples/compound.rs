@@ -14,18 +14,6 @@ use rand_chacha::ChaCha8Rng;
 use tamp::kitchen::{Kitchen, default_settings, scenarios};
 use world::Scene;
 
-/// CPU seconds this thread has run (Linux; 0 elsewhere).
-fn thread_cpu_s() -> f64 {
-    std::fs::read_to_string("/proc/thread-self/schedstat")
-        .ok()
-        .and_then(|s| {
-            s.split_whitespace()
-                .next()
-                .and_then(|t| t.parse::<u64>().ok())
-        })
-        .map_or(0.0, |ns| ns as f64 * 1e-9)
-}
-
 fn env_number<T: std::str::FromStr>(name: &str) -> Option<T> {
     std::env::var(name).ok().and_then(|v| v.parse().ok())
 }
@@ -69,9 +57,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             kinds.push(scenarios::shaker_with_full_hand(&held));
         }
         for sc in kinds {
-            let began = thread_cpu_s();
+            let began = tamp::clock::thread_cpu_seconds();
             let result = sc.solve(&k, &scene, seed)?;
-            let cpu = thread_cpu_s() - began;
+            let cpu = tamp::clock::thread_cpu_seconds() - began;
             times.entry(sc.kind).or_default().push(cpu);
             match result {
                 Ok(plan) => println!(

@@ -14,6 +14,7 @@
 //! by the caller. Everything random flows from [`Settings::seed`].
 
 mod blame;
+pub mod clock;
 mod error;
 pub mod kitchen;
 mod learn;

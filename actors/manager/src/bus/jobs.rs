@@ -35,21 +35,27 @@ impl BusEngine<'_> {
                     tolerate_dead(self.jobs.send(&job))?;
                 }
                 Action::Cancel { from_slot } => {
-                    let c = schema::Cancel {
-                        job_id: base.job_id,
-                        reason: "a lower slot succeeded".into(),
-                        from_slot,
-                    };
-                    if let Some(r) = &self.remote_jobs {
-                        self.rt.block_on(r.cancels.send(&c))?;
-                    }
-                    tolerate_dead(self.cancels.send(&c))?;
-                    self.cancelled_at
-                        .borrow_mut()
-                        .insert(base.job_id, solver::process::unix_ns());
+                    self.cancel(base.job_id, from_slot, "a lower slot succeeded".into())?
                 }
             }
         }
+        Ok(())
+    }
+
+    /// Cancels slots `from_slot..` of a job on every worker, local and remote.
+    fn cancel(&self, job_id: u64, from_slot: u32, reason: String) -> Result<(), BusError> {
+        let c = schema::Cancel {
+            job_id,
+            reason,
+            from_slot,
+        };
+        if let Some(r) = &self.remote_jobs {
+            self.rt.block_on(r.cancels.send(&c))?;
+        }
+        tolerate_dead(self.cancels.send(&c))?;
+        self.cancelled_at
+            .borrow_mut()
+            .insert(job_id, solver::process::unix_ns());
         Ok(())
     }
 
@@ -75,20 +81,8 @@ impl BusEngine<'_> {
         self.apply(base, actions).map_err(|e| e.to_string())?;
         let sent = Instant::now();
         if let Err(reason) = veto() {
-            let c = schema::Cancel {
-                job_id: base.job_id,
-                reason: format!("withdrawn: {reason}"),
-                from_slot: 0,
-            };
-            if let Some(r) = &self.remote_jobs {
-                self.rt
-                    .block_on(r.cancels.send(&c))
-                    .map_err(|e| e.to_string())?;
-            }
-            tolerate_dead(self.cancels.send(&c)).map_err(|e| e.to_string())?;
-            self.cancelled_at
-                .borrow_mut()
-                .insert(base.job_id, solver::process::unix_ns());
+            self.cancel(base.job_id, 0, format!("withdrawn: {reason}"))
+                .map_err(|e| e.to_string())?;
             return Ok(Run::Vetoed(reason));
         }
         let mut first_start = None;

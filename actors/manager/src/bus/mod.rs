@@ -373,7 +373,6 @@ impl BusEngine<'_> {
         veto: &mut dyn FnMut() -> Result<(), String>,
     ) -> Result<Result<Solved<schema::Solution>, JobFailure>, String> {
         let started = Instant::now();
-
         self.next_job += 1;
         let base = schema::Subproblem {
             job_id: self.next_job,
