@@ -2,10 +2,16 @@
 """The pipeline's overhead over `--in-process` (BENCHMARKS.md, "Pipeline (issue 7)").
 
 Runs whole episodes of `vlm-tamp run --no-images --json` in interleaved rounds (one of each
-mode per round, so a change of load hits every mode alike) and prints, per mode, the median
-[min-max] of the episode's wall time and planning time (from the report), the process's wall
-time (start-up and shutdown included) and its CPU time with every child process (user + system,
-from the kernel's accounting of waited-for children).
+mode per round, in an order rotated from round to round, so a change of load or a position in
+the round hits every mode alike) and prints, per mode, the median [min-max] of the episode's
+wall time and planning time (from the report), the process's wall time (start-up and shutdown
+included) and its CPU time with every child process (user + system, from the kernel's
+accounting of waited-for children).
+
+Then, per mode against `in`, the overhead as the median of the rounds' paired ratios (a mode's
+episode over the in-process episode of the same round) with a 95 % bootstrap interval of that
+median: the VM's speed drifts by up to 1.7x within minutes, which a ratio of two overall
+medians does not cancel and a paired ratio mostly does.
 
     python3 scripts/pipeline-bench.py --rounds 5 [--modes in,w1,w1norec,w2,w4] [--nice -10]
 
@@ -18,6 +24,7 @@ Modes: `in` (--in-process), `wN` (N solver workers, the default local pipeline),
 import argparse
 import json
 import os
+import random
 import resource
 import statistics
 import subprocess
@@ -106,7 +113,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="pipeline-bench-") as tmp:
         tmp = Path(tmp)
         for i in range(a.rounds):
-            for m in modes:
+            for m in modes[i % len(modes):] + modes[: i % len(modes)]:
                 r = run_once(a.exe, m, tmp, a.nice, a.extra)
                 rows[m].append(r)
                 state = "ok" if r["ok"] else f"FAILED ({r['why']})"
@@ -133,6 +140,27 @@ def main() -> None:
             f"| {m} | {len(good)}/{len(rows[m])} | {cell(ep)}{vs} | {cell([r['planning'] for r in good])} "
             f"| {cell([r['process'] for r in good])} | {cell([r['cpu'] for r in good])} |"
         )
+
+    if base is None:
+        return
+    print()
+    print("| mode | paired rounds | overhead: median of paired ratios | 95 % bootstrap interval |")
+    print("|---|---|---|---|")
+    rng = random.Random(0)
+    for m in modes:
+        if m == "in":
+            continue
+        ratios = [
+            r["episode"] / b["episode"] for r, b in zip(rows[m], rows["in"]) if r["ok"] and b["ok"]
+        ]
+        if not ratios:
+            continue
+        boot = sorted(
+            statistics.median(rng.choices(ratios, k=len(ratios))) for _ in range(2000)
+        )
+        lo, hi = boot[int(0.025 * len(boot))], boot[int(0.975 * len(boot)) - 1]
+        pct = lambda x: f"{100 * (x - 1):+.1f} %"
+        print(f"| {m} | {len(ratios)} | {pct(statistics.median(ratios))} | {pct(lo)} .. {pct(hi)} |")
 
 
 if __name__ == "__main__":

@@ -61,6 +61,11 @@ impl RemoteConfig {
             let quoted: Vec<String> = v.iter().map(|e| format!("{e:?}")).collect();
             format!("[{}]", quoted.join(","))
         };
+        // A star of named endpoints (workers dial the manager) needs no gossip. With it, a
+        // worker learns of the other workers through the manager, tries to reach them (they
+        // listen nowhere) and its session waits zenoh's scouting delay (500 ms) for links that
+        // never come: the second worker of a local pipeline joined half a second late.
+        set(&mut config, "scouting/gossip/enabled", "false".to_owned())?;
         set(&mut config, "listen/endpoints", list(&self.listen))?;
         set(&mut config, "connect/endpoints", list(&self.connect))?;
         // Workers often start before the manager listens: zenoh's default first retry after
