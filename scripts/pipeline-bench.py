@@ -18,7 +18,9 @@ medians does not cancel and a paired ratio mostly does.
 Modes: `in` (--in-process), `wN` (N solver workers, the default local pipeline), `w1norec`
 (one worker, recorder off), `w1noviz` (one worker, recorder without the Foxglove channels),
 `seqN` (N workers, the manager waiting for each execution's check: `--no-overlap`), `wNhM`
-(N workers, hedging delay M ms: `--hedge-ms M`; 0 starts every slot at once).
+(N workers, hedging delay M ms: `--hedge-ms M`; 0 starts every slot at once). `MODE@PATH` runs
+a mode with another build, e.g. `--modes in,w2,w2@/tmp/old-vlm-tamp` (the paired ratios are
+always against `in` with `--exe`).
 """
 
 import argparse
@@ -79,6 +81,9 @@ def children_cpu() -> float:
 
 
 def run_once(exe: str, mode: str, tmp: Path, nice: int, extra: list) -> dict:
+    # `MODE@PATH` runs MODE with another build (two commits compared in the same rounds).
+    mode, _, other = mode.partition("@")
+    exe = other or exe
     out = tmp / f"run-{mode}-{time.monotonic_ns()}"
     cmd = [exe, "run", "--no-images", "--json", "--out", str(out)] + mode_args(mode, tmp) + extra
     if nice:

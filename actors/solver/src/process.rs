@@ -430,7 +430,10 @@ fn receive_local(
         jobs.drain_events()?;
         while let Some(j) = jobs.try_recv()? {
             match j.decode() {
-                Ok(j) => shared.offer(name, j),
+                Ok(j) => {
+                    tracing::debug!("{name}: job {} slot {}: received", j.job_id, j.slot);
+                    shared.offer(name, j)
+                }
                 Err(e) => tracing::error!("{name}: {e}"),
             }
         }

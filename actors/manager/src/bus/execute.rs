@@ -18,15 +18,20 @@ impl BusEngine<'_> {
         facts: &EpisodeFacts,
         solution: &schema::Solution,
     ) -> Result<u64, String> {
-        let req = schema::Execute {
-            job_id: solution.job_id,
-            solution: solution.clone(),
-            world: to_wire(self.scene, state),
-            sprinkled: sprinkled_to_wire(&facts.sprinkled),
-        };
+        self.flush_execute()?;
+        let req = execute_request(self.scene, state, facts, solution);
         self.executes.send(&req).map_err(|e| e.to_string())?;
         self.execute_sent = Some(Instant::now());
         Ok(req.job_id)
+    }
+
+    /// Sends the Execute that [`Self::start_ahead`] held back, if any.
+    pub(super) fn flush_execute(&mut self) -> Result<(), String> {
+        if let Some(req) = self.pending_execute.take() {
+            self.executes.send(&req).map_err(|e| e.to_string())?;
+            self.execute_sent = Some(Instant::now());
+        }
+        Ok(())
     }
 
     /// Waits for the executor's answer to job `job_id`: the world and facts after it, or why it
@@ -77,9 +82,10 @@ impl BusEngine<'_> {
         Ok((world, facts))
     }
 
-    /// Sends `solution` to the executor and predicts, without the executor's dense check, the
-    /// world and facts it leads to (`crate::ahead`): the motions applied in order, as the
-    /// executor applies them after checking each.
+    /// Queues `solution` for the executor (sent with the next job, see `pending_execute`) and
+    /// predicts, without the executor's dense check, the world and facts it leads to
+    /// (`crate::ahead`): the motions applied in order, as the executor applies them after
+    /// checking each.
     pub(super) fn start_ahead(
         &mut self,
         state: &WorldState,
@@ -96,8 +102,24 @@ impl BusEngine<'_> {
         next_facts
             .sprinkled
             .extend(solver::convert::sprinkles(solution));
-        let job_id = self.send_execute(state, facts, solution)?;
-        self.ahead = Some((job_id, next.clone()));
+        self.flush_execute()?;
+        let req = execute_request(self.scene, state, facts, solution);
+        self.ahead = Some((req.job_id, next.clone()));
+        self.pending_execute = Some(req);
         Ok((next, next_facts))
+    }
+}
+
+fn execute_request(
+    scene: &world::Scene,
+    state: &WorldState,
+    facts: &EpisodeFacts,
+    solution: &schema::Solution,
+) -> schema::Execute {
+    schema::Execute {
+        job_id: solution.job_id,
+        solution: solution.clone(),
+        world: to_wire(scene, state),
+        sprinkled: sprinkled_to_wire(&facts.sprinkled),
     }
 }

@@ -33,6 +33,7 @@ impl BusEngine<'_> {
                         self.rt.block_on(r.jobs.send(&job))?;
                     }
                     tolerate_dead(self.jobs.send(&job))?;
+                    tracing::debug!("job {} slot {slot}: sent", base.job_id);
                 }
                 Action::Cancel { from_slot } => {
                     self.cancel(base.job_id, from_slot, "a lower slot succeeded".into())?
@@ -80,6 +81,8 @@ impl BusEngine<'_> {
         };
         self.apply(base, actions).map_err(|e| e.to_string())?;
         let sent = Instant::now();
+        // The last solution's check starts now that its successor's job is out.
+        self.flush_execute()?;
         if let Err(reason) = veto() {
             self.cancel(base.job_id, 0, format!("withdrawn: {reason}"))
                 .map_err(|e| e.to_string())?;

@@ -129,6 +129,10 @@ pub struct BusEngine<'s> {
     ahead: Option<(u64, WorldState)>,
     /// When the last Execute went out.
     execute_sent: Option<Instant>,
+    /// An Execute of a solution executed ahead, not sent yet: it goes out right after the next
+    /// job (or before anything waits for it), so the executor's and the recorder's wake-up do
+    /// not take the cores while the next job is still on its way to the workers.
+    pending_execute: Option<schema::Execute>,
 }
 
 impl<'s> BusEngine<'s> {
@@ -230,6 +234,7 @@ impl<'s> BusEngine<'s> {
             last_observed: None,
             ahead: None,
             execute_sent: None,
+            pending_execute: None,
             scene,
             kitchen,
             opts,
@@ -299,6 +304,7 @@ impl<'s> BusEngine<'s> {
         render: bool,
         expect: Option<&WorldState>,
     ) -> Result<schema::WorldState, String> {
+        self.flush_execute()?;
         let want = expect.map(|s| to_wire(self.scene, s));
         for _round in 0..50 {
             self.next_request += 1;
@@ -552,6 +558,7 @@ impl Engine for BusEngine<'_> {
         let Some((job_id, _)) = self.ahead.take() else {
             return Err("no execution is pending".into());
         };
+        self.flush_execute()?;
         self.wait_executed(job_id)
     }
 }
