@@ -10,6 +10,13 @@
 //! changes nothing, a failed one restores the [`Checkpoint`] taken before and plays the item's
 //! rejection exactly as without executing ahead. The report is therefore the same either way;
 //! only the progress events of the speculative stretch are held back until the check passes.
+//!
+//! Up to [`AHEAD_DEPTH`] solutions may be unconfirmed while the next item is solved: a short
+//! solve that ends before the executor has checked the solution before it need not wait for
+//! that check. Each has its checkpoint; a rejection restores the oldest rejected one's and
+//! drops the later ones, whose items were solved from a world that does not come.
+
+use std::collections::VecDeque;
 
 use prompter::Item;
 use world::WorldState;
@@ -17,6 +24,12 @@ use world::WorldState;
 use crate::episode::Event;
 use crate::goal::EpisodeFacts;
 use crate::report::{EpisodeReport, SubproblemRecord};
+
+/// How many executions may be unconfirmed at once. Two: the next item's job goes out at once
+/// when a short solve ends before the executor has checked the solution before it (the
+/// executor then checks both back to back while the next solve runs), instead of waiting for
+/// that check as with one.
+pub const AHEAD_DEPTH: usize = 2;
 
 /// What the episode was just before an item's solution was sent to execute ahead.
 #[derive(Debug, Clone)]
@@ -162,43 +175,48 @@ impl HeldEvent {
 }
 
 /// The episode's progress events, held back while an execution is unconfirmed: the events of
-/// a stretch that may be taken back are shown only once it stands.
+/// a stretch that may be taken back are shown only once it stands. One held stretch per
+/// unconfirmed execution, oldest first: the events that came after execution i started and
+/// before execution i + 1 did.
 pub(crate) struct Progress<'f> {
     sink: &'f mut dyn FnMut(Event<'_>),
-    held: Option<Vec<HeldEvent>>,
+    held: VecDeque<Vec<HeldEvent>>,
 }
 
 impl<'f> Progress<'f> {
     /// Passes events on to `sink`.
     pub fn new(sink: &'f mut dyn FnMut(Event<'_>)) -> Self {
-        Self { sink, held: None }
+        Self {
+            sink,
+            held: VecDeque::new(),
+        }
     }
 
     /// Shows `e` now, or keeps it while holding.
     pub fn emit(&mut self, e: Event<'_>) {
-        match &mut self.held {
+        match self.held.back_mut() {
             Some(held) => held.push(HeldEvent::of(&e)),
             None => (self.sink)(e),
         }
     }
 
-    /// Starts holding events back (an execution is unconfirmed from now on).
+    /// Starts holding events back (one more execution is unconfirmed from now on).
     pub fn hold(&mut self) {
-        self.held.get_or_insert_with(Vec::new);
+        self.held.push_back(Vec::new());
     }
 
-    /// The unconfirmed execution stands: shows `first` (its Executed event), then what was
-    /// held.
+    /// The oldest unconfirmed execution stands: shows `first` (its Executed event), then what
+    /// was held behind it; the stretches of later executions stay held.
     pub fn release(&mut self, first: Event<'_>) {
-        let held = self.held.take().unwrap_or_default();
+        let held = self.held.pop_front().unwrap_or_default();
         (self.sink)(first);
         for h in &held {
             (self.sink)(h.event());
         }
     }
 
-    /// The unconfirmed stretch was taken back: its events are dropped.
+    /// Every unconfirmed stretch was taken back: their events are dropped.
     pub fn discard(&mut self) {
-        self.held = None;
+        self.held.clear();
     }
 }

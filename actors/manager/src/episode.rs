@@ -1,6 +1,6 @@
 //! One episode: the paper's Algorithm 1.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, VecDeque};
 use std::time::Instant;
 
 use prompter::{Failed, Item, Mode, Objects, PromptError, Query, Vlm};
@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use world::WorldState;
 use world::relations::Relation;
 
-use crate::ahead::{Ahead, Checkpoint, Progress, Settled};
+use crate::ahead::{AHEAD_DEPTH, Ahead, Checkpoint, Progress, Settled};
 use crate::goal::{EpisodeFacts, Target, achieved, direct_actions, target};
 use crate::reduce::{planning_objects, significant};
 use crate::report::{EpisodeReport, SubproblemRecord};
@@ -107,7 +107,10 @@ pub trait Engine {
     /// Starts playing `solution` without waiting for its dense check and returns the world
     /// and facts it leads to if the check passes; the episode goes on from them while the
     /// check runs and asks [`Engine::settle`] before anything depends on it (`crate::ahead`).
-    /// `None` (the default): this engine plays only synchronously, through `execute`.
+    /// Up to [`crate::ahead::AHEAD_DEPTH`] executions stay unsettled while the next item is
+    /// solved, each from the world the one before is predicted to lead to (one more for a
+    /// moment: a solved item's execution is started before the oldest is settled). `None` (the default): this engine plays
+    /// only synchronously, through `execute`.
     fn execute_ahead(
         &mut self,
         _state: &WorldState,
@@ -116,11 +119,19 @@ pub trait Engine {
     ) -> Option<Result<(WorldState, EpisodeFacts), String>> {
         None
     }
-    /// Waits for the execution the last `execute_ahead` started: the world and facts after it,
-    /// or why the executor rejected it.
+    /// Waits for the oldest unsettled execution `execute_ahead` started: the world and facts
+    /// after it, or why the executor rejected it.
     fn settle(&mut self) -> Result<(WorldState, EpisodeFacts), String> {
         Err("no execution is pending".into())
     }
+    /// Whether the oldest unsettled execution's answer is in, so that [`Engine::settle`] would
+    /// not wait; never blocks. The default (false) settles only when the episode must.
+    fn ahead_answered(&mut self) -> bool {
+        false
+    }
+    /// Drops every unsettled execution: the oldest was rejected or led elsewhere than
+    /// predicted, so the later ones were planned from a world that does not come.
+    fn discard_ahead(&mut self) {}
 }
 
 /// Settings of an episode.
@@ -251,8 +262,9 @@ pub fn run_episode<E: Engine>(
         });
         let items = answer.items;
         let mut progress = Progress::new(&mut *on_event);
-        // An item whose solution is still being checked by the executor (see `crate::ahead`).
-        let mut ahead: Option<Ahead> = None;
+        // Items whose solutions are still being checked by the executor, oldest first (see
+        // `crate::ahead`).
+        let mut aheads: VecDeque<Ahead> = VecDeque::new();
         let mut k = 0;
         // Why an item could not be achieved: recorded, and the plan ends there.
         let give_up = |k: usize,
@@ -273,7 +285,7 @@ pub fn run_episode<E: Engine>(
                 reason,
             }
         };
-        loop {
+        'items: loop {
             if k < items.len() {
                 let item = &items[k];
                 let obs = engine.observe(&state, false);
@@ -300,8 +312,20 @@ pub fn run_episode<E: Engine>(
                     &mut |e| progress.emit(e),
                 )
             });
-            // Whatever came of this item, the one executed ahead of it must stand first.
-            if let Some(a) = ahead.take() {
+            // Whatever came of this item, the ones executed ahead of it must stand first: all
+            // of them before a failure or the plan's end, the oldest when no more may be
+            // unsettled, and any whose answer is already in.
+            // A solved item's execution is predicted (and queued behind the older ones) first.
+            let predicted = match &outcome {
+                Some(Ok((solution, _))) => engine.execute_ahead(&state, &facts, solution),
+                _ => None,
+            };
+            let solved = matches!(predicted, Some(Ok(_)));
+            while !aheads.is_empty() {
+                if solved && aheads.len() < AHEAD_DEPTH && !engine.ahead_answered() {
+                    break;
+                }
+                let Some(a) = aheads.pop_front() else { break };
                 match Settled::of(engine.settle(), &a.after) {
                     Settled::Confirmed => progress.release(Event::Executed {
                         item: &items[a.k],
@@ -314,6 +338,8 @@ pub fn run_episode<E: Engine>(
                              going on from the executor's",
                             items[a.k]
                         );
+                        engine.discard_ahead();
+                        aheads.clear();
                         progress.discard();
                         (state, facts, report, job_index) =
                             (next, next_facts, a.before.report, a.before.job_index);
@@ -326,9 +352,11 @@ pub fn run_episode<E: Engine>(
                         history.push(items[a.k].clone());
                         report.record(a.record);
                         k = a.k + 1;
-                        continue;
+                        continue 'items;
                     }
                     Settled::Rejected(e) => {
+                        engine.discard_ahead();
+                        aheads.clear();
                         progress.discard();
                         (state, facts, report, job_index) = (
                             a.before.state,
@@ -347,7 +375,7 @@ pub fn run_episode<E: Engine>(
                             &mut report,
                             &mut progress,
                         ));
-                        break;
+                        break 'items;
                     }
                 }
             }
@@ -355,7 +383,7 @@ pub fn run_episode<E: Engine>(
             let item = &items[k];
             match outcome {
                 Ok((solution, record)) => {
-                    let executed = match engine.execute_ahead(&state, &facts, &solution) {
+                    let executed = match predicted {
                         Some(Ok(after)) => {
                             let before = Checkpoint {
                                 state: state.clone(),
@@ -367,7 +395,7 @@ pub fn run_episode<E: Engine>(
                             (state, facts) = after.clone();
                             history.push(item.clone());
                             report.record(record.clone());
-                            ahead = Some(Ahead {
+                            aheads.push_back(Ahead {
                                 k,
                                 record,
                                 after,

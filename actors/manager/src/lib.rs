@@ -15,6 +15,7 @@ pub mod pure;
 pub mod reduce;
 mod report;
 
+pub use ahead::AHEAD_DEPTH;
 pub use episode::{
     Engine, EpisodeConfig, EpisodeError, Event, Job, JobFailure, Observation, Solved, run_episode,
 };

@@ -82,7 +82,7 @@ impl BusEngine<'_> {
         self.apply(base, actions).map_err(|e| e.to_string())?;
         let sent = Instant::now();
         // The last solution's check starts now that its successor's job is out.
-        self.flush_execute()?;
+        self.exec.pump()?;
         if let Err(reason) = veto() {
             self.cancel(base.job_id, 0, format!("withdrawn: {reason}"))
                 .map_err(|e| e.to_string())?;
@@ -94,6 +94,9 @@ impl BusEngine<'_> {
         let _a = waiter.attach(&self.solutions).map_err(|e| e.to_string())?;
         let _b = waiter.attach(&self.failures).map_err(|e| e.to_string())?;
         let _c = waiter.attach(&self.status).map_err(|e| e.to_string())?;
+        let _d = waiter
+            .attach(self.exec.answers())
+            .map_err(|e| e.to_string())?;
         loop {
             let mut actions = Vec::new();
             let e = |e: BusError| e.to_string();
@@ -109,6 +112,8 @@ impl BusEngine<'_> {
                     .map_err(e)?;
                 }
             }
+            // The executor's answers, so the next execution ahead goes out at once.
+            self.exec.poll()?;
             self.status.drain_events().map_err(e)?;
             while let Some(b) = self.status.try_recv().map_err(e)? {
                 let b = b.view().map_err(e)?;

@@ -96,8 +96,7 @@ pub struct BusEngine<'s> {
     cancels: LocalPublisher<schema::Cancel>,
     solutions: LocalSubscriber<schema::Solution>,
     failures: LocalSubscriber<schema::Failure>,
-    executes: LocalPublisher<schema::Execute>,
-    executed: LocalSubscriber<schema::Executed>,
+    exec: execute::Executions<'s>,
     status: LocalSubscriber<schema::Heartbeat>,
     presence: mpsc::Receiver<Presence>,
     workers: BTreeSet<String>,
@@ -123,16 +122,6 @@ pub struct BusEngine<'s> {
     /// plan with), and the scene answers a state request for a given state, so asking again
     /// only costs a round trip.
     last_observed: Option<(WorldState, Observation)>,
-    /// The job executing ahead and the world it is predicted to lead to (`crate::ahead`): the
-    /// scene learns that world only when the executor's check passes, so the manager reads its
-    /// relations itself, with the scene actor's function.
-    ahead: Option<(u64, WorldState)>,
-    /// When the last Execute went out.
-    execute_sent: Option<Instant>,
-    /// An Execute of a solution executed ahead, not sent yet: it goes out right after the next
-    /// job (or before anything waits for it), so the executor's and the recorder's wake-up do
-    /// not take the cores while the next job is still on its way to the workers.
-    pending_execute: Option<schema::Execute>,
 }
 
 impl<'s> BusEngine<'s> {
@@ -232,9 +221,6 @@ impl<'s> BusEngine<'s> {
         Ok(Self {
             remote_jobs,
             last_observed: None,
-            ahead: None,
-            execute_sent: None,
-            pending_execute: None,
             scene,
             kitchen,
             opts,
@@ -246,8 +232,7 @@ impl<'s> BusEngine<'s> {
             cancels,
             solutions,
             failures,
-            executes,
-            executed,
+            exec: execute::Executions::new(scene, executes, executed),
             status,
             presence,
             workers: BTreeSet::new(),
@@ -281,8 +266,7 @@ impl<'s> BusEngine<'s> {
     pub fn wait_for_actors(&self, n: usize, also: &dyn Fn() -> bool, timeout: Duration) -> bool {
         let deadline = Instant::now() + timeout;
         loop {
-            if self.state_requests.subscribers() >= n && self.executes.subscribers() >= n && also()
-            {
+            if self.state_requests.subscribers() >= n && self.exec.subscribers() >= n && also() {
                 return true;
             }
             if Instant::now() > deadline {
@@ -304,7 +288,7 @@ impl<'s> BusEngine<'s> {
         render: bool,
         expect: Option<&WorldState>,
     ) -> Result<schema::WorldState, String> {
-        self.flush_execute()?;
+        self.exec.pump()?;
         let want = expect.map(|s| to_wire(self.scene, s));
         for _round in 0..50 {
             self.next_request += 1;
@@ -452,10 +436,7 @@ impl Engine for BusEngine<'_> {
             tracing::debug!("observed (image: false): the same state as last time");
             return obs.clone();
         }
-        if !render
-            && let Some((_, predicted)) = &self.ahead
-            && predicted == state
-        {
+        if !render && self.exec.predicts(state) {
             let (relations, text) = scene_actor::observe(self.scene, state);
             tracing::debug!("observed (image: false): the world predicted ahead, read here");
             let obs = Observation {
@@ -536,8 +517,7 @@ impl Engine for BusEngine<'_> {
         facts: &mut EpisodeFacts,
         solution: &schema::Solution,
     ) -> Result<WorldState, String> {
-        let job_id = self.send_execute(state, facts, solution)?;
-        let (next, next_facts) = self.wait_executed(job_id)?;
+        let (next, next_facts) = self.execute_now(state, facts, solution)?;
         *facts = next_facts;
         Ok(next)
     }
@@ -555,10 +535,14 @@ impl Engine for BusEngine<'_> {
     }
 
     fn settle(&mut self) -> Result<(WorldState, EpisodeFacts), String> {
-        let Some((job_id, _)) = self.ahead.take() else {
-            return Err("no execution is pending".into());
-        };
-        self.flush_execute()?;
-        self.wait_executed(job_id)
+        self.exec.settle(self.opts.timeout)
+    }
+
+    fn ahead_answered(&mut self) -> bool {
+        self.exec.oldest_answered()
+    }
+
+    fn discard_ahead(&mut self) {
+        self.exec.discard();
     }
 }

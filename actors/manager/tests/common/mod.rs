@@ -30,7 +30,9 @@ type Pending = (Vec<Relation>, Result<(WorldState, EpisodeFacts), String>);
 /// Achieves items by editing a relation list. `needs` makes an item fail with a collision
 /// unless its planning objects include a given object; `impossible` items always fail;
 /// the executor rejects `rejected` items; after a `surprising` item it reports one more
-/// sprinkled fact than was predicted. With `ahead` the engine executes ahead.
+/// sprinkled fact than was predicted. With `ahead` the engine executes ahead; with `late` too,
+/// its executor's answers come only when waited for (as when every check outlasts the next
+/// solve), so the episode keeps as many executions unsettled as it may.
 #[derive(Default)]
 pub struct Symbolic {
     pub relations: Vec<Relation>,
@@ -39,9 +41,10 @@ pub struct Symbolic {
     pub rejected: Vec<String>,
     pub surprising: Vec<String>,
     pub ahead: bool,
+    pub late: bool,
     /// Every solve: item, attempt, planning objects, seed.
     pub calls: Vec<Call>,
-    pending: Option<Pending>,
+    pending: std::collections::VecDeque<Pending>,
 }
 
 impl Symbolic {
@@ -194,23 +197,41 @@ impl Engine for Symbolic {
         if !self.ahead {
             return None;
         }
-        assert!(self.pending.is_none(), "one execution ahead at a time");
+        // The next item's execution is predicted before the oldest is settled.
+        assert!(
+            self.pending.len() <= manager::AHEAD_DEPTH,
+            "at most {} executions ahead",
+            manager::AHEAD_DEPTH
+        );
         let before = self.relations.clone();
         let mut after = facts.clone();
         if let Err(e) = self.apply(&mut after, t) {
             return Some(Err(e));
         }
         let verdict = self.verdict(state, &after, t);
-        self.pending = Some((before, verdict));
+        self.pending.push_back((before, verdict));
         Some(Ok((state.clone(), after)))
     }
 
     fn settle(&mut self) -> Result<(WorldState, EpisodeFacts), String> {
-        let (before, verdict) = self.pending.take().expect("an execution is pending");
+        let (before, verdict) = self.pending.pop_front().expect("an execution is pending");
         if verdict.is_err() {
             self.relations = before;
+            self.pending.clear();
         }
         verdict
+    }
+
+    fn ahead_answered(&mut self) -> bool {
+        !self.late
+    }
+
+    fn discard_ahead(&mut self) {
+        // The later executions were played on the relations: back to before the first of them.
+        if let Some((before, _)) = self.pending.front() {
+            self.relations = before.clone();
+        }
+        self.pending.clear();
     }
 }
 
