@@ -52,7 +52,11 @@ pub const DEFAULT_TOLERANCE: f64 = 0.01;
 /// near its round wall), where a centimetre of bulge is a false contact.
 pub const HELD_TOLERANCE: f64 = 0.002;
 const GRID_CELL: f64 = 0.1;
-const GRID_LEVELS: [f64; 2] = [0.12, 0.25];
+/// Inflations of the static grids below the top one: a part looks up the first grid inflated by
+/// at least its bounding radius, so finer steps give the small parts (fingers, wrist, palm)
+/// shorter candidate lists (these five: 1 % fewer instructions per cabinet reach than 0.12 /
+/// 0.25 alone, for ≈ 290 kB more grid).
+const GRID_LEVELS: [f64; 5] = [0.05, 0.08, 0.12, 0.18, 0.25];
 
 /// A robot part touching an environment primitive.
 #[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]
