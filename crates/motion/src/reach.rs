@@ -139,6 +139,18 @@ fn hand_blocked(
     world_from_grasp: &Pose,
     ignore: Option<usize>,
 ) -> Option<Collided> {
+    hand_hits(env, arm, world_from_pregrasp, world_from_grasp, ignore).map(|(c, _)| c)
+}
+
+/// [`hand_blocked`], and whether a part of the scene that never moves (neither movable nor
+/// articulated: a wall, a shelf, a cabinet's carcass) is among what the hand touches.
+fn hand_hits(
+    env: &Env,
+    arm: usize,
+    world_from_pregrasp: &Pose,
+    world_from_grasp: &Pose,
+    ignore: Option<usize>,
+) -> Option<(Collided, bool)> {
     let scene = env.scene;
     let st = env.state();
     let hand = hand_shapes(scene, arm);
@@ -148,6 +160,7 @@ fn hand_blocked(
     let carried = scene.carried_bodies(st);
     let mut collided = Collided::new();
     let mut hit = false;
+    let mut fixed = false;
     // What rides on the grasped object (a leg in the pot) is not tested at the grasp: the
     // planners decide about it with the whole arm.
     let riders: Vec<usize> = ignore
@@ -183,11 +196,43 @@ fn hand_blocked(
                     .any(|o| o.name == name && (o.roles.movable || o.joint.is_some()));
                 if planning {
                     collided.add(name);
+                } else {
+                    fixed = true;
                 }
             }
         }
     }
-    hit.then_some(collided)
+    hit.then_some((collided, fixed))
+}
+
+/// The order in which to try `grasps` of the object at `world_from_object`: first those
+/// whose open hand (of arm 0; the hands are alike) touches nothing fixed at the pre-grasp or
+/// the grasp, then the rest, each group in the given order.
+///
+/// A grasp approaching from a wall stays impossible whatever the plan moves, while a
+/// grasp stopped by a door or a neighbour may work once that is out of the way. A
+/// stream that tries the first few grasps then spends them on grasps that can work (the
+/// diagonal side grasp through one open cabinet door, not the two that come through the
+/// cabinet's back wall).
+pub fn grasp_order(env: &Env, grasps: &[Grasp], world_from_object: &Pose) -> Vec<usize> {
+    let ignore = grasps
+        .first()
+        .and_then(|g| env.scene.object(&g.object).ok())
+        .filter(|o| o.roles.movable)
+        .map(|o| o.body);
+    let fixed: Vec<bool> = grasps
+        .iter()
+        .map(|g| {
+            let (pre, at) = (
+                g.world_from_pregrasp(world_from_object),
+                g.world_from_tool(world_from_object),
+            );
+            hand_hits(env, 0, &pre, &at, ignore).is_some_and(|(_, f)| f)
+        })
+        .collect();
+    let mut order: Vec<usize> = (0..grasps.len()).filter(|&i| !fixed[i]).collect();
+    order.extend((0..grasps.len()).filter(|&i| fixed[i]));
+    order
 }
 
 /// [`sample_base_for`] with the share of draws made in the open directions (`open_bias`, 0
@@ -405,5 +450,51 @@ mod tests {
         // The shaker stands in the cabinet: grasps from the back wall or through the pepper
         // shaker beside it are blocked, grasps from the open front are not.
         assert!(blocked > 0 && clear > 0, "{blocked} blocked, {clear} clear");
+    }
+
+    #[test]
+    fn grasps_through_a_fixed_wall_come_last_and_reach_nothing_even_with_the_doors_open() {
+        let scene = kitchen();
+        let mut st = scene.state("easy-single", Some(1)).expect("state");
+        // Both cabinet doors fully open: only the fixed scene can still stop a grasp.
+        for door in ["cabinet-left-door", "cabinet-right-door"] {
+            let j = scene.object(door).expect("door").joint.expect("joint");
+            st.joints[j.dof] = j.open;
+        }
+        let mut env = Env::new(&scene, &st).expect("env");
+        let shaker = scene.body_index("salt-shaker").expect("shaker");
+        let w = scene.body_pose(&st, shaker);
+        let all = grasps(&scene, "salt-shaker").expect("grasps");
+        let order = grasp_order(&env, &all, &w);
+        let mut sorted = order.clone();
+        sorted.sort();
+        assert_eq!(
+            sorted,
+            (0..all.len()).collect::<Vec<_>>(),
+            "not a permutation"
+        );
+        let fixed: Vec<bool> = order
+            .iter()
+            .map(|&i| {
+                let g = &all[i];
+                let (pre, at) = (g.world_from_pregrasp(&w), g.world_from_tool(&w));
+                hand_hits(&env, 0, &pre, &at, Some(shaker)).is_some_and(|(_, f)| f)
+            })
+            .collect();
+        let first_fixed = fixed
+            .iter()
+            .position(|&f| f)
+            .expect("the back wall stops some");
+        assert!(first_fixed > 0, "every grasp is stopped by the fixed scene");
+        assert!(fixed[first_fixed..].iter().all(|&f| f), "{fixed:?}");
+        for &i in &order[first_fixed..] {
+            let mut rng = ChaCha8Rng::seed_from_u64(i as u64);
+            let (pre, at) = (all[i].world_from_pregrasp(&w), all[i].world_from_tool(&w));
+            let full = sample_base(&mut env, 0, &pre, &at, Some(shaker), OPEN_BIAS, &mut rng);
+            assert!(
+                full.is_err(),
+                "grasp {i} was put last but reaches the shaker"
+            );
+        }
     }
 }

@@ -44,7 +44,8 @@ fn solve(variant: &str, seed: u64) -> Result<(usize, u64), String> {
 
 /// Easy-single seeds 10, 15 and obstacles-single seeds 3, 15 missed before a hand in collision
 /// failed its stance search at once and the blame test took the blockers the give-up probe had
-/// found (obstacles-single seed 6 still misses, see BENCHMARKS.md).
+/// found; obstacles-single seeds 6 and 7 (one door opened, the stance through it run dry) before
+/// the grasps that come through the cabinet's back wall were tried last.
 #[test]
 #[cfg_attr(debug_assertions, ignore)]
 fn the_shaker_is_taken_on_the_seeds_it_used_to_miss() {
@@ -54,6 +55,8 @@ fn the_shaker_is_taken_on_the_seeds_it_used_to_miss() {
         ("easy-single", 15),
         ("obstacles-single", 3),
         ("obstacles-single", 15),
+        ("obstacles-single", 6),
+        ("obstacles-single", 7),
     ] {
         match solve(variant, seed) {
             Ok((skeletons, samples)) => {

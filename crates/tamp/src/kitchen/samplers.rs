@@ -14,6 +14,8 @@ pub struct KitchenSamplers<'s> {
     scene: &'s Scene,
     opts: ManipOptions,
     env: Option<Env<'s>>,
+    /// Per object and pose, the order its grasps are tried in (see [`motion::reach::grasp_order`]).
+    grasp_orders: Vec<(String, Pose, Vec<usize>)>,
 }
 
 impl<'s> KitchenSamplers<'s> {
@@ -23,7 +25,44 @@ impl<'s> KitchenSamplers<'s> {
             scene,
             opts,
             env: None,
+            grasp_orders: Vec::new(),
         }
+    }
+
+    /// The grasp of `object` a stream's `attempt`-th call gives: grasps that the fixed scene
+    /// rules out at the object's pose in `state` come last (none when it is carried, whose
+    /// grasps are for placing it elsewhere).
+    fn grasp_at(
+        &mut self,
+        state: &WorldState,
+        object: &str,
+        attempt: usize,
+    ) -> Result<Option<motion::Grasp>, StreamFailure> {
+        let scene = self.scene;
+        let all = motion::grasps(scene, object).map_err(|e| self.failure("grasps", &e))?;
+        let body = scene.object(object).map(|o| o.body).ok();
+        let Some(body) = body.filter(|b| !scene.carried_bodies(state).contains(b)) else {
+            return Ok(all.get(attempt).cloned());
+        };
+        let w = state.poses[body];
+        let known = self
+            .grasp_orders
+            .iter()
+            .position(|(o, p, _)| o == object && *p == w);
+        let k = match known {
+            Some(k) => k,
+            None => {
+                let order = motion::reach::grasp_order(self.env(state)?, &all, &w);
+                tracing::debug!(object, ?order, "grasp order");
+                self.grasp_orders.push((object.to_string(), w, order));
+                self.grasp_orders.len() - 1
+            }
+        };
+        Ok(self.grasp_orders[k]
+            .2
+            .get(attempt)
+            .and_then(|&i| all.get(i))
+            .cloned())
     }
 
     /// The collision world, synchronised with `state` (the planners move its state around, so
@@ -197,13 +236,9 @@ impl Samplers for KitchenSamplers<'_> {
         match stream {
             "sample-grasp" => {
                 let o = obj(i, 0)?;
-                let all = motion::grasps(scene, o).map_err(|e| self.failure("grasps", &e))?;
-                all.get(attempt as usize)
-                    .cloned()
+                self.grasp_at(state, o, attempt as usize)?
                     .map(|g| vec![KValue::Grasp(g)])
-                    .ok_or_else(|| {
-                        exhausted(format!("no more grasps of {o} ({} in all)", all.len()))
-                    })
+                    .ok_or_else(|| exhausted(format!("no more grasps of {o}")))
             }
             "sample-handle-grasp" => {
                 let j = obj(i, 0)?;

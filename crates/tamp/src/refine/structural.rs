@@ -15,7 +15,9 @@
 //! alone, then all together). When that unblocks the step, the skeleton is given up at once,
 //! with that failure as its deepest (PDDLStream's adaptive idea: fail a stream fast, learn,
 //! move on), and the unblocking set is kept for the blame test that follows
-//! ([`Refiner::confirm`]). The first state
+//! ([`Refiner::confirm`]). When nothing does, the probe is repeated with the objects that
+//! earlier steps move (a lid set down in front of the cabinet) out of the way as well: a
+//! candidate that unblocks the step only then blocks it wherever those go. The first state
 //! is always searched in full (every grasp, every stance), so a marginal stance that one grasp
 //! finds is still found.
 
@@ -95,6 +97,58 @@ impl<S: Samplers> Refiner<'_, S> {
             );
             return true;
         }
-        false
+        self.blocked_past_moved(ground, search, owner, &calls, failure, &candidates)
+    }
+
+    /// The probe again with what earlier steps move out of the way too.
+    ///
+    /// A lid this skeleton sets down in front of the cabinet shares the blame with the closed
+    /// doors: with the lid where the failed calls saw it, opening a door alone does not
+    /// help, so the probe above finds nothing and the search tries every other place for
+    /// the lid, each running the whole dry stance search again (hundreds of samples). When
+    /// the step stays blocked with those moved objects gone but is freed with a candidate
+    /// gone as well, no choice of theirs can help: the candidate blocks whatever they do.
+    fn blocked_past_moved(
+        &mut self,
+        ground: &GroundTask,
+        search: &Search<'_, S::State>,
+        owner: usize,
+        calls: &[FailedCall<S::State>],
+        failure: &StreamFailure,
+        candidates: &[String],
+    ) -> bool {
+        let own: BTreeSet<&str> = ground.ops[search.plan[owner] as usize]
+            .args
+            .iter()
+            .map(|&g| ground.objects[g as usize].as_str())
+            .collect();
+        let moved: Vec<String> = failure
+            .collided
+            .keys()
+            .filter(|n| !own.contains(n.as_str()) && !candidates.contains(n))
+            .cloned()
+            .collect();
+        if moved.is_empty() || candidates.is_empty() {
+            return false;
+        }
+        let with = |c: &String| -> Vec<String> { moved.iter().chain([c]).cloned().collect() };
+        // One candidate at a time (with everything taken out at once, the other shaker and the
+        // knobs too, the re-runs were seen to fail where one door did not), and the moved
+        // objects alone only once one unblocks: a step that is merely hard costs one set of
+        // re-runs per candidate.
+        let Some(blocker) = candidates
+            .iter()
+            .find(|c| self.unblocks(calls, &with(c)) == Some(true))
+            .cloned()
+        else {
+            return false;
+        };
+        if self.unblocks(calls, &moved) != Some(false) {
+            return false;
+        }
+        tracing::debug!(step = owner, %blocker, ?moved,
+            "giving the skeleton up: blocked by an object it does not move, past those it moves");
+        self.probe_unblocked = Some((owner, vec![blocker]));
+        true
     }
 }
