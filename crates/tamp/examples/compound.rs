@@ -3,8 +3,8 @@
 //! reference; it poses the same problems from the same seeded starts).
 //!
 //! `cargo run -p tamp --release --example compound -- VARIANT FIRST_SEED SEEDS [chicken|shaker]`
-//! (default `easy-dual 0 5`, both kinds). `TAMP_PROBE_SAMPLES` and `TAMP_DRY_SIBLING_CALLS`
-//! override the settings of the same names; `TAMP_LOG=tamp=debug` shows skeleton failures.
+//! (default `easy-dual 0 5`, both kinds). `TAMP_PROBE_SAMPLES`, `TAMP_DRY_SIBLING_CALLS` and
+//! `TAMP_PROBE_PAUSE_DRY` (0 or 1) override the settings of the same names; `TAMP_LOG=tamp=debug` shows skeleton failures.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -37,6 +37,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     )?;
     if let Some(v) = env_number("TAMP_DRY_SIBLING_CALLS") {
         k.settings_mut().dry_sibling_calls = v;
+    }
+    if let Some(v) = env_number::<u8>("TAMP_PROBE_PAUSE_DRY") {
+        k.settings_mut().probe_pause_dry = v != 0;
     }
     if let Some(v) = env_number("TAMP_PROBE_SAMPLES") {
         k.settings_mut().probe_samples = v;

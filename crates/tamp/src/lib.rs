@@ -98,6 +98,10 @@ pub struct Settings {
     /// same object, in the same state) ran dry with objects in its way (0: no cap, the
     /// stream's own count).
     pub dry_sibling_calls: u32,
+    /// While a skeleton is probed, a step whose fluent sampler ran dry with objects in its way
+    /// (every grasp tried) pauses the probe instead of re-sampling earlier steps' values: the
+    /// arm variants get their brief try before this skeleton backtracks for its marginal reach.
+    pub probe_pause_dry: bool,
     /// Split mode: the part of the first round of skeletons this solve refines first.
     pub share: Option<Share>,
 }
@@ -126,6 +130,7 @@ impl Default for Settings {
             max_stuck: 4,
             give_up_blocked: true,
             dry_sibling_calls: 1,
+            probe_pause_dry: true,
             share: None,
         }
     }

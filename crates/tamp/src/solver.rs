@@ -216,6 +216,13 @@ impl Solver {
                     })
                     .collect();
                 g = end;
+                // A paused skeleton resumes right after the group's last probe, before the
+                // group's later skeletons get their full budgets: what its failure teaches
+                // (a blocker) may spare them.
+                let mut resume_at = jobs
+                    .iter()
+                    .rposition(|&(_, b, _)| b < full)
+                    .map_or(jobs.len(), |p| p + 1);
                 let mut j = 0;
                 while j < jobs.len() {
                     let (i, budget, resumed) = jobs[j];
@@ -266,7 +273,9 @@ impl Solver {
                                 samples = f.samples,
                                 "skeleton paused"
                             );
-                            jobs.push((i, full.saturating_sub(f.samples), true));
+                            let at = resume_at.max(j);
+                            jobs.insert(at, (i, full.saturating_sub(f.samples), true));
+                            resume_at = at + 1;
                             continue;
                         }
                         Err(f) => f,

@@ -222,7 +222,8 @@ impl<'a, S: Samplers> Refiner<'a, S> {
         if self.out_of_budget() {
             search.deepest.aborted = true;
         }
-        search.deepest.paused = probe && search.budget_hit && !search.deepest.aborted;
+        search.deepest.paused =
+            probe && (search.budget_hit || search.dry_paused) && !search.deepest.aborted;
         search.deepest.samples = self.stats.samples - start;
         Err(search.deepest)
     }

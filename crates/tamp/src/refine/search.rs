@@ -35,6 +35,11 @@ pub(super) struct Search<'p, St> {
     pub(super) probed: BTreeSet<usize>,
     /// Such a blocker was found: the skeleton is given up.
     pub(super) given_up: bool,
+    /// In a probe, the step whose fluent sampler ran dry with objects in its way: choices of
+    /// earlier steps are not re-sampled, the probe pauses (`Settings::probe_pause_dry`).
+    pub(super) dry_at: Option<usize>,
+    /// An earlier step's next value was refused for that: the probe paused, not failed.
+    pub(super) dry_paused: bool,
 }
 
 impl<'p, St: Clone> Search<'p, St> {
@@ -63,6 +68,8 @@ impl<'p, St: Clone> Search<'p, St> {
             dry_states: HashMap::new(),
             probed: BTreeSet::new(),
             given_up: false,
+            dry_at: None,
+            dry_paused: false,
         }
     }
 }
@@ -283,6 +290,12 @@ impl<S: Samplers> Refiner<'_, S> {
                         return Err(conf);
                     }
                     conflict.extend(conf.into_iter().filter(|&p| p != k));
+                    // Other grasps and stances of the dry step are still tried; an earlier
+                    // step's next value waits for the resumed search.
+                    if search.dry_at.is_some_and(|s| owner < s) {
+                        search.dry_paused = true;
+                        return Err(everything(k));
+                    }
                 }
             }
             if self.out_of_budget() {
@@ -324,6 +337,14 @@ impl<S: Samplers> Refiner<'_, S> {
                     state: state.clone(),
                     calls,
                 });
+            }
+            if fluent
+                && self.probing
+                && self.settings.probe_pause_dry
+                && !merged.collided.is_empty()
+                && search.dry_at.is_none()
+            {
+                search.dry_at = Some(owner);
             }
             if fluent && self.blocked_for_good(ground, search, owner, digest, &merged) {
                 search.given_up = true;
