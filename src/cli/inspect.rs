@@ -32,6 +32,18 @@ pub fn run(args: InspectArgs) -> anyhow::Result<ExitCode> {
         .span_ns
         .map(|(a, b)| b.saturating_sub(a) as f64 * 1e-9)
         .unwrap_or(0.0);
+    // The Foxglove channels play the trajectories at robot time, far past the bus messages'
+    // wall-clock span: both are shown, or the run looks minutes long.
+    let bus_times = || {
+        rec.messages
+            .iter()
+            .filter(|m| m.schema.starts_with("vlm_tamp."))
+            .map(|m| m.log_time_ns)
+    };
+    let bus_span_s = match (bus_times().min(), bus_times().max()) {
+        (Some(a), Some(b)) => b.saturating_sub(a) as f64 * 1e-9,
+        _ => 0.0,
+    };
     if args.json {
         let topics: Vec<serde_json::Value> = s
             .topics
@@ -44,6 +56,7 @@ pub fn run(args: InspectArgs) -> anyhow::Result<ExitCode> {
             "file": args.file.display().to_string(),
             "messages": s.messages,
             "span_s": span_s,
+            "bus_span_s": bus_span_s,
             "incomplete": s.incomplete,
             "topics": topics,
             "report": report,
@@ -51,8 +64,13 @@ pub fn run(args: InspectArgs) -> anyhow::Result<ExitCode> {
         println!("{}", serde_json::to_string_pretty(&v)?);
         return Ok(ExitCode::SUCCESS);
     }
+    let viz = if span_s > bus_span_s + 0.005 {
+        format!(", with the visualization channels (trajectories at robot time) over {span_s:.2} s")
+    } else {
+        String::new()
+    };
     println!(
-        "{}: {} messages over {span_s:.2} s",
+        "{}: {} messages, the bus's over {bus_span_s:.2} s{viz}",
         args.file.display(),
         s.messages
     );

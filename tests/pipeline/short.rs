@@ -105,6 +105,11 @@ fn the_shipped_recording_is_inspected_with_its_report() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
     assert_eq!(v["report"]["goal"], "make chicken soup");
     assert!(v["incomplete"].is_null());
+    let (bus, all) = (v["bus_span_s"].as_f64(), v["span_s"].as_f64());
+    assert!(
+        matches!((bus, all), (Some(b), Some(a)) if b > 0.0 && b <= a),
+        "the bus's span is within the recording's: {v}"
+    );
     let topics = v["topics"].as_array().expect("topics");
     assert!(
         topics.iter().any(|t| t["schema"] == "vlm_tamp.Solution"),
