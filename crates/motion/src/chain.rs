@@ -46,7 +46,32 @@ pub struct Chain {
     segments: Vec<Segment>,
     last_from_tip: Rt,
     vars: Vec<usize>,
+    /// Segments before this index read no variable (base joints, the torso when it is not
+    /// solved for): an IK call evaluates them once, see [`Chain::fixed_prefix`].
+    first_moving: usize,
 }
+
+/// What the Jacobian needs from one FK pass: each variable's joint origin and world axis.
+#[derive(Debug, Clone, Copy)]
+pub struct Frames {
+    origins: [Vec3; MAX_VARS],
+    axes: [Vec3; MAX_VARS],
+    prismatic: [bool; MAX_VARS],
+}
+
+impl Default for Frames {
+    fn default() -> Self {
+        Frames {
+            origins: [Vec3::zeros(); MAX_VARS],
+            axes: [Vec3::zeros(); MAX_VARS],
+            prismatic: [false; MAX_VARS],
+        }
+    }
+}
+
+/// The pose after a chain's variable-free leading segments at one configuration.
+#[derive(Debug, Clone, Copy)]
+pub struct Prefix(Rt);
 
 fn aligned(axis: &Vec3) -> Option<(usize, f64)> {
     (0..3).find_map(|i| {
@@ -113,10 +138,16 @@ impl Chain {
                 )));
             }
         }
+        // Mimic joints read a variable without being one, so the test is on the dof.
+        let first_moving = segments
+            .iter()
+            .position(|s| vars.contains(&s.dof))
+            .unwrap_or(segments.len());
         Ok(Chain {
             segments,
             last_from_tip: pending,
             vars: vars.to_vec(),
+            first_moving,
         })
     }
 
@@ -137,38 +168,57 @@ impl Chain {
     /// World pose of the tip and the geometric Jacobian with respect to [`Chain::vars`]
     /// (unused columns are zero).
     pub fn tip_pose_jacobian(&self, q: &[f64], jac: &mut Jacobian) -> Rt {
-        // Joint origins and world axes of the variables, filled on the way down.
-        let mut origins = [Vec3::zeros(); MAX_VARS];
-        let mut axes = [Vec3::zeros(); MAX_VARS];
-        let mut prismatic = [false; MAX_VARS];
+        let mut frames = Frames::default();
+        let tip = self.tip_pose_frames(&self.fixed_prefix(q), q, &mut frames);
+        self.jacobian(&frames, &tip, jac);
+        tip
+    }
+
+    /// The pose after the segments that read no variable; valid for every `q` that agrees
+    /// with this one outside [`Chain::vars`].
+    pub fn fixed_prefix(&self, q: &[f64]) -> Prefix {
         let mut t = Rt::identity();
-        for s in &self.segments {
+        for s in &self.segments[..self.first_moving] {
+            t = apply_joint(&t.mul(&s.prev_from_joint), s, q);
+        }
+        Prefix(t)
+    }
+
+    /// World pose of the tip from a [`Chain::fixed_prefix`] of `q`, recording in `frames`
+    /// what [`Chain::jacobian`] needs: the same arithmetic as a pass from the root, so the
+    /// same bits, without the Jacobian's cost when the caller may not want it.
+    pub fn tip_pose_frames(&self, prefix: &Prefix, q: &[f64], frames: &mut Frames) -> Rt {
+        let mut t = prefix.0;
+        for s in &self.segments[self.first_moving..] {
             let frame = t.mul(&s.prev_from_joint);
             if let Some(v) = s.var {
-                origins[v] = frame.t;
+                frames.origins[v] = frame.t;
                 let (axis, slide) = match s.motion {
                     Motion::RotAxis(i, sign) => (frame.r.column(i) * sign, false),
                     Motion::RotGeneral(a) => (frame.r * a.into_inner(), false),
                     Motion::Slide(a) => (frame.r * a, true),
                 };
-                axes[v] = axis;
-                prismatic[v] = slide;
+                frames.axes[v] = axis;
+                frames.prismatic[v] = slide;
             }
             t = apply_joint(&frame, s, q);
         }
-        let tip = t.mul(&self.last_from_tip);
+        t.mul(&self.last_from_tip)
+    }
+
+    /// The geometric Jacobian at the pass that recorded `frames` and ended at `tip`.
+    pub fn jacobian(&self, frames: &Frames, tip: &Rt, jac: &mut Jacobian) {
         jac.fill(0.0);
         for v in 0..self.vars.len() {
-            let a = axes[v];
-            if prismatic[v] {
+            let a = frames.axes[v];
+            if frames.prismatic[v] {
                 jac.fixed_view_mut::<3, 1>(0, v).copy_from(&a);
             } else {
                 jac.fixed_view_mut::<3, 1>(0, v)
-                    .copy_from(&a.cross(&(tip.t - origins[v])));
+                    .copy_from(&a.cross(&(tip.t - frames.origins[v])));
                 jac.fixed_view_mut::<3, 1>(3, v).copy_from(&a);
             }
         }
-        tip
     }
 }
 
@@ -252,5 +302,30 @@ mod tests {
                 assert!((jac[(r + 3, c)] - dr[r]).abs() < 1e-4, "angular {r},{c}");
             }
         }
+    }
+
+    #[test]
+    fn a_pass_from_the_fixed_prefix_gives_the_same_bits_as_one_from_the_root() {
+        let scene = kitchen();
+        let st = scene.state("obstacles-dual", None).expect("state");
+        let arm = &scene.robot.arms[1];
+        // Arm joints only: base and torso form the prefix, evaluated at the original q.
+        let chain = Chain::new(&scene.robot.model, arm.tool, &arm.dofs).expect("chain");
+        assert!(chain.first_moving > 0, "base and torso read no variable");
+        let prefix = chain.fixed_prefix(&st.robot);
+        let mut q = st.robot.clone();
+        for (k, &d) in arm.dofs.iter().enumerate() {
+            q[d] += 0.1 * (k as f64 + 1.0);
+        }
+        let mut frames = Frames::default();
+        let tip = chain.tip_pose_frames(&prefix, &q, &mut frames);
+        let mut jac = Jacobian::zeros();
+        chain.jacobian(&frames, &tip, &mut jac);
+        let mut reference = Jacobian::zeros();
+        let from_root = chain.tip_pose_jacobian(&q, &mut reference);
+        assert_eq!(tip, from_root);
+        assert_eq!(tip, chain.tip_pose(&q));
+        assert_eq!(jac, reference);
+        assert!(jac.column(0).norm() > 0.0);
     }
 }

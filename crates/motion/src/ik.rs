@@ -13,7 +13,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use world::kinematics::Rt;
 use world::{JointKind, Pose, Robot};
 
-use crate::chain::{Chain, Jacobian, MAX_VARS};
+use crate::chain::{Chain, Frames, Jacobian, MAX_VARS, Prefix};
 use crate::failure::{Collided, IkFailure, MotionError};
 
 /// Settings of one IK call.
@@ -157,6 +157,8 @@ impl IkSolver {
             })?;
         }
         let original = seed;
+        // Only the variables change from here on, so the leading segments are evaluated once.
+        let prefix = self.chain.fixed_prefix(q);
         let mut best = (f64::INFINITY, f64::INFINITY);
         let mut collided = Collided::new();
         let mut any_in_collision = false;
@@ -181,7 +183,7 @@ impl IkSolver {
                     q[vars[i]] = seed[i].clamp(self.lower[i], self.upper[i]);
                 }
             }
-            let (pe, re) = self.descend(q, &target, opts);
+            let (pe, re) = self.descend(q, &prefix, &target, opts);
             if pe < best.0 {
                 best = (pe, re);
             }
@@ -217,25 +219,33 @@ impl IkSolver {
     }
 
     /// Damped least squares from the values in `q`; returns the final (position, rotation) error.
-    fn descend(&self, q: &mut [f64], target: &Rt, opts: &IkOptions) -> (f64, f64) {
+    ///
+    /// A rejected step (most of them once the damping climbs on a target that cannot be
+    /// reached) costs only the tool pose: the Jacobian is assembled, and J Jᵀ formed, when a
+    /// step is taken, and a retry with more damping reuses J Jᵀ. Same arithmetic, same bits.
+    fn descend(&self, q: &mut [f64], prefix: &Prefix, target: &Rt, opts: &IkOptions) -> (f64, f64) {
         let vars = self.chain.vars();
         let n = self.n;
         let mut jac = Jacobian::zeros();
-        let mut e = error(&self.chain.tip_pose_jacobian(q, &mut jac), target);
+        let mut frames = Frames::default();
+        let tip = self.chain.tip_pose_frames(prefix, q, &mut frames);
+        self.chain.jacobian(&frames, &tip, &mut jac);
+        let mut jjt0: Matrix6<f64> = jac * jac.transpose();
+        let mut e = error(&tip, target);
         let mut cost = e.norm_squared();
         let mut lambda = 1e-3;
         let mut x = [0.0; MAX_VARS];
         for i in 0..n {
             x[i] = q[vars[i]];
         }
-        let mut trial_jac = Jacobian::zeros();
+        let mut trial_frames = Frames::default();
         for _ in 0..opts.iterations {
             if e.fixed_rows::<3>(0).norm() <= opts.position_tolerance
                 && e.fixed_rows::<3>(3).norm() <= opts.rotation_tolerance
             {
                 break;
             }
-            let jjt: Matrix6<f64> = jac * jac.transpose() + Matrix6::identity() * (lambda * lambda);
+            let jjt: Matrix6<f64> = jjt0 + Matrix6::identity() * (lambda * lambda);
             let Some(chol) = jjt.cholesky() else {
                 lambda *= 10.0;
                 continue;
@@ -257,13 +267,15 @@ impl IkSolver {
                 };
                 q[vars[i]] = trial[i];
             }
-            let e_trial = error(&self.chain.tip_pose_jacobian(q, &mut trial_jac), target);
+            let trial_tip = self.chain.tip_pose_frames(prefix, q, &mut trial_frames);
+            let e_trial = error(&trial_tip, target);
             let c = e_trial.norm_squared();
             if c < cost {
                 x = trial;
                 e = e_trial;
                 cost = c;
-                std::mem::swap(&mut jac, &mut trial_jac);
+                self.chain.jacobian(&trial_frames, &trial_tip, &mut jac);
+                jjt0 = jac * jac.transpose();
                 lambda = (lambda * 0.2).max(1e-6);
             } else {
                 lambda *= 8.0;
