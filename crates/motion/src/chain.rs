@@ -227,7 +227,9 @@ fn apply_joint(frame: &Rt, s: &Segment, q: &[f64]) -> Rt {
     let value = s.multiplier * q.get(s.dof).copied().unwrap_or(0.0) + s.offset;
     match s.motion {
         Motion::RotAxis(i, sign) => {
-            let (sn, cs) = (sign * value).sin_cos();
+            // World's polynomial pair, as its FK uses: libm's two calls were ~9 % of a
+            // stance search's CPU.
+            let (sn, cs) = world::kinematics::sin_cos(sign * value);
             Rt {
                 r: rotate_about(&frame.r, i, sn, cs),
                 t: frame.t,
