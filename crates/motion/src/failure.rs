@@ -106,9 +106,10 @@ pub enum IkFailure {
         "IK: target out of reach (best miss {position_error:.4} m, {rotation_error:.4} rad after {restarts} restarts)"
     )]
     Unreachable {
-        /// Smallest position error reached, metres.
+        /// Smallest position error reached, metres; when the target is provably out of
+        /// reach (no attempt made), a lower bound on every configuration's.
         position_error: f64,
-        /// Rotation error at that attempt, radians.
+        /// Rotation error at that attempt, radians (0 when no attempt was made).
         rotation_error: f64,
         /// Restarts tried.
         restarts: usize,

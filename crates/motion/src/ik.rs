@@ -16,6 +16,10 @@ use world::{JointKind, Pose, Robot};
 use crate::chain::{Chain, Frames, Jacobian, MAX_VARS, Prefix};
 use crate::failure::{Collided, IkFailure, MotionError};
 
+/// Slack on the reach bound, metres: far above the round-off of a chain's FK (~1e-15 m), far
+/// below any tolerance worth asking for.
+const REACH_MARGIN: f64 = 1e-6;
+
 /// Settings of one IK call.
 #[derive(Debug, Clone)]
 pub struct IkOptions {
@@ -159,6 +163,15 @@ impl IkSolver {
         let original = seed;
         // Only the variables change from here on, so the leading segments are evaluated once.
         let prefix = self.chain.fixed_prefix(q);
+        // A target no configuration reaches within the tolerances (in a stance search that
+        // runs dry, most pre-grasps: beyond the arm's span from where the base stands) skips
+        // the descents but not the draws, so the random stream and every later decision stay
+        // as they were.
+        let least_miss = self
+            .chain
+            .reach_bound(&prefix, q, |v| (self.lower[v], self.upper[v]))
+            .least_miss(&target, opts.rotation_tolerance);
+        let out_of_reach = least_miss > opts.position_tolerance + REACH_MARGIN;
         let mut best = (f64::INFINITY, f64::INFINITY);
         let mut collided = Collided::new();
         let mut any_in_collision = false;
@@ -182,6 +195,9 @@ impl IkSolver {
                 for i in 0..self.n {
                     q[vars[i]] = seed[i].clamp(self.lower[i], self.upper[i]);
                 }
+            }
+            if out_of_reach {
+                continue;
             }
             let (pe, re) = self.descend(q, &prefix, &target, opts);
             if pe < best.0 {
@@ -209,6 +225,12 @@ impl IkSolver {
         }
         if any_in_collision {
             Err(IkFailure::InCollision { collided })
+        } else if out_of_reach {
+            Err(IkFailure::Unreachable {
+                position_error: least_miss,
+                rotation_error: 0.0,
+                restarts: opts.restarts,
+            })
         } else {
             Err(IkFailure::Unreachable {
                 position_error: best.0,
@@ -462,5 +484,96 @@ mod tests {
         let a = nearest_angle(7.0, 0.5);
         assert!((a - (7.0 - std::f64::consts::TAU)).abs() < 1e-12);
         assert!((nearest_angle(-3.0, 3.0) - (-3.0 + std::f64::consts::TAU)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_target_beyond_reach_skips_the_descents_but_draws_the_same_numbers() {
+        let scene = kitchen();
+        let st = scene.state("obstacles-dual", None).expect("state");
+        let solver = IkSolver::new(&scene.robot, 1, true).expect("solver");
+        let here = solver.tool_pose(&st.robot);
+        let far = Pose::from_parts(
+            (here.translation.vector + nalgebra::Vector3::new(0.0, -1.6, 0.2)).into(),
+            here.rotation,
+        );
+        let opts = IkOptions {
+            restarts: 6,
+            ..IkOptions::default()
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut drawn = rng.clone();
+        let mut q = st.robot.clone();
+        let r = solver.solve(&mut q, &far, &opts, &mut rng, |_| Ok(()));
+        match r {
+            Err(IkFailure::Unreachable { position_error, .. }) => {
+                assert!(position_error > 0.1, "{position_error}")
+            }
+            other => panic!("expected Unreachable, got {other:?}"),
+        }
+        assert_eq!(q, st.robot);
+        // The draws of every restart, as a full search makes them.
+        for _ in 0..opts.restarts {
+            for i in 0..solver.n {
+                if solver.continuous[i] {
+                    drawn.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+                } else {
+                    drawn.random_range(solver.lower[i]..=solver.upper[i]);
+                }
+            }
+        }
+        assert_eq!(rng.random::<u64>(), drawn.random::<u64>());
+    }
+
+    #[test]
+    fn targets_the_reach_bound_rules_out_are_missed_by_every_descent() {
+        let scene = kitchen();
+        let st = scene.state("obstacles-dual", None).expect("state");
+        let opts = IkOptions::default();
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let mut ruled_out = 0;
+        for torso in [false, true] {
+            let solver = IkSolver::new(&scene.robot, 0, torso).expect("solver");
+            let prefix = solver.chain.fixed_prefix(&st.robot);
+            let bound = solver
+                .chain
+                .reach_bound(&prefix, &st.robot, |v| (solver.lower[v], solver.upper[v]));
+            for k in 0..40 {
+                // Reached poses pushed out by 0 to 20 cm: some within reach, some not.
+                let mut q = st.robot.clone();
+                for (i, &d) in solver.vars().iter().enumerate() {
+                    q[d] = if solver.continuous[i] {
+                        rng.random_range(-3.0..3.0)
+                    } else {
+                        rng.random_range(solver.lower[i]..=solver.upper[i])
+                    };
+                }
+                let tip = solver.chain.tip_pose(&q);
+                let shoulder = solver.chain.tip_pose(&st.robot).t;
+                let out = (tip.t - shoulder).normalize() * (0.2 * k as f64 / 40.0);
+                let target = Rt {
+                    r: tip.r,
+                    t: tip.t + out,
+                };
+                if bound.least_miss(&target, opts.rotation_tolerance)
+                    <= opts.position_tolerance + REACH_MARGIN
+                {
+                    continue;
+                }
+                ruled_out += 1;
+                for _ in 0..10 {
+                    let mut x = st.robot.clone();
+                    for (i, &d) in solver.vars().iter().enumerate() {
+                        x[d] =
+                            rng.random_range(solver.lower[i].max(-3.0)..=solver.upper[i].min(3.0));
+                    }
+                    let (pe, re) = solver.descend(&mut x, &prefix, &target, &opts);
+                    assert!(
+                        pe > opts.position_tolerance || re > opts.rotation_tolerance,
+                        "a ruled-out target was reached"
+                    );
+                }
+            }
+        }
+        assert!(ruled_out >= 5, "only {ruled_out} targets ruled out");
     }
 }
