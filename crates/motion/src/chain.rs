@@ -20,35 +20,99 @@ pub const MAX_VARS: usize = 10;
 pub type Jacobian = SMatrix<f64, 6, MAX_VARS>;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum Motion {
+pub(crate) enum Motion {
     /// Rotation about coordinate axis 0, 1 or 2 with a sign.
     RotAxis(usize, f64),
     RotGeneral(Unit<Vec3>),
+    /// Translation along coordinate axis 0, 1 or 2 with a sign.
+    SlideAxis(usize, f64),
     Slide(Vec3),
+}
+
+impl Motion {
+    /// The unit axis of a slide.
+    pub(crate) fn slide(&self) -> Option<Vec3> {
+        match *self {
+            Motion::SlideAxis(i, sign) => {
+                let mut a = Vec3::zeros();
+                a[i] = sign;
+                Some(a)
+            }
+            Motion::Slide(a) => Some(a),
+            _ => None,
+        }
+    }
+}
+
+/// A fixed transform by how much of it differs from the identity (URDF joints mostly sit on a
+/// parent axis with no rotation). Applying it leaves out products with exact zeros and ones,
+/// so the result has the bits of the full product, but for the sign of a zero.
+#[derive(Debug, Clone, Copy)]
+enum Offset {
+    Identity,
+    /// A shift along one coordinate axis.
+    Axis(usize, f64),
+    /// A shift, no rotation.
+    Shift(Vec3),
+    General(Rt),
+}
+
+impl Offset {
+    fn of(rt: &Rt) -> Offset {
+        if rt.r != Matrix3::identity() {
+            return Offset::General(*rt);
+        }
+        let nonzero: Vec<usize> = (0..3).filter(|&i| rt.t[i] != 0.0).collect();
+        match nonzero[..] {
+            [] => Offset::Identity,
+            [i] => Offset::Axis(i, rt.t[i]),
+            _ => Offset::Shift(rt.t),
+        }
+    }
+
+    /// `t * self`.
+    #[inline]
+    fn after(&self, t: &Rt) -> Rt {
+        match *self {
+            Offset::Identity => *t,
+            Offset::Axis(i, d) => Rt {
+                r: t.r,
+                t: t.r.column(i) * d + t.t,
+            },
+            Offset::Shift(d) => Rt {
+                r: t.r,
+                t: t.r * d + t.t,
+            },
+            Offset::General(o) => t.mul(&o),
+        }
+    }
 }
 
 /// One moving joint, preceded by the fixed transform from the previous moving joint's frame.
 #[derive(Debug, Clone, Copy)]
-struct Segment {
-    prev_from_joint: Rt,
-    motion: Motion,
+pub(crate) struct Segment {
+    pub(crate) prev_from_joint: Rt,
+    /// The same transform, for applying it.
+    fixed: Offset,
+    pub(crate) motion: Motion,
     /// Where the value comes from: `multiplier * q[dof] + offset`.
-    dof: usize,
-    multiplier: f64,
-    offset: f64,
+    pub(crate) dof: usize,
+    pub(crate) multiplier: f64,
+    pub(crate) offset: f64,
     /// Index into the chain's variables when this joint is one of them.
-    var: Option<usize>,
+    pub(crate) var: Option<usize>,
 }
 
 /// The joints from a model's root to one link, ready for FK and Jacobians.
 #[derive(Debug, Clone)]
 pub struct Chain {
-    segments: Vec<Segment>,
-    last_from_tip: Rt,
-    vars: Vec<usize>,
+    pub(crate) segments: Vec<Segment>,
+    pub(crate) last_from_tip: Rt,
+    tip_fixed: Offset,
+    pub(crate) vars: Vec<usize>,
     /// Segments before this index read no variable (base joints, the torso when it is not
     /// solved for): an IK call evaluates them once, see [`Chain::fixed_prefix`].
-    first_moving: usize,
+    pub(crate) first_moving: usize,
 }
 
 /// What the Jacobian needs from one FK pass: each variable's joint origin and world axis.
@@ -71,7 +135,7 @@ impl Default for Frames {
 
 /// The pose after a chain's variable-free leading segments at one configuration.
 #[derive(Debug, Clone, Copy)]
-pub struct Prefix(Rt);
+pub struct Prefix(pub(crate) Rt);
 
 fn aligned(axis: &Vec3) -> Option<(usize, f64)> {
     (0..3).find_map(|i| {
@@ -108,7 +172,10 @@ impl Chain {
                 (_, None, None) => continue,
             };
             let motion = match j.kind {
-                JointKind::Prismatic => Motion::Slide(j.axis.into_inner()),
+                JointKind::Prismatic => match aligned(&j.axis) {
+                    Some((i, s)) => Motion::SlideAxis(i, s),
+                    None => Motion::Slide(j.axis.into_inner()),
+                },
                 _ => match aligned(&j.axis) {
                     Some((i, s)) => Motion::RotAxis(i, s),
                     None => Motion::RotGeneral(j.axis),
@@ -119,8 +186,10 @@ impl Chain {
             } else {
                 None
             };
+            let prev_from_joint = pending.mul(&origin);
             segments.push(Segment {
-                prev_from_joint: pending.mul(&origin),
+                prev_from_joint,
+                fixed: Offset::of(&prev_from_joint),
                 motion,
                 dof,
                 multiplier,
@@ -146,6 +215,7 @@ impl Chain {
         Ok(Chain {
             segments,
             last_from_tip: pending,
+            tip_fixed: Offset::of(&pending),
             vars: vars.to_vec(),
             first_moving,
         })
@@ -160,9 +230,9 @@ impl Chain {
     pub fn tip_pose(&self, q: &[f64]) -> Rt {
         let mut t = Rt::identity();
         for s in &self.segments {
-            t = apply_joint(&t.mul(&s.prev_from_joint), s, q);
+            t = apply_joint(&s.fixed.after(&t), s, q);
         }
-        t.mul(&self.last_from_tip)
+        self.tip_fixed.after(&t)
     }
 
     /// World pose of the tip and the geometric Jacobian with respect to [`Chain::vars`]
@@ -179,7 +249,7 @@ impl Chain {
     pub fn fixed_prefix(&self, q: &[f64]) -> Prefix {
         let mut t = Rt::identity();
         for s in &self.segments[..self.first_moving] {
-            t = apply_joint(&t.mul(&s.prev_from_joint), s, q);
+            t = apply_joint(&s.fixed.after(&t), s, q);
         }
         Prefix(t)
     }
@@ -190,12 +260,13 @@ impl Chain {
     pub fn tip_pose_frames(&self, prefix: &Prefix, q: &[f64], frames: &mut Frames) -> Rt {
         let mut t = prefix.0;
         for s in &self.segments[self.first_moving..] {
-            let frame = t.mul(&s.prev_from_joint);
+            let frame = s.fixed.after(&t);
             if let Some(v) = s.var {
                 frames.origins[v] = frame.t;
                 let (axis, slide) = match s.motion {
                     Motion::RotAxis(i, sign) => (frame.r.column(i) * sign, false),
                     Motion::RotGeneral(a) => (frame.r * a.into_inner(), false),
+                    Motion::SlideAxis(i, sign) => (frame.r.column(i) * sign, true),
                     Motion::Slide(a) => (frame.r * a, true),
                 };
                 frames.axes[v] = axis;
@@ -203,69 +274,7 @@ impl Chain {
             }
             t = apply_joint(&frame, s, q);
         }
-        t.mul(&self.last_from_tip)
-    }
-
-    /// A region that holds the end of the last joint's motion at every configuration that
-    /// agrees with `q` outside the variables and keeps variable `i` within `range(i)`: the
-    /// leading slides (a torso lift) move a fixed point along a segment, the first revolute
-    /// joint's origin rides on it, and the translations after it can at most add up.
-    pub fn reach_bound(
-        &self,
-        prefix: &Prefix,
-        q: &[f64],
-        range: impl Fn(usize) -> (f64, f64),
-    ) -> ReachBound {
-        let value_range = |s: &Segment| -> (f64, f64) {
-            let (lo, hi) = match s.var {
-                Some(v) => range(v),
-                None if self.vars.contains(&s.dof) => {
-                    let i = self.vars.iter().position(|&d| d == s.dof).unwrap_or(0);
-                    range(i)
-                }
-                None => {
-                    let x = q.get(s.dof).copied().unwrap_or(0.0);
-                    (x, x)
-                }
-            };
-            let (a, b) = (s.multiplier * lo + s.offset, s.multiplier * hi + s.offset);
-            (a.min(b), a.max(b))
-        };
-        let mut bound = ReachBound {
-            start: prefix.0.t,
-            dir: Vec3::zeros(),
-            lo: 0.0,
-            hi: 0.0,
-            radius: 0.0,
-            tool_offset: self.last_from_tip.r.transpose() * self.last_from_tip.t,
-        };
-        let mut rot = prefix.0.r;
-        let mut rigid = true;
-        for s in &self.segments[self.first_moving..] {
-            let (lo, hi) = value_range(s);
-            if rigid {
-                // Up to the first revolute joint the frame's rotation is fixed, so its
-                // translations are fixed vectors.
-                bound.start += rot * s.prev_from_joint.t;
-                rot *= s.prev_from_joint.r;
-                match s.motion {
-                    Motion::Slide(a) if lo == hi => bound.start += rot * (a * lo),
-                    Motion::Slide(a) if bound.dir == Vec3::zeros() => {
-                        bound.dir = rot * a;
-                        bound.lo = lo;
-                        bound.hi = hi;
-                    }
-                    Motion::Slide(a) => bound.radius += a.norm() * lo.abs().max(hi.abs()),
-                    _ => rigid = false,
-                }
-            } else {
-                bound.radius += s.prev_from_joint.t.norm();
-                if let Motion::Slide(a) = s.motion {
-                    bound.radius += a.norm() * lo.abs().max(hi.abs());
-                }
-            }
-        }
-        bound
+        self.tip_fixed.after(&t)
     }
 
     /// The geometric Jacobian at the pass that recorded `frames` and ended at `tip`.
@@ -284,47 +293,12 @@ impl Chain {
     }
 }
 
-/// Where a chain's tool can be, whatever its variables: the point the last joint's motion
-/// ends at (tool pose minus the fixed tool offset) lies within `radius` of the segment
-/// `start + dir * v`, `v` in `[lo, hi]`. See [`Chain::reach_bound`].
-#[derive(Debug, Clone, Copy)]
-pub struct ReachBound {
-    start: Vec3,
-    dir: Vec3,
-    lo: f64,
-    hi: f64,
-    radius: f64,
-    /// The tool frame's offset from that point, in tool axes.
-    tool_offset: Vec3,
-}
-
-impl ReachBound {
-    /// A lower bound on the position error of every configuration whose tool rotation is
-    /// within `rotation_tolerance` (radians) of `target`'s; zero or less when the bound
-    /// cannot rule the target out.
-    pub fn least_miss(&self, target: &Rt, rotation_tolerance: f64) -> f64 {
-        let anchor = target.t - target.r * self.tool_offset;
-        let rel = anchor - self.start;
-        let along = self.dir.norm_squared();
-        let v = if along > 0.0 {
-            (rel.dot(&self.dir) / along).clamp(self.lo, self.hi)
-        } else {
-            0.0
-        };
-        let gap = (rel - self.dir * v).norm();
-        // A tool rotated by at most θ from the target's moves its offset by at most θ·|offset|.
-        gap - self.radius - self.tool_offset.norm() * rotation_tolerance
-    }
-}
-
 #[inline]
 fn apply_joint(frame: &Rt, s: &Segment, q: &[f64]) -> Rt {
     let value = s.multiplier * q.get(s.dof).copied().unwrap_or(0.0) + s.offset;
     match s.motion {
         Motion::RotAxis(i, sign) => {
-            // World's polynomial pair, as its FK uses: libm's two calls were ~9 % of a
-            // stance search's CPU.
-            let (sn, cs) = world::kinematics::sin_cos(sign * value);
+            let (sn, cs) = sin_cos(sign * value);
             Rt {
                 r: rotate_about(&frame.r, i, sn, cs),
                 t: frame.t,
@@ -334,11 +308,73 @@ fn apply_joint(frame: &Rt, s: &Segment, q: &[f64]) -> Rt {
             r: frame.r * Rotation3::from_axis_angle(&axis, value).matrix(),
             t: frame.t,
         },
+        Motion::SlideAxis(i, sign) => Rt {
+            r: frame.r,
+            t: frame.t + frame.r.column(i) * (sign * value),
+        },
         Motion::Slide(axis) => Rt {
             r: frame.r,
             t: frame.t + frame.r * (axis * value),
         },
     }
+}
+
+/// World's polynomial sin and cos pair (`world::kinematics::sin_cos`, which its FK uses; libm's
+/// two calls were ~9 % of a stance search's CPU), with the same bits: the quadrant is rounded
+/// inline, where `f64::round` is a libm call on the baseline x86-64 target (~1 % of the CPU).
+#[inline]
+fn sin_cos(x: f64) -> (f64, f64) {
+    if !x.is_finite() || x.abs() > 1.0e6 {
+        return x.sin_cos();
+    }
+    const PIO2_HI: f64 = std::f64::consts::FRAC_PI_2;
+    const PIO2_LO: f64 = 6.123_233_995_736_766e-17;
+    let k = round_half_away(x * std::f64::consts::FRAC_2_PI);
+    let r = (x - k * PIO2_HI) - k * PIO2_LO;
+    let r2 = r * r;
+    let s = r
+        * (1.0
+            + r2 * (-1.0 / 6.0
+                + r2 * (1.0 / 120.0
+                    + r2 * (-1.0 / 5040.0
+                        + r2 * (1.0 / 362_880.0
+                            + r2 * (-1.0 / 39_916_800.0
+                                + r2 * (1.0 / 6_227_020_800.0
+                                    + r2 * (-1.0 / 1_307_674_368_000.0
+                                        + r2 * (1.0 / 355_687_428_096_000.0)))))))));
+    let c = 1.0
+        + r2 * (-0.5
+            + r2 * (1.0 / 24.0
+                + r2 * (-1.0 / 720.0
+                    + r2 * (1.0 / 40_320.0
+                        + r2 * (-1.0 / 3_628_800.0
+                            + r2 * (1.0 / 479_001_600.0
+                                + r2 * (-1.0 / 87_178_291_200.0
+                                    + r2 * (1.0 / 20_922_789_888_000.0
+                                        + r2 * (-1.0 / 6_402_373_705_728_000.0)))))))));
+    match (k as i64).rem_euclid(4) {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
+/// `y.round()` for |y| < 2^52, without the libm call: the integer part by truncation, a step
+/// away from zero when the fraction (exact: it is y's own low bits) reaches a half, and the
+/// sign of `y` kept, as `round` keeps it for -0.5 < y <= -0.
+#[inline]
+fn round_half_away(y: f64) -> f64 {
+    let t = y as i64 as f64;
+    let f = y - t;
+    let k = if f >= 0.5 {
+        t + 1.0
+    } else if f <= -0.5 {
+        t - 1.0
+    } else {
+        t
+    };
+    k.copysign(y)
 }
 
 /// `r * Rot(axis i, angle)` for a coordinate axis: only two columns change.
@@ -427,51 +463,101 @@ mod tests {
     }
 
     #[test]
-    fn the_reach_bound_holds_every_configuration_and_rules_out_far_points() {
+    fn the_inline_round_and_sin_cos_have_the_bits_of_world_and_libm() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
+        let mut ys: Vec<f64> = vec![0.0, -0.0, 0.5, -0.5, 1.5, -1.5, 2.5, 0.49999999999999994];
+        ys.extend((0..20_000).map(|_| rng.random_range(-700_000.0..700_000.0)));
+        ys.extend((0..20_000).map(|_| rng.random_range(-8.0..8.0)));
+        ys.extend((-40..40).map(|k| k as f64 * 0.5));
+        for &y in &ys {
+            assert_eq!(round_half_away(y).to_bits(), y.round().to_bits(), "{y}");
+            let x = y * std::f64::consts::FRAC_PI_2;
+            let (a, b) = sin_cos(x);
+            let (c, d) = world::kinematics::sin_cos(x);
+            assert_eq!(
+                (a.to_bits(), b.to_bits()),
+                (c.to_bits(), d.to_bits()),
+                "{x}"
+            );
+        }
+    }
+
+    /// The chain's pass as a plain product of every transform (the arithmetic the shortcuts
+    /// must reproduce).
+    fn full_products(chain: &Chain, q: &[f64]) -> (Rt, Frames) {
+        let mut frames = Frames::default();
+        let mut t = Rt::identity();
+        for s in &chain.segments {
+            let frame = t.mul(&s.prev_from_joint);
+            let value = s.multiplier * q[s.dof] + s.offset;
+            let (axis, slide) = match s.motion {
+                Motion::RotAxis(i, sign) => (frame.r.column(i) * sign, false),
+                Motion::RotGeneral(a) => (frame.r * a.into_inner(), false),
+                Motion::SlideAxis(..) | Motion::Slide(_) => {
+                    (frame.r * s.motion.slide().expect("slide"), true)
+                }
+            };
+            if let Some(v) = s.var {
+                frames.origins[v] = frame.t;
+                frames.axes[v] = axis;
+                frames.prismatic[v] = slide;
+            }
+            t = match s.motion {
+                Motion::RotAxis(i, sign) => {
+                    let (sn, cs) = world::kinematics::sin_cos(sign * value);
+                    Rt {
+                        r: rotate_about(&frame.r, i, sn, cs),
+                        t: frame.t,
+                    }
+                }
+                Motion::RotGeneral(_) => apply_joint(&frame, s, q),
+                Motion::SlideAxis(..) | Motion::Slide(_) => Rt {
+                    r: frame.r,
+                    t: frame.t + frame.r * (s.motion.slide().expect("slide") * value),
+                },
+            };
+        }
+        (t.mul(&chain.last_from_tip), frames)
+    }
+
+    #[test]
+    fn the_shortcut_pass_equals_the_full_products() {
         use rand::{RngExt, SeedableRng};
         let scene = kitchen();
-        let st = scene.state("obstacles-dual", None).expect("state");
+        let st = scene.state("easy-dual", None).expect("state");
         let robot = &scene.robot;
-        let arm = &robot.arms[0];
-        let mut with_torso = arm.dofs.clone();
-        with_torso.push(robot.torso_dof);
-        // Base x and y are two leading slides: the first one spans the segment, the second
-        // widens the radius.
-        let mut whole_body = arm.dofs.clone();
-        whole_body.extend_from_slice(&robot.base_dofs);
-        let limits = |d: usize| {
-            let j = robot.model.joint(robot.model.dofs[d]);
-            if j.lower.is_finite() {
-                (j.lower, j.upper)
-            } else {
-                (-4.0, 4.0)
-            }
-        };
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
-        for vars in [arm.dofs.clone(), with_torso, whole_body] {
-            let chain = Chain::new(&robot.model, arm.tool, &vars).expect("chain");
-            let prefix = chain.fixed_prefix(&st.robot);
-            let bound = chain.reach_bound(&prefix, &st.robot, |i| limits(vars[i]));
-            let mut widest: f64 = 0.0;
-            for _ in 0..2000 {
-                let mut q = st.robot.clone();
-                for &d in &vars {
-                    let (lo, hi) = limits(d);
-                    q[d] = rng.random_range(lo..=hi);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
+        for arm in &robot.arms {
+            let mut with_torso = arm.dofs.clone();
+            with_torso.push(robot.torso_dof);
+            let mut whole_body = arm.dofs.clone();
+            whole_body.extend_from_slice(&robot.base_dofs);
+            for vars in [arm.dofs.clone(), with_torso, whole_body] {
+                let chain = Chain::new(&robot.model, arm.tool, &vars).expect("chain");
+                assert!(
+                    chain
+                        .segments
+                        .iter()
+                        .any(|s| matches!(s.fixed, Offset::Axis(..))),
+                    "the PR2 has shifts along one axis"
+                );
+                for _ in 0..500 {
+                    let mut q = st.robot.clone();
+                    for &d in &vars {
+                        q[d] += rng.random_range(-2.0..2.0);
+                    }
+                    let (tip, frames) = full_products(&chain, &q);
+                    let mut got = Frames::default();
+                    let fast = chain.tip_pose_frames(&chain.fixed_prefix(&q), &q, &mut got);
+                    assert_eq!(fast, tip);
+                    assert_eq!(chain.tip_pose(&q), tip);
+                    let (mut a, mut b) = (Jacobian::zeros(), Jacobian::zeros());
+                    chain.jacobian(&got, &fast, &mut a);
+                    chain.jacobian(&frames, &tip, &mut b);
+                    assert_eq!(a, b);
                 }
-                let tip = chain.tip_pose(&q);
-                // Exact rotation: no slack, so the bound must not exceed round-off.
-                let miss = bound.least_miss(&tip, 0.0);
-                assert!(miss < 1e-12, "{vars:?}: a reached pose ruled out by {miss}");
-                widest = widest.max(-miss);
-                // Moved 0.1 m beyond the bound's edge, it must be ruled out.
-                let far = Rt {
-                    r: tip.r,
-                    t: tip.t + (tip.t - bound.start).normalize() * (bound.radius * 3.0 + 2.0),
-                };
-                assert!(bound.least_miss(&far, 1e-3) > 0.1, "{vars:?}");
             }
-            assert!(widest.is_finite(), "{vars:?}");
         }
     }
 }

@@ -16,6 +16,9 @@ use world::{JointKind, Pose, Robot};
 use crate::chain::{Chain, Frames, Jacobian, MAX_VARS, Prefix};
 use crate::failure::{Collided, IkFailure, MotionError};
 
+mod bound;
+pub use bound::ReachBound;
+
 /// Slack on the reach bound, metres: far above the round-off of a chain's FK (~1e-15 m), far
 /// below any tolerance worth asking for.
 const REACH_MARGIN: f64 = 1e-6;
