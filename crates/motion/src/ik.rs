@@ -5,7 +5,7 @@
 //! URDF; a damped Newton step on a compiled chain converges in a handful of iterations from a
 //! nearby seed and in a few dozen from a random one, well under the 50 µs budget.
 
-use nalgebra::{Matrix6, Rotation3, SVector, Vector6};
+use nalgebra::{Rotation3, Vector6};
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use std::sync::Arc;
@@ -17,7 +17,9 @@ use crate::chain::{Chain, Frames, Jacobian, MAX_VARS, Prefix};
 use crate::failure::{Collided, IkFailure, MotionError};
 
 mod bound;
+mod linalg;
 pub use bound::ReachBound;
+use linalg::{Gram, jt_times};
 
 /// Slack on the reach bound, metres: far above the round-off of a chain's FK (~1e-15 m), far
 /// below any tolerance worth asking for.
@@ -255,7 +257,7 @@ impl IkSolver {
         let mut frames = Frames::default();
         let tip = self.chain.tip_pose_frames(prefix, q, &mut frames);
         self.chain.jacobian(&frames, &tip, &mut jac);
-        let mut jjt0: Matrix6<f64> = jac * jac.transpose();
+        let mut gram = Gram::of(&jac, n);
         let mut e = error(&tip, target);
         let mut cost = e.norm_squared();
         let mut lambda = 1e-3;
@@ -270,17 +272,19 @@ impl IkSolver {
             {
                 break;
             }
-            let jjt: Matrix6<f64> = jjt0 + Matrix6::identity() * (lambda * lambda);
-            let Some(chol) = jjt.cholesky() else {
+            let Some(y) = gram.solve_damped(lambda * lambda, &e) else {
                 lambda *= 10.0;
                 continue;
             };
-            let y = chol.solve(&e);
-            let mut dq: SVector<f64, MAX_VARS> = jac.transpose() * y;
-            // Keep a single step from flinging the arm across its range.
-            let largest = dq.amax();
+            let mut dq = jt_times(&jac, &y, n);
+            // Keep a single step from flinging the arm across its range. (The columns from n
+            // on are zero and cannot raise the largest.)
+            let largest = dq[..n].iter().fold(dq[0].abs(), |m, x| m.max(x.abs()));
             if largest > 0.5 {
-                dq *= 0.5 / largest;
+                let scale = 0.5 / largest;
+                for d in &mut dq[..n] {
+                    *d *= scale;
+                }
             }
             let mut trial = x;
             for i in 0..n {
@@ -300,7 +304,7 @@ impl IkSolver {
                 e = e_trial;
                 cost = c;
                 self.chain.jacobian(&trial_frames, &trial_tip, &mut jac);
-                jjt0 = jac * jac.transpose();
+                gram = Gram::of(&jac, n);
                 lambda = (lambda * 0.2).max(1e-6);
             } else {
                 lambda *= 8.0;
