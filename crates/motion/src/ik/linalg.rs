@@ -14,22 +14,35 @@ use crate::chain::{Jacobian, MAX_VARS};
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Gram([[f64; 6]; 6]);
 
+// Index loops with constant bounds: the compiler unrolls them into straight-line code
+// without bounds checks, which iterator chains over the rows did not get.
+#[allow(clippy::needless_range_loop)]
 impl Gram {
     /// J Jᵀ of a Jacobian whose columns from `n` on are zero.
     pub(super) fn of(jac: &Jacobian, n: usize) -> Gram {
         let j = jac.as_slice();
         let mut g = [[0.0; 6]; 6];
-        for r in 0..6 {
-            for c in 0..=r {
-                let mut s = if n > 0 { j[r] * j[c] } else { 0.0 };
-                for k in 1..n {
-                    s += j[k * 6 + r] * j[k * 6 + c];
+        if n > 0 {
+            for r in 0..6 {
+                for c in 0..=r {
+                    g[r][c] = j[r] * j[c];
                 }
-                // The zero columns add +0: the same value, but a -0 sum turns +0.
-                if n < MAX_VARS {
-                    s += 0.0;
+            }
+        }
+        for k in 1..n.min(MAX_VARS) {
+            let col = &j[k * 6..k * 6 + 6];
+            for r in 0..6 {
+                for c in 0..=r {
+                    g[r][c] += col[r] * col[c];
                 }
-                g[r][c] = s;
+            }
+        }
+        // The zero columns add +0: the same value, but a -0 sum turns +0.
+        if n < MAX_VARS {
+            for r in 0..6 {
+                for c in 0..=r {
+                    g[r][c] += 0.0;
+                }
             }
         }
         Gram(g)
@@ -39,17 +52,18 @@ impl Gram {
     /// `solve` do it; `None` when the matrix is not positive definite.
     pub(super) fn solve_damped(&self, lambda2: f64, e: &Vector6<f64>) -> Option<[f64; 6]> {
         let mut l = self.0;
-        for (i, row) in l.iter_mut().enumerate() {
-            for (c, x) in row.iter_mut().enumerate().take(i + 1) {
+        for i in 0..6 {
+            for c in 0..i {
                 // The identity's off-diagonal zeros times λ² are +0 too.
-                *x += if c == i { lambda2 } else { 0.0 };
+                l[i][c] += 0.0;
             }
+            l[i][i] += lambda2;
         }
         for j in 0..6 {
             for k in 0..j {
                 let f = l[j][k];
-                for row in l.iter_mut().skip(j) {
-                    row[j] -= f * row[k];
+                for i in j..6 {
+                    l[i][j] -= f * l[i][k];
                 }
             }
             let d = l[j][j];
@@ -59,8 +73,8 @@ impl Gram {
             }
             let d = d.sqrt();
             l[j][j] = d;
-            for row in l.iter_mut().skip(j + 1) {
-                row[j] /= d;
+            for i in j + 1..6 {
+                l[i][j] /= d;
             }
         }
         let mut y = [e[0], e[1], e[2], e[3], e[4], e[5]];
@@ -87,13 +101,13 @@ impl Gram {
 pub(super) fn jt_times(jac: &Jacobian, y: &[f64; 6], n: usize) -> [f64; MAX_VARS] {
     let j = jac.as_slice();
     let mut out = [0.0; MAX_VARS];
-    for (k, o) in out.iter_mut().enumerate().take(n) {
-        let col = &j[k * 6..k * 6 + 6];
-        let mut s = col[0] * y[0];
-        for r in 1..6 {
-            s += col[r] * y[r];
-        }
-        *o = s;
+    for (o, col) in out.iter_mut().zip(j.chunks_exact(6)).take(n) {
+        *o = col[0] * y[0]
+            + col[1] * y[1]
+            + col[2] * y[2]
+            + col[3] * y[3]
+            + col[4] * y[4]
+            + col[5] * y[5];
     }
     out
 }
