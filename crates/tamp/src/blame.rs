@@ -18,7 +18,7 @@ use std::hash::{Hash, Hasher};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::refine::{FailedCall, Refiner, SkeletonFailure, materialise};
+use crate::refine::{FailedCall, ProbeUnblocked, Refiner, SkeletonFailure, materialise};
 use crate::samplers::Samplers;
 
 /// Re-runs per failed call and candidate at most (the call's own count when smaller).
@@ -77,8 +77,8 @@ impl<S: Samplers> Refiner<'_, S> {
             // candidates among that set are the blockers. With the rest of it back in place
             // the few re-runs, at low success rates, fail by bad luck alone, and learning
             // nothing would disable the step.
-            if let Some((step, set)) = &self.probe_unblocked
-                && *step == failure.step
+            if let Some((step, set)) = self.probe_set()
+                && step == failure.step
             {
                 let from_probe: Vec<String> = retested
                     .iter()
@@ -96,6 +96,24 @@ impl<S: Samplers> Refiner<'_, S> {
         keep
     }
 
+    /// The step the give-up probe found blocked and the objects that unblocked it: the first
+    /// candidate that does alone, else all of them, as the probe would have tried them.
+    pub(crate) fn probe_set(&mut self) -> Option<(usize, Vec<String>)> {
+        let (step, seen) = self.probe_unblocked.clone()?;
+        let set = match seen {
+            ProbeUnblocked::Set(set) => set,
+            ProbeUnblocked::Together { calls, candidates } => {
+                let alone = candidates
+                    .iter()
+                    .find(|c| self.unblocks(&calls, std::slice::from_ref(c)) == Some(true))
+                    .cloned();
+                alone.map_or(candidates, |c| vec![c])
+            }
+        };
+        self.probe_unblocked = Some((step, ProbeUnblocked::Set(set.clone())));
+        Some((step, set))
+    }
+
     /// Whether some call succeeds with `objects` out of the way; `None` when the samplers
     /// cannot take them out.
     pub(crate) fn unblocks(
@@ -104,38 +122,62 @@ impl<S: Samplers> Refiner<'_, S> {
         objects: &[String],
     ) -> Option<bool> {
         for call in calls {
-            let mut state = call.state.clone();
-            for o in objects {
-                state = self.samplers.without(&state, o)?;
-            }
-            let name = self.streams[call.stream].name.clone();
-            let runs = call.calls.clamp(1, RERUNS);
-            for attempt in 0..runs {
-                if self.out_of_budget() {
-                    return Some(false);
-                }
-                let mut h = std::collections::hash_map::DefaultHasher::new();
-                (
-                    call.stream,
-                    &call.args,
-                    objects,
-                    attempt,
-                    self.settings.seed,
-                )
-                    .hash(&mut h);
-                let mut rng = ChaCha8Rng::seed_from_u64(h.finish());
-                self.stats.samples += 1;
-                self.stats.confirm_samples += 1;
-                let inputs = materialise(self.opt, &self.values, &call.args);
-                if self
-                    .samplers
-                    .sample(&name, &inputs, &state, attempt, &mut rng)
-                    .is_ok()
-                {
-                    return Some(true);
-                }
+            if self.call_unblocks(call, objects)? {
+                return Some(true);
             }
         }
+        Some(false)
+    }
+
+    /// Whether `call` succeeds with `objects` out of the way, remembered per call, state and
+    /// objects: its re-runs are seeded from exactly those (and the solve's seed), so asking
+    /// again (the give-up probe, then the blame test, then the arm swap's) would draw the very
+    /// same samples to the same end.
+    fn call_unblocks(&mut self, call: &FailedCall<S::State>, objects: &[String]) -> Option<bool> {
+        let runs = call.calls.clamp(1, RERUNS);
+        let key = (
+            call.stream,
+            call.args.clone(),
+            self.samplers.digest(&call.state),
+            runs,
+            objects.to_vec(),
+        );
+        if let Some(&known) = self.reruns.get(&key) {
+            return Some(known);
+        }
+        let mut state = call.state.clone();
+        for o in objects {
+            state = self.samplers.without(&state, o)?;
+        }
+        let name = self.streams[call.stream].name.clone();
+        for attempt in 0..runs {
+            if self.out_of_budget() {
+                // Cut short, not answered: not remembered.
+                return Some(false);
+            }
+            let mut h = std::collections::hash_map::DefaultHasher::new();
+            (
+                call.stream,
+                &call.args,
+                objects,
+                attempt,
+                self.settings.seed,
+            )
+                .hash(&mut h);
+            let mut rng = ChaCha8Rng::seed_from_u64(h.finish());
+            self.stats.samples += 1;
+            self.stats.confirm_samples += 1;
+            let inputs = materialise(self.opt, &self.values, &call.args);
+            if self
+                .samplers
+                .sample(&name, &inputs, &state, attempt, &mut rng)
+                .is_ok()
+            {
+                self.reruns.insert(key, true);
+                return Some(true);
+            }
+        }
+        self.reruns.insert(key, false);
         Some(false)
     }
 }

@@ -10,8 +10,9 @@
 //! So before a blocker is learned for a sibling with another arm, the step's failed sampler
 //! calls are re-run with that arm, in the same state: the blocker holds for it only when the
 //! swapped calls still run dry with the blocker in place and one succeeds with it out of the
-//! way. Re-runs are seeded and counted as samples, as in `blame.rs`, and as thorough (every
-//! kept call, twice): with only the first call re-run once, the left arm's chicken pick looked
+//! way (asked in the other order: the dry re-runs with the blocker in place only when its
+//! removal frees the other arm). Re-runs are seeded and counted as samples, as in `blame.rs`,
+//! and as thorough (every kept call, twice): with only the first call re-run once, the left arm's chicken pick looked
 //! blocked by the pot too, and easy-dual seed 4 went back to 6 skeletons.
 
 use super::{FailedCall, Ref, Refiner, SkeletonFailure};
@@ -50,15 +51,6 @@ impl<S: Samplers> Refiner<'_, S> {
         if !changed {
             return blockers.to_vec();
         }
-        // The other arm is not blocked at all here.
-        if self.unblocks(&calls, &[]) != Some(false) {
-            tracing::debug!(
-                ?swaps,
-                ?blockers,
-                "blockers not generalised: the other arm is free"
-            );
-            return Vec::new();
-        }
         let mut keep = Vec::new();
         let mut rest = Vec::new();
         for b in blockers {
@@ -69,6 +61,18 @@ impl<S: Samplers> Refiner<'_, S> {
         }
         if keep.is_empty() && rest.len() > 1 && self.unblocks(&calls, &rest) == Some(true) {
             keep = rest;
+        }
+        // Whether the other arm is blocked at all is asked only when a blocker's removal
+        // frees it: when none does, nothing is generalised either way, and the re-runs with
+        // everything in place (dry ones are the dearest) are spared. Every re-run is seeded
+        // from its call and objects alone, so the order does not change an answer.
+        if !keep.is_empty() && self.unblocks(&calls, &[]) != Some(false) {
+            tracing::debug!(
+                ?swaps,
+                ?blockers,
+                "blockers not generalised: the other arm is free"
+            );
+            return Vec::new();
         }
         tracing::debug!(?swaps, ?blockers, generalised = ?keep, "blockers for the other arm");
         keep

@@ -87,6 +87,23 @@ pub(crate) struct FailedCall<St> {
     pub calls: u32,
 }
 
+/// What the give-up probe of `refine/structural.rs` saw unblock a step.
+#[derive(Debug, Clone)]
+pub(crate) enum ProbeUnblocked<St> {
+    /// These objects, out of the way together.
+    Set(Vec<String>),
+    /// All of `candidates` out of the way together, with `calls` re-run. Which one alone
+    /// does (the first in order; all of them when none does) is asked only if the blame test
+    /// needs it (see [`Refiner::probe_set`]).
+    Together {
+        calls: Vec<FailedCall<St>>,
+        candidates: Vec<String>,
+    },
+}
+
+/// What a re-run of a failed call is remembered by (see [`Refiner::reruns`]).
+pub(crate) type RerunKey = (usize, Vec<Ref>, u64, u32, Vec<String>);
+
 /// Failed calls kept per skeleton, at its deepest failing step.
 pub(crate) const FAILED_CALLS_KEPT: usize = 3;
 
@@ -111,8 +128,11 @@ pub(crate) struct Refiner<'a, S: Samplers> {
     pub(crate) failed_calls: Vec<FailedCall<S::State>>,
     /// The step of the current skeleton that `refine/structural.rs` found blocked, and the
     /// objects whose removal (together) unblocked it.
-    pub(crate) probe_unblocked: Option<(usize, Vec<String>)>,
+    pub(crate) probe_unblocked: Option<(usize, ProbeUnblocked<S::State>)>,
     pub(crate) cache: HashMap<(usize, Vec<Ref>, u64), Samples>,
+    /// Outcomes of the blame re-runs of a failed call, per (stream, inputs, state digest,
+    /// re-runs, objects out of the way): see `blame.rs`.
+    pub(crate) reruns: HashMap<RerunKey, bool>,
     /// Per (fluent stream, state digest), the inputs of instances that ran dry with objects in
     /// their way (see `samples.rs`).
     blocked_dry: HashMap<(usize, u64), Vec<Vec<Ref>>>,
@@ -176,6 +196,7 @@ impl<'a, S: Samplers> Refiner<'a, S> {
             failed_calls: Vec::new(),
             probe_unblocked: None,
             cache: HashMap::new(),
+            reruns: HashMap::new(),
             blocked_dry: HashMap::new(),
             probing: false,
             test_cache: HashMap::new(),

@@ -11,8 +11,8 @@
 //!
 //! So once a step's fluent sampler has run dry in a second state, the objects it collided
 //! with that no earlier step of the skeleton acts on are put to the blame test of
-//! [`Refiner::confirm`]: the failed calls are re-run with the object out of the way (each
-//! alone, then all together). When that unblocks the step, the skeleton is given up at once,
+//! [`Refiner::confirm`]: the failed calls are re-run with the objects out of the way (all
+//! together, then each alone). When that unblocks the step, the skeleton is given up at once,
 //! with that failure as its deepest (PDDLStream's adaptive idea: fail a stream fast, learn,
 //! move on), and the unblocking set is kept for the blame test that follows
 //! ([`Refiner::confirm`]). When nothing does, the probe is repeated with the objects that
@@ -26,7 +26,7 @@ use std::collections::BTreeSet;
 use pddl::GroundTask;
 
 use super::search::Search;
-use super::{FailedCall, Refiner};
+use super::{FailedCall, ProbeUnblocked, Refiner};
 use crate::samplers::{Samplers, StreamFailure};
 
 /// Distinct states a step's fluent samplers must run dry in before the step is probed.
@@ -76,9 +76,23 @@ impl<S: Samplers> Refiner<'_, S> {
             .cloned()
             .collect();
         tracing::trace!(step = owner, calls = calls.len(), ?candidates, "probing");
+        // Two doors of one cabinet may each be enough to block the step (as in `confirm`), so
+        // all candidates are taken out together first: when that frees the step the skeleton
+        // is given up without the dry re-runs of each alone (which one alone frees it is
+        // asked only if the blame test needs it, `Refiner::probe_set`). Every re-run is
+        // seeded from its call and objects, so the order changes no answer, only the work.
+        if candidates.len() > 1 && self.unblocks(&calls, &candidates) == Some(true) {
+            tracing::debug!(
+                step = owner,
+                blockers = ?candidates,
+                "giving the skeleton up: blocked by objects it does not move"
+            );
+            self.probe_unblocked = Some((owner, ProbeUnblocked::Together { calls, candidates }));
+            return true;
+        }
         for c in &candidates {
             if self.unblocks(&calls, std::slice::from_ref(c)) == Some(true) {
-                self.probe_unblocked = Some((owner, vec![c.clone()]));
+                self.probe_unblocked = Some((owner, ProbeUnblocked::Set(vec![c.clone()])));
                 tracing::debug!(
                     step = owner,
                     blocker = %c,
@@ -86,16 +100,6 @@ impl<S: Samplers> Refiner<'_, S> {
                 );
                 return true;
             }
-        }
-        // Two doors of one cabinet may each be enough to block the step (as in `confirm`).
-        if candidates.len() > 1 && self.unblocks(&calls, &candidates) == Some(true) {
-            self.probe_unblocked = Some((owner, candidates.clone()));
-            tracing::debug!(
-                step = owner,
-                blockers = ?candidates,
-                "giving the skeleton up: blocked by objects it does not move"
-            );
-            return true;
         }
         self.blocked_past_moved(ground, search, owner, &calls, failure, &candidates)
     }
@@ -148,7 +152,7 @@ impl<S: Samplers> Refiner<'_, S> {
         }
         tracing::debug!(step = owner, %blocker, ?moved,
             "giving the skeleton up: blocked by an object it does not move, past those it moves");
-        self.probe_unblocked = Some((owner, vec![blocker]));
+        self.probe_unblocked = Some((owner, ProbeUnblocked::Set(vec![blocker])));
         true
     }
 }
