@@ -229,6 +229,85 @@ pub fn grasps(scene: &Scene, object: &str) -> Result<Vec<Grasp>, SampleFailure> 
     Ok(out)
 }
 
+/// Whether arm `arm` cannot tell grasps `a` and `b` apart when reaching them: `b` is `a` turned
+/// half a turn about the arm's last joint, that joint is continuous, and the links it turns
+/// (the open hand) fill the same space turned by half a turn (the PR2's gripper: a box palm
+/// and two fingers mirrored across the roll axis).
+///
+/// Whatever stance and arm posture reaches one then reaches the other with only that joint
+/// turned by π, touching exactly what it touched, so a stance search that runs dry for one
+/// says as much about the other. Top grasps come in such pairs (closing one way or the other).
+pub fn half_turn_twins(scene: &Scene, arm: usize, a: &Grasp, b: &Grasp) -> bool {
+    if a.object != b.object || a.kind != b.kind || a.pregrasp_offset != b.pregrasp_offset {
+        return false;
+    }
+    let robot = &scene.robot;
+    let Some(arm_def) = robot.arms.get(arm) else {
+        return false;
+    };
+    let m = &robot.model;
+    let Some(&last) = arm_def.dofs.last() else {
+        return false;
+    };
+    let j = m.joint(m.dofs[last]);
+    if j.lower.is_finite() || j.upper.is_finite() {
+        return false;
+    }
+    // The joint's axis as a line in the tool frame, at the hand's open configuration.
+    let mut q = robot.tucked_configuration();
+    for (&d, &v) in arm_def.gripper_dofs.iter().zip(&arm_def.gripper_open) {
+        q[d] = v;
+    }
+    let poses = m.forward_kinematics(&q, &Pose::identity());
+    let tool_from_joint = poses[arm_def.tool.0].inverse() * poses[j.parent.0] * j.parent_from_joint;
+    let axis = tool_from_joint.rotation * j.axis.into_inner();
+    let at = tool_from_joint.translation.vector;
+    // The pre-grasp backs off along the tool's +x: the turn must keep that line.
+    if axis.cross(&Vec3::x()).norm() > 1e-9 || Vec3::new(0.0, at.y, at.z).norm() > 1e-9 {
+        return false;
+    }
+    let turn = Pose::translation(at.x, at.y, at.z)
+        * Pose::from_parts(
+            Vec3::zeros().into(),
+            UnitQuaternion::from_axis_angle(
+                &nalgebra::Unit::new_normalize(axis),
+                std::f64::consts::PI,
+            ),
+        )
+        * Pose::translation(-at.x, -at.y, -at.z);
+    let near = |x: &Pose, y: &Pose| {
+        (x.translation.vector - y.translation.vector).norm() < 1e-9
+            && x.rotation.angle_to(&y.rotation) < 1e-9
+    };
+    if !near(&(turn * a.hand_from_object), &b.hand_from_object) {
+        return false;
+    }
+    let hand = hand_shapes(scene, arm);
+    hand.iter().all(|(_, shape, pose)| {
+        let turned = turn * pose;
+        hand.iter()
+            .any(|(_, s, p)| s == shape && same_space(shape, &turned, p))
+    })
+}
+
+/// Whether `shape` fills the same space at poses `x` and `y` (the same place, turned by one of
+/// its symmetries; conservative: only the symmetries of a box, a cylinder or capsule about its
+/// axis and a half turn across it, and a sphere).
+fn same_space(shape: &Shape, x: &Pose, y: &Pose) -> bool {
+    let rel = x.inverse() * y;
+    if rel.translation.vector.norm() > 1e-9 {
+        return false;
+    }
+    let r = rel.rotation.to_rotation_matrix();
+    let m = r.matrix();
+    let axis_kept = |k: usize| (m[(k, k)].abs() - 1.0).abs() < 1e-9;
+    match shape {
+        Shape::Sphere { .. } => true,
+        Shape::Box { .. } => (0..3).all(axis_kept),
+        Shape::Cylinder { .. } | Shape::Capsule { .. } => axis_kept(2),
+    }
+}
+
 /// Two horizontal unit directions along the part's own axes (for a part upright or lying).
 fn horizontal_axes(_shape: &Shape, pose: &Pose) -> (Vec3, Vec3) {
     let r = pose.rotation;
@@ -491,5 +570,37 @@ mod tests {
             assert!(g.iter().all(|g| g.kind == GraspKind::Handle));
         }
         assert!(handle_grasps(&scene, "pot-lid").is_err());
+    }
+
+    #[test]
+    fn top_grasps_closing_either_way_are_half_turn_twins_and_nothing_else_is() {
+        let scene = kitchen();
+        for name in ["salt-shaker", "pot-lid", "chicken-leg"] {
+            let all = grasps(&scene, name).expect("grasps");
+            let mut pairs = 0;
+            for (i, a) in all.iter().enumerate() {
+                for (k, b) in all.iter().enumerate() {
+                    let twins = half_turn_twins(&scene, 0, a, b);
+                    assert_eq!(twins, half_turn_twins(&scene, 1, a, b), "{name} {i} {k}");
+                    if i == k {
+                        assert!(!twins, "{name} {i}: a grasp turned by π is not itself");
+                        continue;
+                    }
+                    if twins {
+                        pairs += 1;
+                        assert_eq!(a.kind, GraspKind::Top, "{name} {i} {k}");
+                        assert!(half_turn_twins(&scene, 0, b, a), "{name} {k} {i}");
+                        // The tool's closing axis is reversed, its approach kept.
+                        let (ra, rb) = (a.hand_from_object.rotation, b.hand_from_object.rotation);
+                        let (ya, yb) = (ra.inverse() * Vec3::y(), rb.inverse() * Vec3::y());
+                        let (xa, xb) = (ra.inverse() * Vec3::x(), rb.inverse() * Vec3::x());
+                        assert!((ya + yb).norm() < 1e-9 && (xa - xb).norm() < 1e-9);
+                    }
+                }
+            }
+            let tops = all.iter().filter(|g| g.kind == GraspKind::Top).count();
+            // Each top grasp has exactly its twin (ordered pairs counted twice).
+            assert_eq!(pairs, tops, "{name}");
+        }
     }
 }

@@ -3,8 +3,9 @@
 //! reference; it poses the same problems from the same seeded starts).
 //!
 //! `cargo run -p tamp --release --example compound -- VARIANT FIRST_SEED SEEDS [chicken|shaker]`
-//! (default `easy-dual 0 5`, both kinds). `TAMP_PROBE_SAMPLES`, `TAMP_DRY_SIBLING_CALLS` and
-//! `TAMP_PROBE_PAUSE_DRY` (0 or 1) override the settings of the same names; `TAMP_LOG=tamp=debug` shows skeleton failures.
+//! (default `easy-dual 0 5`, both kinds). `TAMP_PROBE_SAMPLES`, `TAMP_DRY_SIBLING_CALLS`,
+//! `TAMP_PROBE_PAUSE_DRY` (0 or 1) and `TAMP_TWIN_CALLS` (a number, or
+//! `none`) override the settings of the same names; `TAMP_LOG=tamp=debug` shows skeleton failures.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -41,6 +42,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Some(v) = env_number::<u8>("TAMP_PROBE_PAUSE_DRY") {
         k.settings_mut().probe_pause_dry = v != 0;
     }
+    if let Ok(v) = std::env::var("TAMP_TWIN_CALLS") {
+        k.settings_mut().twin_calls = v.parse().ok();
+    }
     if let Some(v) = env_number("TAMP_PROBE_SAMPLES") {
         k.settings_mut().probe_samples = v;
     }
@@ -66,7 +70,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             times.entry(sc.kind).or_default().push(cpu);
             match result {
                 Ok(plan) => println!(
-                    "{variant} {seed:2} {:<26} {} {cpu:6.3} cpu {:2} skel {:4} samples  {}",
+                    "{variant} {seed:2} {:<26} {} {cpu:6.3} cpu {:2} skel {:4} samples {:4} confirm  {}",
                     sc.kind,
                     if sc.check(&scene, &plan).is_ok() {
                         "ok  "
@@ -75,11 +79,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     },
                     plan.stats.skeletons,
                     plan.stats.refine.samples,
+                    plan.stats.refine.confirm_samples,
                     scenarios::steps_text(&plan)
                 ),
                 Err(f) => println!(
-                    "{variant} {seed:2} {:<26} FAIL {cpu:6.3} cpu {:2} skel {:4} samples  {}",
-                    sc.kind, f.stats.skeletons, f.stats.refine.samples, f.reason
+                    "{variant} {seed:2} {:<26} FAIL {cpu:6.3} cpu {:2} skel {:4} samples {:4} confirm  {}",
+                    sc.kind,
+                    f.stats.skeletons,
+                    f.stats.refine.samples,
+                    f.stats.refine.confirm_samples,
+                    f.reason
                 ),
             }
         }

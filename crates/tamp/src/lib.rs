@@ -98,6 +98,11 @@ pub struct Settings {
     /// same object, in the same state) ran dry with objects in its way (0: no cap, the
     /// stream's own count).
     pub dry_sibling_calls: u32,
+    /// Sampler calls for an instance of a fluent stream that the samplers call interchangeable
+    /// with one that ran dry with objects in its way, in the same state (a stance for a grasp
+    /// and for its half-turn twin, see [`Samplers::interchangeable`]), in every search, probed
+    /// or not (`None`: no cap).
+    pub twin_calls: Option<u32>,
     /// While a skeleton is probed, a step whose fluent sampler ran dry with objects in its way
     /// (every grasp tried) pauses the probe instead of re-sampling earlier steps' values: the
     /// arm variants get their brief try before this skeleton backtracks for its marginal reach.
@@ -130,6 +135,7 @@ impl Default for Settings {
             max_stuck: 4,
             give_up_blocked: true,
             dry_sibling_calls: 1,
+            twin_calls: Some(1),
             probe_pause_dry: true,
             share: None,
         }

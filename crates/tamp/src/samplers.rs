@@ -84,6 +84,21 @@ pub trait Samplers {
         rng: &mut ChaCha8Rng,
     ) -> Result<Vec<Self::Value>, StreamFailure>;
 
+    /// Whether instances `a` and `b` of the fluent `stream` have the same outputs in `state` up
+    /// to a symmetry (the stances that reach a grasp and its half-turn twin): when one ran dry,
+    /// the other will too, so the solver gives it only a few calls
+    /// ([`Settings::twin_calls`](crate::Settings::twin_calls)). False by default.
+    fn interchangeable(
+        &self,
+        stream: &str,
+        a: &[Input<'_, Self::Value>],
+        b: &[Input<'_, Self::Value>],
+        state: &Self::State,
+    ) -> bool {
+        let _ = (stream, a, b, state);
+        false
+    }
+
     /// Evaluates a test stream (no outputs).
     fn test(
         &mut self,

@@ -451,6 +451,36 @@ impl Samplers for KitchenSamplers<'_> {
         }
     }
 
+    fn interchangeable(
+        &self,
+        stream: &str,
+        a: &[Input<'_, KValue>],
+        b: &[Input<'_, KValue>],
+        state: &WorldState,
+    ) -> bool {
+        // A stance that reaches a grasp reaches its half-turn twin with the wrist turned, and
+        // touches the same things; not so for a held object, which turns with the hand.
+        if stream != "inverse-reachability" || a.len() != 4 || b.len() != 4 {
+            return false;
+        }
+        let (Ok(arm), Ok(o)) = (obj(a, 0), obj(a, 1)) else {
+            return false;
+        };
+        if obj(b, 0).ok() != Some(arm) || obj(b, 1).ok() != Some(o) {
+            return false;
+        }
+        let (Ok(pa), Ok(pb), Ok(ga), Ok(gb)) = (pose(a, 2), pose(b, 2), grasp(a, 3), grasp(b, 3))
+        else {
+            return false;
+        };
+        let Ok(k) = self.arm(arm) else {
+            return false;
+        };
+        pa == pb
+            && self.scene.held_by(state, k) != Some(o)
+            && motion::grasp::half_turn_twins(self.scene, k, ga, gb)
+    }
+
     fn without(&self, state: &WorldState, object: &str) -> Option<WorldState> {
         let o = self.scene.object(object).ok()?;
         let mut st = state.clone();

@@ -36,21 +36,35 @@ impl<S: Samplers> Refiner<'_, S> {
     /// its way. Its sampler will most likely be blocked by the same objects, and what a dry step
     /// teaches (a blocker, then a skeleton that moves it) does not need every sibling to run
     /// dry in full; one call each still tries every sibling, so a grasp that alone reaches past
-    /// the blocker is still found.
-    fn calls_allowed(&self, key: &(usize, Vec<Ref>, u64), max: u32) -> u32 {
-        let cap = self.settings.dry_sibling_calls;
-        if !self.probing || cap == 0 || cap >= max {
+    /// the blocker is still found. In any search, [`Settings::twin_calls`] when the samplers call
+    /// the instance interchangeable with one that ran dry (a half-turn twin grasp's stance:
+    /// its calls would be more draws from the very same set of stances).
+    fn calls_allowed(&self, key: &(usize, Vec<Ref>, u64), max: u32, state: &S::State) -> u32 {
+        let Some(dry) = self.blocked_dry.get(&(key.0, key.2)) else {
             return max;
-        }
-        let sibling = |other: &Vec<Ref>| {
-            other.len() == key.1.len()
-                && other.iter().zip(&key.1).filter(|(a, b)| a != b).count() <= 1
         };
-        let dry = self
-            .blocked_dry
-            .get(&(key.0, key.2))
-            .is_some_and(|v| v.iter().any(sibling));
-        if dry { cap } else { max }
+        let cap = self.settings.dry_sibling_calls;
+        if self.probing && cap > 0 && cap < max {
+            let sibling = |other: &Vec<Ref>| {
+                other.len() == key.1.len()
+                    && other.iter().zip(&key.1).filter(|(a, b)| a != b).count() <= 1
+            };
+            if dry.iter().any(sibling) {
+                return cap;
+            }
+        }
+        match self.settings.twin_calls {
+            Some(cap) if cap < max => {
+                let name = &self.streams[key.0].name;
+                let mine = materialise(self.opt, &self.values, &key.1);
+                let twin = dry.iter().any(|other| {
+                    let theirs = materialise(self.opt, &self.values, other);
+                    self.samplers.interchangeable(name, &theirs, &mine, state)
+                });
+                if twin { cap } else { max }
+            }
+            _ => max,
+        }
     }
 
     /// The `c`-th candidate output of an instance, sampling more if needed.
@@ -63,7 +77,7 @@ impl<S: Samplers> Refiner<'_, S> {
         let stream = key.0;
         let name = self.streams[stream].name.clone();
         if !self.cache.contains_key(key) {
-            let max = self.calls_allowed(key, self.settings.samples_for(&name));
+            let max = self.calls_allowed(key, self.settings.samples_for(&name), state);
             let mut h = std::collections::hash_map::DefaultHasher::new();
             key.hash(&mut h);
             self.settings.seed.hash(&mut h);
