@@ -101,7 +101,9 @@ pub struct Settings {
     /// Sampler calls for an instance of a fluent stream that the samplers call interchangeable
     /// with one that ran dry with objects in its way, in the same state (a stance for a grasp
     /// and for its half-turn twin, see [`Samplers::interchangeable`]), in every search, probed
-    /// or not (`None`: no cap).
+    /// or not (`None`: no cap). 0 by default: the twin's calls would draw from the very set of
+    /// stances that just ran dry, and, left uncalled, it is not among the failed calls the
+    /// blame test re-runs either (their re-runs then cover more approaches).
     pub twin_calls: Option<u32>,
     /// While a skeleton is probed, a step whose fluent sampler ran dry with objects in its way
     /// (every grasp tried) pauses the probe instead of re-sampling earlier steps' values: the
@@ -135,7 +137,7 @@ impl Default for Settings {
             max_stuck: 4,
             give_up_blocked: true,
             dry_sibling_calls: 1,
-            twin_calls: Some(1),
+            twin_calls: Some(0),
             probe_pause_dry: true,
             share: None,
         }
