@@ -4,7 +4,7 @@
 //!
 //! `cargo run -p tamp --release --example compound -- VARIANT FIRST_SEED SEEDS [chicken|shaker]`
 //! (default `easy-dual 0 5`, both kinds). `TAMP_PROBE_SAMPLES`, `TAMP_DRY_SIBLING_CALLS` and
-//! `TAMP_PROBE_PAUSE_DRY` (0 or 1) override the settings of the same names; `TAMP_LOG=tamp=debug` shows skeleton failures.
+//! `TAMP_PROBE_PAUSE_DRY`, `TAMP_COLLISION_CONFLICTS` (0 or 1) override the settings of the same names; `TAMP_LOG=tamp=debug` shows skeleton failures.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -40,6 +40,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     if let Some(v) = env_number::<u8>("TAMP_PROBE_PAUSE_DRY") {
         k.settings_mut().probe_pause_dry = v != 0;
+    }
+    if let Some(v) = env_number::<u8>("TAMP_COLLISION_CONFLICTS") {
+        k.settings_mut().collision_conflicts = v != 0;
     }
     if let Some(v) = env_number("TAMP_PROBE_SAMPLES") {
         k.settings_mut().probe_samples = v;

@@ -102,6 +102,10 @@ pub struct Settings {
     /// (every grasp tried) pauses the probe instead of re-sampling earlier steps' values: the
     /// arm variants get their brief try before this skeleton backtracks for its marginal reach.
     pub probe_pause_dry: bool,
+    /// A fluent sampler or test that failed only on collisions rests on the choices behind the
+    /// objects it names (their poses, positions and the held objects' grasps), not on every
+    /// earlier choice: the search jumps back to those (`refine/search.rs`).
+    pub collision_conflicts: bool,
     /// Split mode: the part of the first round of skeletons this solve refines first.
     pub share: Option<Share>,
 }
@@ -131,6 +135,7 @@ impl Default for Settings {
             give_up_blocked: true,
             dry_sibling_calls: 1,
             probe_pause_dry: true,
+            collision_conflicts: true,
             share: None,
         }
     }

@@ -15,6 +15,7 @@
 
 mod agenda;
 mod arms;
+mod conflicts;
 mod samples;
 mod search;
 mod structural;

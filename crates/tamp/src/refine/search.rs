@@ -20,7 +20,7 @@ pub(super) struct Search<'p, St> {
     binds: Vec<usize>,
     pub binding: HashMap<ObjId, u32>,
     /// The agenda position that bound each optimistic object.
-    bound_at: HashMap<ObjId, usize>,
+    pub(super) bound_at: HashMap<ObjId, usize>,
     start_samples: u64,
     /// Sampler calls this search may make.
     budget: u64,
@@ -74,6 +74,13 @@ impl<'p, St: Clone> Search<'p, St> {
     }
 }
 
+impl<St> Search<'_, St> {
+    /// The agenda positions of the bindings before `k`.
+    pub(super) fn binds_before(&self, k: usize) -> Conflict {
+        self.binds.iter().copied().filter(|&b| b < k).collect()
+    }
+}
+
 impl<S: Samplers> Refiner<'_, S> {
     /// Records a failure at `step` if it is the deepest so far (its collisions add up when
     /// it is as deep); `tested`: a collision test named the objects.
@@ -117,7 +124,7 @@ impl<S: Samplers> Refiner<'_, S> {
             .filter_map(|o| search.bound_at.get(o).copied())
             .collect();
         if fluent {
-            c.extend(search.binds.iter().copied().filter(|&b| b < k));
+            c.extend(search.binds_before(k));
         }
         c
     }
@@ -231,11 +238,15 @@ impl<S: Samplers> Refiner<'_, S> {
         }
         let name = self.streams[stream].name.clone();
         let mut f = StreamFailure::new(format!("test {name} failed"));
-        for c in outcome.collided {
-            *f.collided.entry(c).or_insert(0) += 1;
+        for c in &outcome.collided {
+            *f.collided.entry(c.clone()).or_insert(0) += 1;
         }
         self.note_failure(search, at, &name, &f, true);
-        Err(self.deps(search, &inputs_objs, fluent, k))
+        let mut conflict = self.deps(search, &inputs_objs, false, k);
+        if fluent {
+            conflict.extend(self.test_conflict(ground, search, &outcome.collided, at, k));
+        }
+        Err(conflict)
     }
 
     /// Binds the outputs of an instance to its candidates in turn (sampled in the state before
@@ -265,7 +276,8 @@ impl<S: Samplers> Refiner<'_, S> {
         };
         let key = (inst.stream, args, digest);
         let name = self.streams[inst.stream].name.clone();
-        let mut conflict = self.deps(search, &inst.inputs, fluent, k);
+        // The state's part of the conflict is added once the candidates are spent.
+        let mut conflict = self.deps(search, &inst.inputs, false, k);
         let mut c = 0usize;
         loop {
             if self.skeleton_budget_spent(search) || search.given_up {
@@ -318,6 +330,9 @@ impl<S: Samplers> Refiner<'_, S> {
             for (n, v) in &f.collided {
                 *merged.collided.entry(n.clone()).or_insert(0) += v;
             }
+        }
+        if fluent {
+            conflict.extend(self.state_conflict(ground, search, &failures, c > 0, at, k));
         }
         if c == 0 || !failures.is_empty() {
             self.note_failure(search, owner, &name, &merged, false);
