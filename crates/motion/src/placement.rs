@@ -15,6 +15,15 @@ pub const REST_GAP: f64 = 1e-4;
 /// Candidates drawn by one placement call before it gives up.
 pub const PLACEMENT_ATTEMPTS: usize = 60;
 
+/// Horizontal room a placement on a surface first keeps from every other movable, metres:
+/// about a finger's width, so the hand that comes for either one later has space to close
+/// around it. A shaker set down against the lid blocked every grasp of the lid, and the next
+/// subgoal had to move the shaker out of the way first.
+pub const ROOM: f64 = 0.05;
+/// Of the [`PLACEMENT_ATTEMPTS`], the first ones that insist on [`ROOM`]; the rest take any
+/// collision-free pose, so a crowded surface still gets one.
+pub const ROOMY_ATTEMPTS: usize = 30;
+
 /// On a surface or inside a space.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -51,6 +60,16 @@ fn turned_box(local: &Aabb, yaw: f64) -> Aabb {
         let p = r * c;
         a.merged(&Aabb { min: p, max: p })
     })
+}
+
+/// `a` comes within `room` of `b` horizontally where their heights overlap.
+fn within_room(a: &Aabb, b: &Aabb, room: f64) -> bool {
+    a.min.x - room < b.max.x
+        && b.min.x - room < a.max.x
+        && a.min.y - room < b.max.y
+        && b.min.y - room < a.max.y
+        && a.min.z < b.max.z
+        && b.min.z < a.max.z
 }
 
 /// Planning objects (movable or articulated) touched by `body` at its pose in `st`; `Err` with
@@ -143,8 +162,26 @@ pub fn sample_placement(
             *h = None;
         }
     }
+    // What a placement on a surface keeps its room from: the other movables where they
+    // rest (not the target, not what a hand holds or carries along).
+    let carried: Vec<usize> = state
+        .held
+        .iter()
+        .flatten()
+        .flat_map(|h| std::iter::once(h.body).chain(h.riders.iter().map(|r| r.body)))
+        .collect();
+    let neighbours: Vec<Aabb> = match kind {
+        PlaceKind::On => scene
+            .objects
+            .iter()
+            .filter(|m| m.roles.movable && m.body != o.body && m.body != t.body)
+            .filter(|m| !carried.contains(&m.body))
+            .map(|m| scene.body_aabb(&st, m.body))
+            .collect(),
+        PlaceKind::In => Vec::new(),
+    };
     let mut collided = Collided::new();
-    for _ in 0..PLACEMENT_ATTEMPTS {
+    for attempt in 0..PLACEMENT_ATTEMPTS {
         let yaw = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
         let b = turned_box(&local, yaw);
         // Fully inside when the footprint fits; an object wider than its support (the pot on
@@ -177,6 +214,12 @@ pub fn sample_placement(
         if hit {
             collided.merge(&names);
             continue;
+        }
+        if attempt < ROOMY_ATTEMPTS && !neighbours.is_empty() {
+            let here = scene.body_aabb(&st, o.body);
+            if neighbours.iter().any(|n| within_room(&here, n, ROOM)) {
+                continue;
+            }
         }
         let target_from_object = scene.bodies[t.body]
             .movable
@@ -287,6 +330,50 @@ mod tests {
                 (bottom - surf.z).abs() < 1e-3,
                 "{obj}: {bottom} vs {}",
                 surf.z
+            );
+        }
+    }
+
+    #[test]
+    fn placements_on_a_surface_keep_room_from_the_movables_there() {
+        let scene = kitchen();
+        let mut st = scene.state("obstacles-dual", None).expect("state");
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let lid = sample_placement(
+            &scene,
+            &st,
+            "pot-lid",
+            "left-counter",
+            PlaceKind::On,
+            &mut rng,
+        )
+        .expect("lid on the counter");
+        scene
+            .set_pose(&mut st, "pot-lid", lid.world_from_object)
+            .expect("set");
+        let lid_box = scene.body_aabb(&st, scene.body_index("pot-lid").expect("lid"));
+        let shaker = scene.body_index("salt-shaker").expect("shaker");
+        for seed in 0..20 {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let p = sample_placement(
+                &scene,
+                &st,
+                "salt-shaker",
+                "left-counter",
+                PlaceKind::On,
+                &mut rng,
+            )
+            .expect("shaker on the counter");
+            let mut s2 = st.clone();
+            scene
+                .set_pose(&mut s2, "salt-shaker", p.world_from_object)
+                .expect("set");
+            let b = scene.body_aabb(&s2, shaker);
+            assert!(
+                !within_room(&b, &lid_box, ROOM),
+                "seed {seed}: the shaker at {:?} leaves less than {ROOM} m to the lid at {:?}",
+                b,
+                lid_box
             );
         }
     }
