@@ -63,8 +63,11 @@ impl<S: Samplers> Refiner<'_, S> {
     }
 
     /// Agenda positions of the bindings behind the values the state before step `at` holds
-    /// for `names` (the last earlier step that sets one of their pose, position or grasp
-    /// fluents), and behind every grasp taken before `at`.
+    /// for `names`: the value arguments (pose, position) of the last earlier step that sets
+    /// one of theirs and of every value-setting step after it (a pot set down later carries
+    /// the lid that was put on it), and every grasp taken before `at`. When some name is set
+    /// by no earlier step it may still have moved, riding on something the skeleton moves:
+    /// then every value-setting step before `at` counts.
     fn behind(
         &self,
         ground: &GroundTask,
@@ -75,6 +78,7 @@ impl<S: Samplers> Refiner<'_, S> {
         let s = self.settings;
         let is_value = |p: &str| s.blocker_fluents.iter().any(|f| f == p);
         let is_hand = |p: &str| s.hand_fluents.iter().any(|f| f == p);
+        let prefix = &search.plan[..at.min(search.plan.len())];
         let mut conflict = Conflict::new();
         let bound = |conflict: &mut Conflict, args: &[u32]| {
             for &g in args {
@@ -84,25 +88,31 @@ impl<S: Samplers> Refiner<'_, S> {
                 }
             }
         };
-        let mut pending: BTreeSet<&str> = names.clone();
-        for &op in search.plan[..at.min(search.plan.len())].iter().rev() {
+        // Per step, its value atoms' arguments; grasps go in at once.
+        let mut values: Vec<Vec<&[u32]>> = Vec::with_capacity(prefix.len());
+        for &op in prefix {
+            let mut v = Vec::new();
             for &a in &ground.ops[op as usize].add {
                 let atom = &ground.atoms[a as usize];
                 if is_hand(&atom.pred) {
                     bound(&mut conflict, &atom.args);
-                    continue;
+                } else if is_value(&atom.pred) {
+                    v.push(atom.args.as_slice());
                 }
-                if !is_value(&atom.pred) {
-                    continue;
-                }
-                let named = atom
-                    .args
-                    .iter()
-                    .find(|&&g| pending.contains(ground.objects[g as usize].as_str()));
-                if let Some(&g) = named {
-                    pending.remove(ground.objects[g as usize].as_str());
-                    bound(&mut conflict, &atom.args);
-                }
+            }
+            values.push(v);
+        }
+        let mut from = prefix.len();
+        for name in names {
+            let last = values.iter().rposition(|v| {
+                v.iter()
+                    .any(|args| args.iter().any(|&g| ground.objects[g as usize] == *name))
+            });
+            from = from.min(last.unwrap_or(0));
+        }
+        for v in &values[from..] {
+            for args in v {
+                bound(&mut conflict, args);
             }
         }
         conflict
