@@ -23,6 +23,7 @@ mod prims;
 mod query;
 mod self_check;
 mod self_prune;
+mod still_pairs;
 mod subset;
 
 /// The repository's kitchen scene, for the tests of this module's parts.
@@ -97,8 +98,8 @@ pub struct Scratch {
     still: Option<(u64, u64)>,
     /// The configuration they were placed at.
     still_q: Vec<f64>,
-    /// Balls around clusters of the still parts (see [`MovingParts`]), placed with them.
-    clusters: Vec<(Vector3<f64>, f64)>,
+    /// The still parts' centres in the layout of the cached moving parts' pair pass.
+    still_centres: still_pairs::Centres,
 }
 
 /// The compiled collision checker for one scene's robot against its environment.
@@ -442,7 +443,7 @@ impl CollisionWorld {
             placed: vec![false; n],
             still: None,
             still_q: Vec::new(),
-            clusters: Vec::new(),
+            still_centres: Default::default(),
         }
     }
 

@@ -106,6 +106,12 @@ pub(crate) fn elements_touch(
         })
 }
 
+/// True when a ball touches one of a part's balls or boxes (in the same frame).
+#[inline]
+pub(crate) fn ball_reaches(ball: &Sphere, spheres: &[Sphere], obbs: &[Obb]) -> bool {
+    spheres.iter().any(|x| sphere_sphere(ball, x)) || obbs.iter().any(|x| sphere_obb(ball, x))
+}
+
 /// Writes a part's balls and boxes at `rt` into the buffers.
 #[inline]
 pub(crate) fn place_part(part: &Part, rt: &Rt, spheres: &mut Vec<Sphere>, obbs: &mut Vec<Obb>) {

@@ -1,7 +1,7 @@
 //! Self-collision: robot part pairs that are not allowed, and held objects against the robot.
 
 use super::fit::Part;
-use super::narrow::{elements_touch, place_part};
+use super::narrow::{ball_reaches, elements_touch, place_part};
 use super::prims::{Sphere, sphere_sphere};
 use super::{CollisionWorld, Scratch};
 use crate::model::LinkId;
@@ -63,24 +63,29 @@ impl CollisionWorld {
         for p in pairs {
             let (a, b) = (p.a as usize, p.b as usize);
             // The bounding balls here, not behind a call: most pairs are far apart.
-            let (ca, cb) = (s.centers[a], s.centers[b]);
-            if (ca - cb).norm_squared() > p.reach * p.reach {
+            if (s.centers[a] - s.centers[b]).norm_squared() > p.reach * p.reach {
                 continue;
             }
-            let (pa, pb) = (&self.parts[a], &self.parts[b]);
-            let ba = Sphere {
-                c: ca,
-                r: pa.bound.r,
-            };
-            let bb = Sphere {
-                c: cb,
-                r: pb.bound.r,
-            };
-            if self.elements_near(s, (a, pa, &ba), (b, pb, &bb)) && f(pa.link, pb.link) {
+            if self.pair_touches(s, p) && f(self.parts[a].link, self.parts[b].link) {
                 return true;
             }
         }
         false
+    }
+
+    /// The elements of a pair of robot parts whose bounding balls overlap touch.
+    pub(super) fn pair_touches(&self, s: &mut Scratch, p: &Pair) -> bool {
+        let (a, b) = (p.a as usize, p.b as usize);
+        let (pa, pb) = (&self.parts[a], &self.parts[b]);
+        let ba = Sphere {
+            c: s.centers[a],
+            r: pa.bound.r,
+        };
+        let bb = Sphere {
+            c: s.centers[b],
+            r: pb.bound.r,
+        };
+        self.elements_near(s, (a, pa, &ba), (b, pb, &bb))
     }
 
     /// Tests held objects against the robot and each other (when `moving` is given, only
@@ -150,6 +155,29 @@ impl CollisionWorld {
         (ia, a, bound_a): (usize, &Part, &Sphere),
         (ib, b, bound_b): (usize, &Part, &Sphere),
     ) -> bool {
+        // One part's elements against the other's bounding ball first: most pairs whose balls
+        // overlap end there (an arm link over the base's box), without placing the other part.
+        // The one placed already (a still part) or with fewer elements goes first.
+        let size = |p: &Part| p.spheres.len() + p.obbs.len();
+        let a_first =
+            s.placed[ia] && !s.placed[ib] || s.placed[ia] == s.placed[ib] && size(a) <= size(b);
+        let (first, fp, other_bound) = if a_first {
+            (ia, a, bound_b)
+        } else {
+            (ib, b, bound_a)
+        };
+        if !s.placed[first] {
+            place_part(
+                fp,
+                &s.links[fp.link],
+                &mut s.spheres[first],
+                &mut s.obbs[first],
+            );
+            s.placed[first] = true;
+        }
+        if !ball_reaches(other_bound, &s.spheres[first], &s.obbs[first]) {
+            return false;
+        }
         for (i, p) in [(ia, a), (ib, b)] {
             if !s.placed[i] {
                 place_part(p, &s.links[p.link], &mut s.spheres[i], &mut s.obbs[i]);

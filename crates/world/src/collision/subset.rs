@@ -12,14 +12,11 @@
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use super::self_check::Pair;
+use super::still_pairs::StillPairs;
 use super::{CollisionWorld, Scratch};
 use crate::kinematics::CompiledFk;
 use crate::model::LinkId;
 use crate::scene::Scene;
-
-/// Still parts per cluster of [`MovingParts`] (8: 1 % fewer instructions per cabinet reach than
-/// 4, 16: 9 % more).
-const CLUSTER: usize = 8;
 
 /// Source of ids that tell a scratch's cached still parts whose they are.
 pub(super) static NEXT_ID: AtomicU64 = AtomicU64::new(1);
@@ -39,14 +36,8 @@ pub struct MovingParts {
     still_dofs: Vec<usize>,
     /// `pairs` of two moving parts.
     both: Vec<Pair>,
-    /// The still parts in clusters of a few (consecutive in link order, so mostly of one
-    /// chain), whose bounding balls the scratch keeps with the still parts.
-    clusters: Vec<Vec<u16>>,
-    /// The other `pairs` (a moving part, a still one) by (moving part, cluster of the still
-    /// one): (moving part, cluster, range of `against`). A moving part far from a cluster's
-    /// ball skips every pair with its members.
-    blocks: Vec<(u16, u16, u32, u32)>,
-    against: Vec<Pair>,
+    /// The other `pairs` (a moving part, a still one), laid out for one pass per moving part.
+    against: StillPairs,
     /// Unique to this set (clones share it), for the scratch's cache.
     id: u64,
 }
@@ -99,35 +90,15 @@ impl CollisionWorld {
             .copied()
             .filter(|p| moves(p.a) && moves(p.b))
             .collect();
-        let still: Vec<u16> = (0..self.parts.len() as u16)
-            .filter(|&p| !moves(p))
-            .collect();
         let moving: Vec<u16> = (0..self.parts.len() as u16).filter(|&p| moves(p)).collect();
-        let clusters: Vec<Vec<u16>> = still.chunks(CLUSTER).map(|c| c.to_vec()).collect();
-        let cluster_of = |p: u16| still.iter().position(|&x| x == p).map(|i| i / CLUSTER);
-        // (moving part, cluster, still part), sorted into blocks.
-        let mut keyed: Vec<(u16, u16, u16)> = pairs
+        let against: Vec<Pair> = pairs
             .iter()
             .filter(|p| moves(p.a) != moves(p.b))
-            .filter_map(|p| {
+            .map(|p| {
                 let (m, st) = if moves(p.a) { (p.a, p.b) } else { (p.b, p.a) };
-                Some((m, cluster_of(st)? as u16, st))
+                Pair { a: m, b: st, ..*p }
             })
             .collect();
-        keyed.sort_unstable();
-        let mut blocks: Vec<(u16, u16, u32, u32)> = Vec::new();
-        let mut against = Vec::with_capacity(keyed.len());
-        for (i, &(m, c, st)) in keyed.iter().enumerate() {
-            match blocks.last_mut() {
-                Some(b) if (b.0, b.1) == (m, c) => b.3 = i as u32 + 1,
-                _ => blocks.push((m, c, i as u32, i as u32 + 1)),
-            }
-            against.push(Pair {
-                a: m,
-                b: st,
-                reach: self.parts[m as usize].bound.r + self.parts[st as usize].bound.r,
-            });
-        }
         // The same program with only the steps that place moving links: their parents are
         // either moving too (placed earlier in topological order) or still (cached).
         let mut sub = model.clone();
@@ -143,9 +114,7 @@ impl CollisionWorld {
             fk: CompiledFk::new(&sub),
             still_dofs,
             both,
-            clusters,
-            blocks,
-            against,
+            against: StillPairs::new(&against),
             id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
         }
     }
@@ -166,25 +135,15 @@ impl CollisionWorld {
         found
     }
 
-    /// The self pairs of `moving` (moving parts against each other, against the clusters of
-    /// still parts their bounding balls reach, then held objects).
+    /// The self pairs of `moving` (moving parts against each other, against the still parts
+    /// whose bounding balls they reach, then held objects).
     fn moving_self_collides(&self, s: &mut Scratch, moving: &MovingParts) -> bool {
         let mut stop = |_: usize, _: usize| true;
         if self.visit_pairs(s, &moving.both, &mut stop) {
             return true;
         }
-        for &(m, c, start, end) in &moving.blocks {
-            let (ball_c, ball_r) = s.clusters[c as usize];
-            let r = self.parts[m as usize].bound.r + ball_r;
-            if (s.centers[m as usize] - ball_c).norm_squared() > r * r {
-                continue;
-            }
-            let pairs = &moving.against[start as usize..end as usize];
-            if self.visit_pairs(s, pairs, &mut stop) {
-                return true;
-            }
-        }
-        self.visit_held(s, Some(&moving.links), &mut stop)
+        moving.against.visit_near(s, |s, p| self.pair_touches(s, p))
+            || self.visit_held(s, Some(&moving.links), &mut stop)
     }
 
     /// Places the moving parts at `q`, the still ones from the scratch's cache when it holds
@@ -205,18 +164,7 @@ impl CollisionWorld {
             s.still = Some(key);
             s.still_q.clear();
             s.still_q.extend_from_slice(q);
-            // The clusters' balls around their members' bounding balls.
-            s.clusters.clear();
-            for members in &moving.clusters {
-                let n = members.len().max(1) as f64;
-                let c = members.iter().fold(nalgebra::Vector3::zeros(), |a, &p| {
-                    a + s.centers[p as usize]
-                }) / n;
-                let r = members.iter().fold(0.0f64, |r, &p| {
-                    r.max((s.centers[p as usize] - c).norm() + self.parts[p as usize].bound.r)
-                });
-                s.clusters.push((c, r));
-            }
+            moving.against.fill(&s.centers, &mut s.still_centres);
         }
         self.place_bounds(s, Some(moving));
     }
