@@ -91,6 +91,9 @@ struct Step {
     child: usize,
     origin: Rt,
     origin_rot_identity: bool,
+    /// The origin does not translate (most PR2 roll joints and the fixed joints between an arm's
+    /// links): the child's position is the parent's, with no product.
+    origin_at_zero: bool,
     motion: Motion,
     source: Source,
 }
@@ -202,6 +205,7 @@ impl CompiledFk {
                 Step {
                     parent: j.parent.0,
                     child: j.child.0,
+                    origin_at_zero: origin.t == Vector3::zeros(),
                     origin,
                     origin_rot_identity,
                     motion,
@@ -235,7 +239,11 @@ impl CompiledFk {
                 Source::Mimic(d, m, o) => m * q.get(d).copied().unwrap_or(0.0) + o,
             };
             let p = out[s.parent];
-            let t = p.r * s.origin.t + p.t;
+            let t = if s.origin_at_zero {
+                p.t
+            } else {
+                p.r * s.origin.t + p.t
+            };
             let r = if s.origin_rot_identity {
                 p.r
             } else {

@@ -54,17 +54,21 @@ impl CollisionWorld {
     /// The bounds of the parts `only` moves (every part when `None`) from the link transforms,
     /// their elements marked unplaced, and the moving groups those bounds reach.
     pub(super) fn place_bounds(&self, s: &mut Scratch, only: Option<&MovingParts>) {
-        let mut bounds = Aabb::empty();
+        // Plain min / max (no branches: parts lie every way of each other).
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
         for (i, p) in self.each_part(only) {
             let c = s.links[p.link].apply(&p.bound.c);
             s.centers[i] = c;
             s.placed[i] = false;
-            let r = Vector3::repeat(p.bound.r);
-            bounds = bounds.merged(&Aabb {
-                min: Point::from(c - r),
-                max: Point::from(c + r),
-            });
+            for k in 0..3 {
+                lo[k] = lo[k].min(c[k] - p.bound.r);
+                hi[k] = hi[k].max(c[k] + p.bound.r);
+            }
         }
+        let bounds = Aabb {
+            min: Point::from(lo),
+            max: Point::from(hi),
+        };
         s.groups.clear();
         for (gi, g) in self.groups.iter().enumerate() {
             if !self.ignored[g.body as usize] && g.aabb.intersects(&bounds) {
