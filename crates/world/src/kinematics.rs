@@ -98,6 +98,23 @@ struct Step {
     source: Source,
 }
 
+/// `y.round()` (half away from zero, the sign of zero kept) for |y| < 2^52, inline: without
+/// SSE4.1 `f64::round` is a library call, ≈ 25 instructions on every joint of every check.
+#[inline(always)]
+fn round(y: f64) -> f64 {
+    let t = y as i64 as f64;
+    // Exact: `y - trunc(y)` is y's fractional bits.
+    let d = y - t;
+    let k = if d >= 0.5 {
+        t + 1.0
+    } else if d <= -0.5 {
+        t - 1.0
+    } else {
+        t
+    };
+    k.copysign(y)
+}
+
 /// sin and cos together, to ~1e-15 for |x| < 1e6 (libm computes the two separately, and the
 /// pair is most of the cost of a joint in the FK loop).
 #[inline]
@@ -108,7 +125,7 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     // x = k * pi/2 + r with |r| <= pi/4; pi/2 split in two parts for an exact-ish reduction.
     const PIO2_HI: f64 = std::f64::consts::FRAC_PI_2;
     const PIO2_LO: f64 = 6.123_233_995_736_766e-17;
-    let k = (x * std::f64::consts::FRAC_2_PI).round();
+    let k = round(x * std::f64::consts::FRAC_2_PI);
     let r = (x - k * PIO2_HI) - k * PIO2_LO;
     let r2 = r * r;
     // Taylor series to r^17 / r^18: error below 1e-17 on |r| <= pi/4.
@@ -151,9 +168,9 @@ fn aligned(axis: &Vec3) -> Option<(usize, f64)> {
     None
 }
 
-/// `parent * origin * Rot(axis, angle)`, specialised for coordinate axes.
+/// `r * Rot(axis, angle)` written into `out`, specialised for coordinate axes.
 #[inline]
-fn rotate_about(r: &Matrix3<f64>, axis: usize, s: f64, c: f64) -> Matrix3<f64> {
+fn rotate_about_into(r: &Matrix3<f64>, axis: usize, s: f64, c: f64, out: &mut Matrix3<f64>) {
     // Post-multiplying by a rotation about axis i mixes the other two columns.
     let (a, b) = match axis {
         0 => (1, 2),
@@ -162,10 +179,32 @@ fn rotate_about(r: &Matrix3<f64>, axis: usize, s: f64, c: f64) -> Matrix3<f64> {
     };
     let ca = r.column(a).into_owned();
     let cb = r.column(b).into_owned();
-    let mut out = *r;
+    out.set_column(axis, &r.column(axis));
     out.set_column(a, &(ca * c + cb * s));
     out.set_column(b, &(cb * c - ca * s));
+}
+
+/// `r * Rot(axis, angle)`, specialised for coordinate axes.
+#[inline]
+fn rotate_about(r: &Matrix3<f64>, axis: usize, s: f64, c: f64) -> Matrix3<f64> {
+    let mut out = *r;
+    rotate_about_into(r, axis, s, c, &mut out);
     out
+}
+
+/// The transform of link `parent` to read and that of `child` to write (`None` when they are
+/// the same link or out of range).
+#[inline]
+fn parent_and_child(out: &mut [Rt], parent: usize, child: usize) -> Option<(&Rt, &mut Rt)> {
+    if parent < child {
+        let (head, tail) = out.split_at_mut(child);
+        Some((head.get(parent)?, tail.first_mut()?))
+    } else if child < parent {
+        let (head, tail) = out.split_at_mut(parent);
+        Some((tail.first()?, head.get_mut(child)?))
+    } else {
+        None
+    }
 }
 
 /// A model's forward kinematics compiled into a flat program of matrix transforms.
@@ -238,7 +277,11 @@ impl CompiledFk {
                 Source::Dof(d) => q.get(d).copied().unwrap_or(0.0),
                 Source::Mimic(d, m, o) => m * q.get(d).copied().unwrap_or(0.0) + o,
             };
-            let p = out[s.parent];
+            // The parent by reference and the child written in place: copying the two
+            // transforms through the stack was over half of a step.
+            let Some((p, child)) = parent_and_child(out, s.parent, s.child) else {
+                continue;
+            };
             let t = if s.origin_at_zero {
                 p.t
             } else {
@@ -249,24 +292,25 @@ impl CompiledFk {
             } else {
                 p.r * s.origin.r
             };
-            out[s.child] = match s.motion {
-                Motion::Fixed => Rt { r, t },
+            match s.motion {
+                Motion::Fixed => {
+                    child.r = r;
+                    child.t = t;
+                }
                 Motion::RotAxis(i, sign) => {
                     let (sn, cs) = sin_cos(sign * value);
-                    Rt {
-                        r: rotate_about(&r, i, sn, cs),
-                        t,
-                    }
+                    rotate_about_into(&r, i, sn, cs, &mut child.r);
+                    child.t = t;
                 }
-                Motion::RotGeneral(axis) => Rt {
-                    r: r * Rotation3::from_axis_angle(&axis, value).matrix(),
-                    t,
-                },
-                Motion::Slide(axis) => Rt {
-                    r,
-                    t: t + r * (axis * value),
-                },
-            };
+                Motion::RotGeneral(axis) => {
+                    child.r = r * Rotation3::from_axis_angle(&axis, value).matrix();
+                    child.t = t;
+                }
+                Motion::Slide(axis) => {
+                    child.r = r;
+                    child.t = t + r * (axis * value);
+                }
+            }
         }
     }
 }
@@ -447,6 +491,33 @@ mod tests {
             x += 0.0137;
         }
         assert_eq!(sin_cos(0.0), (0.0, 1.0));
+    }
+
+    /// The inline rounding must be `f64::round` bit for bit where `sin_cos` uses it (halves,
+    /// their neighbours, signed zeros, the guard's edge).
+    #[test]
+    fn round_is_f64_round() {
+        let mut ys = vec![0.0, -0.0, 0.3, -0.3, 6.4e5, -6.4e5, 6.366_197_723_675_814e5];
+        for n in -2000..=2000 {
+            let h = n as f64 + 0.5;
+            ys.extend([
+                h,
+                h.next_up(),
+                h.next_down(),
+                n as f64,
+                (n as f64).next_down(),
+            ]);
+            ys.push(n as f64 * 317.123_456_789);
+        }
+        for y in ys {
+            assert_eq!(round(y).to_bits(), y.round().to_bits(), "{y}");
+        }
+        let mut x = -1.0e6;
+        while x <= 1.0e6 {
+            let y = x * std::f64::consts::FRAC_2_PI;
+            assert_eq!(round(y).to_bits(), y.round().to_bits(), "{x}");
+            x += 97.3;
+        }
     }
 
     #[test]

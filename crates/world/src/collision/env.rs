@@ -74,10 +74,24 @@ pub(crate) fn sphere_aabb(c: &Vector3<f64>, r: f64, b: &Aabb) -> bool {
     // Branch-free: the ball is inside, beside or beyond the box on each axis at random.
     let mut d2 = 0.0;
     for i in 0..3 {
-        let e = (b.min[i] - c[i]).max(c[i] - b.max[i]).max(0.0);
+        let e = max(max(b.min[i] - c[i], c[i] - b.max[i]), 0.0);
         d2 += e * e;
     }
     d2 <= r * r
+}
+
+/// The larger of two numbers as one `maxsd`: `f64::max`'s NaN rule costs four more
+/// instructions, in tests that run for every candidate of every check. A NaN `a` gives `b`
+/// (so `max(max(x, y), 0.0)` is 0 when either is NaN: a ball that cannot be placed touches).
+#[inline(always)]
+pub(crate) fn max(a: f64, b: f64) -> f64 {
+    if a > b { a } else { b }
+}
+
+/// The smaller of two numbers as one `minsd` (see [`max`]).
+#[inline(always)]
+pub(crate) fn min(a: f64, b: f64) -> f64 {
+    if a < b { a } else { b }
 }
 
 /// Uniform grid: each cell lists the static primitives whose box, grown by `inflate`,

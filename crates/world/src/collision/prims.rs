@@ -2,6 +2,8 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+use super::env::max;
+
 /// A ball.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Sphere {
@@ -58,10 +60,10 @@ pub(crate) fn sphere_obb(s: &Sphere, o: &Obb) -> bool {
 pub(crate) fn sphere_cyl(s: &Sphere, c: &Cyl) -> bool {
     let v = s.c - c.c;
     let a = v.dot(&c.axis);
-    let radial2 = (v.norm_squared() - a * a).max(0.0);
-    let da = (a.abs() - c.h).max(0.0);
+    let radial2 = max(v.norm_squared() - a * a, 0.0);
+    let da = max(a.abs() - c.h, 0.0);
     let rl = radial2.sqrt();
-    let dr = (rl - c.r).max(0.0);
+    let dr = max(rl - c.r, 0.0);
     da * da + dr * dr <= s.r * s.r
 }
 

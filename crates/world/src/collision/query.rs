@@ -3,7 +3,7 @@
 
 use nalgebra::Vector3;
 
-use super::env::sphere_aabb;
+use super::env::{max, min, sphere_aabb};
 use super::fit::Part;
 use super::narrow::{elements_hit, place_part};
 use super::{CollisionWorld, Hit, MovingParts, Scratch};
@@ -30,39 +30,32 @@ impl CollisionWorld {
         self.place_bounds(s, None);
     }
 
-    /// The parts `only` moves (every part when `None`), robot parts first, then held objects:
-    /// (index into the scratch's per-part buffers, part).
-    pub(super) fn each_part<'a>(
-        &'a self,
-        only: Option<&'a MovingParts>,
-    ) -> impl Iterator<Item = (usize, &'a Part)> + 'a {
-        let robot: &[u16] = only.map_or(&self.all_parts, |m| &m.parts);
-        let n = self.parts.len();
-        robot
-            .iter()
-            .map(|&i| (i as usize, &self.parts[i as usize]))
-            .chain(
-                self.attached
-                    .iter()
-                    .flatten()
-                    .enumerate()
-                    .filter(move |(_, p)| only.is_none_or(|m| m.links[p.link]))
-                    .map(move |(k, p)| (n + k, p)),
-            )
-    }
-
     /// The bounds of the parts `only` moves (every part when `None`) from the link transforms,
     /// their elements marked unplaced, and the moving groups those bounds reach.
     pub(super) fn place_bounds(&self, s: &mut Scratch, only: Option<&MovingParts>) {
-        // Plain min / max (no branches: parts lie every way of each other).
+        // Plain min / max (no branches: parts lie every way of each other), without the
+        // NaN handling of `f64::min` (none here: the bounds are finite).
         let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-        for (i, p) in self.each_part(only) {
+        let robot: &[u16] = only.map_or(&self.all_parts, |m| &m.parts);
+        let n = self.parts.len();
+        let held = self
+            .attached
+            .iter()
+            .flatten()
+            .enumerate()
+            .filter(|(_, p)| only.is_none_or(|m| m.links[p.link]))
+            .map(|(k, p)| (n + k, p));
+        for (i, p) in robot
+            .iter()
+            .map(|&i| (i as usize, &self.parts[i as usize]))
+            .chain(held)
+        {
             let c = s.links[p.link].apply(&p.bound.c);
             s.centers[i] = c;
             s.placed[i] = false;
             for k in 0..3 {
-                lo[k] = lo[k].min(c[k] - p.bound.r);
-                hi[k] = hi[k].max(c[k] + p.bound.r);
+                lo[k] = min(lo[k], c[k] - p.bound.r);
+                hi[k] = max(hi[k], c[k] + p.bound.r);
             }
         }
         let bounds = Aabb {
@@ -169,6 +162,34 @@ impl CollisionWorld {
         keep: impl Fn(usize) -> bool,
         f: &mut dyn FnMut(usize, usize) -> bool,
     ) {
+        let n = self.parts.len();
+        let robot: &[u16] = moving.map_or(&self.all_parts, |m| &m.parts);
+        // Two flat loops, not the chained part iterator: this runs for ≈ 9 parts a check with
+        // only a handful of candidates each, so the iterator's state was a good part of it.
+        for &i in robot {
+            let i = i as usize;
+            if self.part_env(s, i, &self.parts[i], &keep, f) {
+                return;
+            }
+        }
+        for (k, p) in self.attached.iter().flatten().enumerate() {
+            if moving.is_none_or(|m| m.links[p.link]) && self.part_env(s, n + k, p, &keep, f) {
+                return;
+            }
+        }
+    }
+
+    /// One part of [`CollisionWorld::visit_env_where`] (scratch slot `i`): true when `f`
+    /// asked to stop.
+    #[inline(always)]
+    fn part_env(
+        &self,
+        s: &mut Scratch,
+        i: usize,
+        part: &Part,
+        keep: &impl Fn(usize) -> bool,
+        f: &mut dyn FnMut(usize, usize) -> bool,
+    ) -> bool {
         let Scratch {
             links,
             centers,
@@ -178,44 +199,43 @@ impl CollisionWorld {
             placed,
             ..
         } = s;
-        for (i, part) in self.each_part(moving) {
-            let c = centers[i];
-            let r = part.bound.r;
-            let statics: &[u32] = match self.grids.get(self.part_level[i] as usize) {
-                Some(g) => g.candidates(&c),
-                None => &self.static_members,
-            };
-            // The bounding ball against the primitive's box before anything else: most
-            // candidates fail it.
-            let mut hit = |pi: usize| -> bool {
-                if !placed[i] {
-                    place_part(part, &links[part.link], &mut spheres[i], &mut obbs[i]);
-                    placed[i] = true;
-                }
-                elements_hit(&spheres[i], &obbs[i], &self.prims[pi])
-            };
-            for &pi in statics {
-                let prim = &self.prims[pi as usize];
-                if keep(pi as usize)
-                    && sphere_aabb(&c, r, &prim.aabb)
-                    && !self.ignored[prim.body as usize]
-                    && hit(pi as usize)
-                    && f(i, pi as usize)
-                {
-                    return;
-                }
+        let c = centers[i];
+        let r = part.bound.r;
+        let statics: &[u32] = match self.grids.get(self.part_level[i] as usize) {
+            Some(g) => g.candidates(&c),
+            None => &self.static_members,
+        };
+        // The bounding ball against the primitive's box before anything else: most
+        // candidates fail it.
+        let mut hit = |pi: usize| -> bool {
+            if !placed[i] {
+                place_part(part, &links[part.link], &mut spheres[i], &mut obbs[i]);
+                placed[i] = true;
             }
-            for &gi in groups.iter() {
-                let g = &self.groups[gi as usize];
-                if !sphere_aabb(&c, r, &g.aabb) {
-                    continue;
-                }
-                for pi in g.start as usize..g.end as usize {
-                    if keep(pi) && sphere_aabb(&c, r, &self.prims[pi].aabb) && hit(pi) && f(i, pi) {
-                        return;
-                    }
+            elements_hit(&spheres[i], &obbs[i], &self.prims[pi])
+        };
+        for &pi in statics {
+            let prim = &self.prims[pi as usize];
+            if keep(pi as usize)
+                && sphere_aabb(&c, r, &prim.aabb)
+                && !self.ignored[prim.body as usize]
+                && hit(pi as usize)
+                && f(i, pi as usize)
+            {
+                return true;
+            }
+        }
+        for &gi in groups.iter() {
+            let g = &self.groups[gi as usize];
+            if !sphere_aabb(&c, r, &g.aabb) {
+                continue;
+            }
+            for pi in g.start as usize..g.end as usize {
+                if keep(pi) && sphere_aabb(&c, r, &self.prims[pi].aabb) && hit(pi) && f(i, pi) {
+                    return true;
                 }
             }
         }
+        false
     }
 }
