@@ -287,19 +287,22 @@ impl CompiledFk {
             } else {
                 p.r * s.origin.t + p.t
             };
+            // By reference too when the origin does not rotate (most steps).
+            let turned;
             let r = if s.origin_rot_identity {
-                p.r
+                &p.r
             } else {
-                p.r * s.origin.r
+                turned = p.r * s.origin.r;
+                &turned
             };
             match s.motion {
                 Motion::Fixed => {
-                    child.r = r;
+                    child.r = *r;
                     child.t = t;
                 }
                 Motion::RotAxis(i, sign) => {
                     let (sn, cs) = sin_cos(sign * value);
-                    rotate_about_into(&r, i, sn, cs, &mut child.r);
+                    rotate_about_into(r, i, sn, cs, &mut child.r);
                     child.t = t;
                 }
                 Motion::RotGeneral(axis) => {
@@ -307,7 +310,7 @@ impl CompiledFk {
                     child.t = t;
                 }
                 Motion::Slide(axis) => {
-                    child.r = r;
+                    child.r = *r;
                     child.t = t + r * (axis * value);
                 }
             }
