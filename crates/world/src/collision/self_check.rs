@@ -14,6 +14,8 @@ pub(super) struct Pair {
     pub a: u16,
     pub b: u16,
     pub reach: f64,
+    /// `reach` squared, kept so the pair loop does not square it on every check.
+    pub reach2: f64,
 }
 
 impl CollisionWorld {
@@ -63,7 +65,7 @@ impl CollisionWorld {
         for p in pairs {
             let (a, b) = (p.a as usize, p.b as usize);
             // The bounding balls here, not behind a call: most pairs are far apart.
-            if (s.centers[a] - s.centers[b]).norm_squared() > p.reach * p.reach {
+            if (s.centers[a] - s.centers[b]).norm_squared() > p.reach2 {
                 continue;
             }
             if self.pair_touches(s, p) && f(self.parts[a].link, self.parts[b].link) {
@@ -257,10 +259,12 @@ impl CollisionWorld {
                     self.allowed
                         .push((LinkId(self.parts[i].link), LinkId(self.parts[k].link)));
                 } else if !self.proven_apart.contains(&(i as u16, k as u16)) {
+                    let reach = self.parts[i].bound.r + self.parts[k].bound.r;
                     self.self_pairs.push(Pair {
                         a: i as u16,
                         b: k as u16,
-                        reach: self.parts[i].bound.r + self.parts[k].bound.r,
+                        reach,
+                        reach2: reach * reach,
                     });
                 }
             }

@@ -191,10 +191,14 @@ mod tests {
     #[test]
     fn the_f32_pass_finds_every_pair_f64_finds() {
         let pairs: Vec<Pair> = (0..22u16)
-            .map(|k| Pair {
-                a: k % 3,
-                b: 3 + k,
-                reach: 0.05 + 0.02 * f64::from(k),
+            .map(|k| {
+                let reach = 0.05 + 0.02 * f64::from(k);
+                Pair {
+                    a: k % 3,
+                    b: 3 + k,
+                    reach,
+                    reach2: reach * reach,
+                }
             })
             .collect();
         let sp = StillPairs::new(&pairs);
