@@ -119,7 +119,9 @@ fn round(y: f64) -> f64 {
 /// pair is most of the cost of a joint in the FK loop).
 #[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    if !x.is_finite() || x.abs() > 1.0e6 {
+    // One compare for NaN, the infinities and the large: NaN fails `<=`.
+    let reducible = x.abs() <= 1.0e6;
+    if !reducible {
         return x.sin_cos();
     }
     // x = k * pi/2 + r with |r| <= pi/4; pi/2 split in two parts for an exact-ish reduction.
