@@ -298,7 +298,7 @@ fn apply_joint(frame: &Rt, s: &Segment, q: &[f64]) -> Rt {
     let value = s.multiplier * q.get(s.dof).copied().unwrap_or(0.0) + s.offset;
     match s.motion {
         Motion::RotAxis(i, sign) => {
-            let (sn, cs) = sin_cos(sign * value);
+            let (sn, cs) = world::kinematics::sin_cos(sign * value);
             Rt {
                 r: rotate_about(&frame.r, i, sn, cs),
                 t: frame.t,
@@ -317,64 +317,6 @@ fn apply_joint(frame: &Rt, s: &Segment, q: &[f64]) -> Rt {
             t: frame.t + frame.r * (axis * value),
         },
     }
-}
-
-/// World's polynomial sin and cos pair (`world::kinematics::sin_cos`, which its FK uses; libm's
-/// two calls were ~9 % of a stance search's CPU), with the same bits: the quadrant is rounded
-/// inline, where `f64::round` is a libm call on the baseline x86-64 target (~1 % of the CPU).
-#[inline]
-fn sin_cos(x: f64) -> (f64, f64) {
-    if !x.is_finite() || x.abs() > 1.0e6 {
-        return x.sin_cos();
-    }
-    const PIO2_HI: f64 = std::f64::consts::FRAC_PI_2;
-    const PIO2_LO: f64 = 6.123_233_995_736_766e-17;
-    let k = round_half_away(x * std::f64::consts::FRAC_2_PI);
-    let r = (x - k * PIO2_HI) - k * PIO2_LO;
-    let r2 = r * r;
-    let s = r
-        * (1.0
-            + r2 * (-1.0 / 6.0
-                + r2 * (1.0 / 120.0
-                    + r2 * (-1.0 / 5040.0
-                        + r2 * (1.0 / 362_880.0
-                            + r2 * (-1.0 / 39_916_800.0
-                                + r2 * (1.0 / 6_227_020_800.0
-                                    + r2 * (-1.0 / 1_307_674_368_000.0
-                                        + r2 * (1.0 / 355_687_428_096_000.0)))))))));
-    let c = 1.0
-        + r2 * (-0.5
-            + r2 * (1.0 / 24.0
-                + r2 * (-1.0 / 720.0
-                    + r2 * (1.0 / 40_320.0
-                        + r2 * (-1.0 / 3_628_800.0
-                            + r2 * (1.0 / 479_001_600.0
-                                + r2 * (-1.0 / 87_178_291_200.0
-                                    + r2 * (1.0 / 20_922_789_888_000.0
-                                        + r2 * (-1.0 / 6_402_373_705_728_000.0)))))))));
-    match (k as i64).rem_euclid(4) {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
-    }
-}
-
-/// `y.round()` for |y| < 2^52, without the libm call: the integer part by truncation, a step
-/// away from zero when the fraction (exact: it is y's own low bits) reaches a half, and the
-/// sign of `y` kept, as `round` keeps it for -0.5 < y <= -0.
-#[inline]
-fn round_half_away(y: f64) -> f64 {
-    let t = y as i64 as f64;
-    let f = y - t;
-    let k = if f >= 0.5 {
-        t + 1.0
-    } else if f <= -0.5 {
-        t - 1.0
-    } else {
-        t
-    };
-    k.copysign(y)
 }
 
 /// `r * Rot(axis i, angle)` for a coordinate axis: only two columns change.
@@ -460,27 +402,6 @@ mod tests {
         assert_eq!(tip, chain.tip_pose(&q));
         assert_eq!(jac, reference);
         assert!(jac.column(0).norm() > 0.0);
-    }
-
-    #[test]
-    fn the_inline_round_and_sin_cos_have_the_bits_of_world_and_libm() {
-        use rand::{RngExt, SeedableRng};
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
-        let mut ys: Vec<f64> = vec![0.0, -0.0, 0.5, -0.5, 1.5, -1.5, 2.5, 0.49999999999999994];
-        ys.extend((0..20_000).map(|_| rng.random_range(-700_000.0..700_000.0)));
-        ys.extend((0..20_000).map(|_| rng.random_range(-8.0..8.0)));
-        ys.extend((-40..40).map(|k| k as f64 * 0.5));
-        for &y in &ys {
-            assert_eq!(round_half_away(y).to_bits(), y.round().to_bits(), "{y}");
-            let x = y * std::f64::consts::FRAC_PI_2;
-            let (a, b) = sin_cos(x);
-            let (c, d) = world::kinematics::sin_cos(x);
-            assert_eq!(
-                (a.to_bits(), b.to_bits()),
-                (c.to_bits(), d.to_bits()),
-                "{x}"
-            );
-        }
     }
 
     /// The chain's pass as a plain product of every transform (the arithmetic the shortcuts
